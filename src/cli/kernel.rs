@@ -1,0 +1,173 @@
+//! `sphstab kernel NAME`: the exact pieces of W, W', W'' of one kernel, or their values at one q.
+
+use serde::Serialize;
+
+use super::args::{FormulaFormat, kernel_name, non_negative};
+use super::{CliError, to_json};
+use crate::kernel::{Kernel, KernelName};
+
+/// Show one kernel's exact pieces of W, W', W'' (or their values at one q).
+///
+/// W(q) = σ_d f(q) with h = 1; each piece is printed as an exact polynomial in q on [a, b), and W
+/// is zero past the support. For the Gaussian the pieces are the polynomial prefactors of
+/// exp(-q²). With --at Q the f64 values W(Q), W'(Q), W''(Q) are printed instead.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Kernel name: cubic-spline, quartic-spline, quintic-spline, wendland-c2, wendland-c4,
+    /// wendland-c6, gaussian.
+    #[arg(value_parser = kernel_name)]
+    pub name: KernelName,
+    /// Dimension (1, 2 or 3).
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=3))]
+    pub dim: u8,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = FormulaFormat::Text)]
+    pub format: FormulaFormat,
+    /// Evaluate at this q = r/h (finite, >= 0) instead of printing the pieces.
+    #[arg(long, value_name = "Q", value_parser = non_negative, allow_hyphen_values = true)]
+    pub at: Option<f64>,
+}
+
+/// One exact piece as reported in JSON.
+#[derive(Debug, Serialize)]
+struct PieceJson {
+    from: String,
+    to: String,
+    text: String,
+    latex: String,
+}
+
+/// Values at one q (JSON keys `w`, `dw`, `d2w` are a contract).
+#[derive(Debug, Serialize)]
+struct ValuesJson {
+    name: String,
+    dim: usize,
+    q: f64,
+    w: f64,
+    dw: f64,
+    d2w: f64,
+}
+
+/// The exact pieces (JSON).
+#[derive(Debug, Serialize)]
+struct PiecesJson {
+    name: String,
+    dim: usize,
+    support: f64,
+    normalisation: String,
+    normalisation_latex: String,
+    normalisation_f64: f64,
+    /// "exp(-q^2)" for the Gaussian (the pieces are its prefactors), else null.
+    envelope: Option<&'static str>,
+    pieces: PiecesByOrder,
+}
+
+#[derive(Debug, Serialize)]
+struct PiecesByOrder {
+    w: Vec<PieceJson>,
+    dw: Vec<PieceJson>,
+    d2w: Vec<PieceJson>,
+}
+
+const LABELS: [&str; 3] = ["W", "W'", "W''"];
+
+/// Runs `sphstab kernel`.
+pub fn run(a: &Args) -> Result<(), CliError> {
+    let k = Kernel::new(a.name, usize::from(a.dim))?;
+    let out = match a.at {
+        Some(q) => values(&k, q, a.format),
+        None => pieces(&k, a.format),
+    };
+    println!("{out}");
+    Ok(())
+}
+
+fn values(k: &Kernel, q: f64, format: FormulaFormat) -> String {
+    let v = ValuesJson {
+        name: k.name().to_string(),
+        dim: k.dim(),
+        q,
+        w: k.w(q),
+        dw: k.dw(q),
+        d2w: k.d2w(q),
+    };
+    match format {
+        FormulaFormat::Json => to_json(&v),
+        FormulaFormat::Text => format!(
+            "{} ({}D) at q = {q}: W = {:e}, W' = {:e}, W'' = {:e}",
+            v.name, v.dim, v.w, v.dw, v.d2w
+        ),
+        FormulaFormat::Latex => format!(
+            "W({q}) = {:e},\\quad W'({q}) = {:e},\\quad W''({q}) = {:e}",
+            v.w, v.dw, v.d2w
+        ),
+    }
+}
+
+fn pieces(k: &Kernel, format: FormulaFormat) -> String {
+    let envelope = k.is_gaussian().then_some("exp(-q^2)");
+    match format {
+        FormulaFormat::Json => {
+            let order = |d: usize| {
+                k.exact(d)
+                    .pieces()
+                    .map(|pc| PieceJson {
+                        from: pc.lo.to_string(),
+                        to: pc.hi.to_string(),
+                        text: pc.poly.to_text("q"),
+                        latex: pc.poly.to_latex("q"),
+                    })
+                    .collect()
+            };
+            to_json(&PiecesJson {
+                name: k.name().to_string(),
+                dim: k.dim(),
+                support: k.support(),
+                normalisation: k.normalisation().to_string(),
+                normalisation_latex: k.normalisation().to_latex(),
+                normalisation_f64: k.normalisation_f64(),
+                envelope,
+                pieces: PiecesByOrder {
+                    w: order(0),
+                    dw: order(1),
+                    d2w: order(2),
+                },
+            })
+        }
+        FormulaFormat::Text => {
+            let env = envelope.map_or(String::new(), |e| format!(" {e} ×"));
+            let mut out = format!(
+                "{} in {}D, h = 1: W(q) = σ f(q), f(q) = {}\nσ = {} ≈ {:.16}, support q < {}, zero beyond\n",
+                k.name(),
+                k.dim(),
+                k.name().shape_formula(k.dim()),
+                k.normalisation(),
+                k.normalisation_f64(),
+                k.support()
+            );
+            for (d, label) in LABELS.iter().enumerate() {
+                out += &format!(
+                    "\n{label}(q) = {} ×{env}\n{}\n",
+                    k.normalisation(),
+                    k.exact(d).to_text("q")
+                );
+            }
+            out.trim_end().to_string()
+        }
+        FormulaFormat::Latex => {
+            let env = envelope.map_or(String::new(), |_| " e^{-q^2}".to_string());
+            LABELS
+                .iter()
+                .enumerate()
+                .map(|(d, tex)| {
+                    format!(
+                        "{tex}(q) = {}{env} {}",
+                        k.normalisation().to_latex(),
+                        k.exact(d).to_latex("q")
+                    )
+                })
+                .collect::<Vec<_>>()
+                .join("\n")
+        }
+    }
+}

@@ -1,0 +1,92 @@
+//! The `sphstab` command line: one file per subcommand (arguments, table/JSON output), no
+//! numerics. [`run`] dispatches; [`CliError`] separates bad input (exit code 2) from failures
+//! while producing output (exit code 1).
+
+pub mod args;
+pub mod kernel;
+pub mod kernels;
+pub mod reproduce;
+
+use clap::{Parser, Subcommand};
+
+/// Linear stability analysis of SPH and meshless particle methods.
+///
+/// Units: h = 1 (smoothing length), c = 1 (sound speed), reference density 1; spacing q = Δx/h;
+/// stress positive in tension. Kernels: cubic-spline, quartic-spline, quintic-spline,
+/// wendland-c2, wendland-c4, wendland-c6, gaussian.
+#[derive(Debug, Parser)]
+#[command(name = "sphstab", version, about, long_about)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// List every kernel: support, exact normalisation, inflection point, W(0).
+    Kernels(kernels::Args),
+    /// Show one kernel's exact pieces of W, W', W'' (or their values at one q).
+    Kernel(kernel::Args),
+    /// Regenerate every figure and report of the toolkit (the main job).
+    Reproduce(reproduce::Args),
+}
+
+/// A failure of a subcommand.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// The input (flags, files) is invalid: exit code 2.
+    #[error("{0}")]
+    BadInput(String),
+    /// Output could not be produced: exit code 1.
+    #[error(transparent)]
+    Output(#[from] crate::io::OutputError),
+    /// A figure could not be drawn: exit code 1.
+    #[error(transparent)]
+    Plot(#[from] crate::plot::PlotError),
+}
+
+impl CliError {
+    /// The process exit code for this failure.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            CliError::BadInput(_) => 2,
+            _ => 1,
+        }
+    }
+}
+
+impl From<crate::kernel::KernelError> for CliError {
+    fn from(e: crate::kernel::KernelError) -> Self {
+        CliError::BadInput(e.to_string())
+    }
+}
+
+/// Runs a parsed command, writing its report to standard output.
+pub fn run(cli: Cli) -> Result<(), CliError> {
+    match cli.command {
+        Command::Kernels(a) => kernels::run(&a),
+        Command::Kernel(a) => kernel::run(&a),
+        Command::Reproduce(a) => reproduce::run(&a),
+    }
+}
+
+/// Folds a clap error into one line: the message, the valid values and any tip, without the
+/// usage block. Help and version requests are returned as they are.
+pub fn one_line(err: &clap::Error) -> String {
+    err.render()
+        .to_string()
+        .lines()
+        .map(str::trim)
+        .filter(|l| {
+            !l.is_empty() && !l.starts_with("Usage:") && !l.starts_with("For more information")
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// Pretty JSON of any serialisable report.
+pub fn to_json<T: serde::Serialize>(v: &T) -> String {
+    serde_json::to_string_pretty(v).expect("report types serialise")
+}

@@ -1,0 +1,95 @@
+//! Fast f64 evaluation of exact piecewise polynomials.
+//!
+//! Each piece `[a, b)` of a [`Piecewise`] is stored twice, as Taylor coefficients about `a` and
+//! about `b` (computed exactly, rounded once), and a point is evaluated by Horner's rule in the
+//! expansion about the nearer end. A kernel piece such as `¼(2 − q)³` expanded in powers of `q`
+//! loses all its digits near `q = 2` to cancellation; expanded about `q = 2` it is the single
+//! term `−¼ t³` and keeps full relative accuracy up to the support radius. Horner's rule then has
+//! the a-priori bound `|p̂(t) − p(t)| ≤ γ₂ₙ Σ|cᵢ||t|ⁱ` (Higham, *Accuracy and Stability of
+//! Numerical Algorithms*, 2nd ed., eq. 5.3), small relative to `|p(t)|` except near interior
+//! roots, where no evaluation of a rounded input can be accurate in relative terms.
+
+use crate::poly::{Piecewise, Poly, Rational, to_f64};
+
+/// Largest number of coefficients of one piece (degree 15); the kernels need at most 12.
+pub const MAX_COEFFS: usize = 16;
+
+/// Taylor coefficients `c₀ … c_{n−1}` of a polynomial about `x0`, in f64.
+#[derive(Clone, Copy, Debug)]
+struct Expansion {
+    x0: f64,
+    c: [f64; MAX_COEFFS],
+    n: usize,
+}
+
+impl Expansion {
+    fn new(p: &Poly, x0: &Rational, scale: f64) -> Self {
+        let t = p.taylor_at(x0);
+        assert!(
+            t.coeffs().len() <= MAX_COEFFS,
+            "piece of degree {} exceeds the fast path's limit",
+            t.coeffs().len() - 1
+        );
+        let mut c = [0.0; MAX_COEFFS];
+        for (ci, r) in c.iter_mut().zip(t.coeffs()) {
+            *ci = to_f64(r) * scale;
+        }
+        Expansion {
+            x0: to_f64(x0),
+            c,
+            n: t.coeffs().len(),
+        }
+    }
+
+    #[inline]
+    fn eval(&self, x: f64) -> f64 {
+        let t = x - self.x0;
+        self.c[..self.n]
+            .iter()
+            .rev()
+            .fold(0.0, |acc, &c| acc * t + c)
+    }
+}
+
+/// A piecewise polynomial prepared for fast f64 evaluation, zero outside its domain.
+#[derive(Clone, Debug)]
+pub struct FastPiecewise {
+    breaks: Vec<f64>,
+    /// Per piece: the expansion about its left end and about its right end.
+    pieces: Vec<[Expansion; 2]>,
+}
+
+impl FastPiecewise {
+    /// Prepares `scale · p` (e.g. a kernel shape times its normalisation) for f64 evaluation.
+    pub fn new(p: &Piecewise, scale: f64) -> Self {
+        FastPiecewise {
+            breaks: p.breaks().iter().map(to_f64).collect(),
+            pieces: p
+                .pieces()
+                .map(|pc| {
+                    [
+                        Expansion::new(pc.poly, pc.lo, scale),
+                        Expansion::new(pc.poly, pc.hi, scale),
+                    ]
+                })
+                .collect(),
+        }
+    }
+
+    /// Value at `x`: zero outside `[breaks[0], breaks[n])`; NaN in, NaN out.
+    #[inline]
+    pub fn eval(&self, x: f64) -> f64 {
+        if x.is_nan() {
+            return f64::NAN;
+        }
+        let Some(i) = self.breaks.windows(2).position(|w| x >= w[0] && x < w[1]) else {
+            return 0.0;
+        };
+        let [left, right] = &self.pieces[i];
+        if x - left.x0 <= right.x0 - x {
+            left.eval(x)
+        } else {
+            right.eval(x)
+        }
+    }
+}

@@ -1,0 +1,20 @@
+//! sphstab: linear stability analysis of SPH and other meshless particle methods.
+//!
+//! Map of the crate:
+//! - [`poly`]: exact piecewise polynomials with rational coefficients, Sturm root isolation;
+//! - [`fastpoly`]: their f64 evaluation, cancellation-free near the breakpoints;
+//! - [`kernel`]: the seven SPH kernel families in 1D/2D/3D, exact and fast;
+//! - [`plot`]: plotters figures, one function per kind of figure;
+//! - [`io`]: atomic file output;
+//! - [`cli`]: the `sphstab` command line (argument parsing and output; no numerics).
+//!
+//! Conventions (units h = c = ρ_ref = 1, σ > 0 in tension, q = Δx/h) are those of DESIGN.md.
+//!
+//! Cargo features: none yet; the default build needs no Python.
+
+pub mod cli;
+pub mod fastpoly;
+pub mod io;
+pub mod kernel;
+pub mod plot;
+pub mod poly;

@@ -1,0 +1,111 @@
+//! plotters figures, one module per kind of figure. Every figure is drawn twice from the same
+//! code: a PNG at twice the nominal size (plotters does not anti-alias lines) and an SVG at the
+//! nominal size, both with the embedded DejaVu Sans font so that they are identical on every
+//! machine, and both written atomically.
+
+pub mod kernels;
+
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::io::{OutputError, write_atomic, write_with};
+use crate::kernel::KernelName;
+
+/// The font family every figure uses (DejaVu Sans, embedded).
+pub const FONT: &str = "sans-serif";
+
+/// A figure that could not be drawn or saved.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// plotters failed while drawing.
+    #[error("drawing {figure} failed: {message}")]
+    Draw { figure: String, message: String },
+    /// The file could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+}
+
+/// Converts a plotters error into a [`PlotError`] naming the figure.
+pub fn draw_err<E: std::fmt::Display>(figure: &str) -> impl Fn(E) -> PlotError + '_ {
+    move |e| PlotError::Draw {
+        figure: figure.to_string(),
+        message: e.to_string(),
+    }
+}
+
+fn register_fonts() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        for (style, bytes) in [
+            (FontStyle::Normal, dejavu::sans::regular()),
+            (FontStyle::Bold, dejavu::sans::bold()),
+            (FontStyle::Italic, dejavu::sans::oblique()),
+        ] {
+            // The embedded font is valid by construction: a failure is a packaging bug.
+            plotters::style::register_font(FONT, style, bytes)
+                .unwrap_or_else(|_| panic!("embedded DejaVu font"));
+        }
+    });
+}
+
+/// A figure drawable on any plotters backend at a given scale (1 = nominal size).
+pub trait Figure {
+    /// Short name used in error messages.
+    fn name(&self) -> &str;
+    /// Nominal size in pixels (the SVG's size; the PNG is twice as large).
+    fn size(&self) -> (u32, u32);
+    /// Draws the figure; font sizes and line widths are multiplied by `scale`.
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        scale: f64,
+    ) -> Result<(), PlotError>;
+}
+
+/// Writes `stem.png` (2× size) and `stem.svg` (1×) atomically; returns the paths written.
+pub fn save(fig: &impl Figure, stem: &Path) -> Result<Vec<PathBuf>, PlotError> {
+    register_fonts();
+    let (w, h) = fig.size();
+    let png = stem.with_extension("png");
+    write_with(&png, |tmp| {
+        let root = BitMapBackend::new(tmp, (2 * w, 2 * h)).into_drawing_area();
+        fig.draw(&root, 2.0)?;
+        root.present().map_err(draw_err(fig.name()))
+    })?;
+    let svg = stem.with_extension("svg");
+    let mut text = String::new();
+    {
+        let root = SVGBackend::with_string(&mut text, (w, h)).into_drawing_area();
+        fig.draw(&root, 1.0)?;
+        root.present().map_err(draw_err(fig.name()))?;
+    }
+    write_atomic(&svg, text.as_bytes())?;
+    Ok(vec![png, svg])
+}
+
+/// A font of `size` nominal points scaled by `scale`.
+pub fn font(size: f64, scale: f64) -> TextStyle<'static> {
+    (FONT, size * scale).into_font().into()
+}
+
+/// The colour of each kernel in every figure (Okabe–Ito palette, safe for colour-blind readers).
+pub fn kernel_colour(k: KernelName) -> RGBColor {
+    match k {
+        KernelName::CubicSpline => RGBColor(0, 0, 0),
+        KernelName::QuarticSpline => RGBColor(230, 159, 0),
+        KernelName::QuinticSpline => RGBColor(86, 180, 233),
+        KernelName::WendlandC2 => RGBColor(0, 158, 115),
+        KernelName::WendlandC4 => RGBColor(0, 114, 178),
+        KernelName::WendlandC6 => RGBColor(213, 94, 0),
+        KernelName::Gaussian => RGBColor(204, 121, 167),
+    }
+}
+
+/// A tick label with one decimal and no negative zero.
+pub fn tick(v: f64) -> String {
+    let s = format!("{v:.1}");
+    if s == "-0.0" { "0.0".to_string() } else { s }
+}

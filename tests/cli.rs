@@ -1,0 +1,250 @@
+//! The `sphstab` binary: reports, their JSON contracts, and its behaviour on bad input.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn sphstab(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sphstab"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8(o.stdout.clone()).expect("UTF-8 output")
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let o = sphstab(args);
+    assert!(
+        o.status.success(),
+        "{args:?} failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_str(&stdout(&o)).expect("valid JSON")
+}
+
+/// Relative closeness for values the CLI prints as f64 against hand-derived closed forms:
+/// each goes through at most a few roundings, so 4 ulps (~1e-15) is ample and still fails on
+/// any wrong coefficient.
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-15 * b.abs().max(1e-300)
+}
+
+#[test]
+fn bad_input_gives_one_line_naming_the_value_and_exit_code_2() {
+    // (arguments, the bad value, a fragment of the valid values or range that must be listed)
+    let cases: &[(&[&str], &str, &str)] = &[
+        (&["kernel", "cubic", "--dim", "1"], "cubic", "wendland-c6"),
+        (&["kernel", "cubic-spline", "--dim", "4"], "4", "1..=3"),
+        (&["kernel", "cubic-spline", "--dim", "0"], "0", "1..=3"),
+        (&["kernel", "cubic-spline", "--dim", "two"], "two", ""),
+        (
+            &["kernel", "cubic-spline", "--dim", "1", "--format", "pdf"],
+            "pdf",
+            "latex",
+        ),
+        (
+            &["kernel", "cubic-spline", "--dim", "1", "--at", "nan"],
+            "nan",
+            ">= 0",
+        ),
+        (
+            &["kernel", "cubic-spline", "--dim", "1", "--at", "inf"],
+            "inf",
+            ">= 0",
+        ),
+        (
+            &["kernel", "cubic-spline", "--dim", "1", "--at", "-0.5"],
+            "-0.5",
+            ">= 0",
+        ),
+        (
+            &["kernel", "cubic-spline", "--dim", "1", "--at", "x"],
+            "x",
+            ">= 0",
+        ),
+        (&["kernel", "cubic-spline"], "--dim", ""),
+        (&["kernels", "--dim", "7"], "7", "1..=3"),
+        (&["kernels", "--format", "xml"], "xml", "json"),
+        (&["no-such-command"], "no-such-command", ""),
+    ];
+    for (args, bad, valid) in cases {
+        let o = sphstab(args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(
+            o.status.code(),
+            Some(2),
+            "{args:?}: exit code; stderr: {err}"
+        );
+        let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+        assert_eq!(lines.len(), 1, "{args:?}: expected one line, got {err:?}");
+        assert!(
+            lines[0].contains(bad),
+            "{args:?}: {err:?} does not name {bad}"
+        );
+        assert!(
+            lines[0].contains(valid),
+            "{args:?}: {err:?} does not list {valid}"
+        );
+        assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+        assert!(o.stdout.is_empty(), "{args:?} printed to stdout");
+    }
+}
+
+#[test]
+fn every_subcommand_has_help() {
+    for sub in ["kernels", "kernel", "reproduce"] {
+        let o = sphstab(&[sub, "--help"]);
+        assert!(o.status.success(), "{sub} --help failed");
+        assert!(
+            stdout(&o).contains("Usage: sphstab"),
+            "{sub} --help has no usage"
+        );
+    }
+}
+
+#[test]
+fn kernels_json_has_the_contract_keys_and_published_constants() {
+    let all = json(&["kernels", "--format", "json"]);
+    let rows = all.as_array().expect("array");
+    assert_eq!(rows.len(), 21, "7 kernels × 3 dimensions");
+    for r in rows {
+        for key in [
+            "name",
+            "dim",
+            "support",
+            "normalisation",
+            "normalisation_f64",
+            "q_max_gradient",
+            "w0",
+        ] {
+            assert!(r.get(key).is_some(), "missing key {key} in {r}");
+        }
+    }
+    let two_d = json(&["kernels", "--dim", "2", "--format", "json"]);
+    let rows = two_d.as_array().expect("array");
+    assert_eq!(rows.len(), 7);
+    let cubic = rows
+        .iter()
+        .find(|r| r["name"] == "cubic-spline")
+        .expect("cubic");
+    assert_eq!(cubic["dim"], 2);
+    assert_eq!(cubic["support"], 2.0);
+    assert_eq!(cubic["normalisation"], "10/(7π)");
+    let sigma = 10.0 / (7.0 * std::f64::consts::PI);
+    assert!(close(cubic["normalisation_f64"].as_f64().unwrap(), sigma));
+    assert_eq!(cubic["q_max_gradient_exact"], "2/3");
+    assert!(close(cubic["q_max_gradient"].as_f64().unwrap(), 2.0 / 3.0));
+    // W(0) = σ f(0) with f(0) = 1 for the cubic spline.
+    assert!(close(cubic["w0"].as_f64().unwrap(), sigma));
+    let wc2 = rows
+        .iter()
+        .find(|r| r["name"] == "wendland-c2")
+        .expect("wendland-c2");
+    assert_eq!(wc2["normalisation"], "7/(4π)");
+}
+
+#[test]
+fn kernel_at_gives_hand_derived_values() {
+    // Cubic spline in 1D at q = 3/2: σ = 2/3, f = (2−q)³/4 = 1/32, f' = −3(2−q)²/4 = −3/16,
+    // f'' = 3(2−q)/2 = 3/4, so W = 1/48, W' = −1/8, W'' = 1/2.
+    let v = json(&[
+        "kernel",
+        "cubic-spline",
+        "--dim",
+        "1",
+        "--at",
+        "1.5",
+        "--format",
+        "json",
+    ]);
+    assert!(close(v["w"].as_f64().unwrap(), 1.0 / 48.0), "{v}");
+    assert!(close(v["dw"].as_f64().unwrap(), -1.0 / 8.0), "{v}");
+    assert!(close(v["d2w"].as_f64().unwrap(), 0.5), "{v}");
+    // Past the support everything vanishes.
+    let v = json(&[
+        "kernel",
+        "quintic-spline",
+        "--dim",
+        "3",
+        "--at",
+        "3",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(
+        (v["w"].as_f64(), v["dw"].as_f64(), v["d2w"].as_f64()),
+        (Some(0.0), Some(0.0), Some(0.0))
+    );
+}
+
+#[test]
+fn kernel_pieces_print_exactly_as_text_latex_and_json() {
+    let text = stdout(&sphstab(&["kernel", "cubic-spline", "--dim", "1"]));
+    assert!(text.contains("[0, 1): 3/4 q^3 - 3/2 q^2 + 1"), "{text}");
+    assert!(
+        text.contains("[1, 2): -1/4 q^3 + 3/2 q^2 - 3 q + 2"),
+        "{text}"
+    );
+    let tex = stdout(&sphstab(&[
+        "kernel",
+        "cubic-spline",
+        "--dim",
+        "2",
+        "--format",
+        "latex",
+    ]));
+    assert!(tex.contains("\\frac{10}{7\\pi}"), "{tex}");
+    assert!(
+        tex.contains("\\frac{3}{4} q^{3} - \\frac{3}{2} q^{2} + 1 & 0 \\le q < 1"),
+        "{tex}"
+    );
+    let j = json(&["kernel", "wendland-c2", "--dim", "3", "--format", "json"]);
+    let w = j["pieces"]["w"].as_array().expect("pieces");
+    assert_eq!(w.len(), 1);
+    assert_eq!(w[0]["from"], "0");
+    assert_eq!(w[0]["to"], "2");
+    // (1 − q/2)⁴(1 + 2q) expanded by hand: 1 − 5q²/2 + 5q³/2 − 15q⁴/16 + q⁵/8.
+    assert_eq!(w[0]["text"], "1/8 q^5 - 15/16 q^4 + 5/2 q^3 - 5/2 q^2 + 1");
+}
+
+#[test]
+fn reproduce_writes_the_figure_and_tables_atomically() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("reproduce");
+    let _ = std::fs::remove_dir_all(&dir);
+    let o = sphstab(&["reproduce", "--out", dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let png = std::fs::read(dir.join("kernels.png")).expect("png");
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "PNG signature");
+    let svg = std::fs::read_to_string(dir.join("kernels.svg")).expect("svg");
+    assert!(svg.contains("<svg") && svg.trim_end().ends_with("</svg>"));
+    let table: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("kernel_table.json")).unwrap())
+            .unwrap();
+    assert_eq!(table.as_array().map(Vec::len), Some(21));
+    let md = std::fs::read_to_string(dir.join("kernel_table.md")).unwrap();
+    assert!(md.contains("| cubic-spline   | 2   |"), "{md}");
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(Result::ok)
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+}
+
+#[test]
+fn reproduce_into_an_unwritable_place_fails_in_one_line() {
+    let file = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("not-a-dir");
+    std::fs::write(&file, "keep me").unwrap();
+    let o = sphstab(&["reproduce", "--out", file.join("sub").to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("not-a-dir"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(&file).unwrap(),
+        "keep me",
+        "existing file untouched"
+    );
+}
