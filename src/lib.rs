@@ -4,6 +4,8 @@
 //! - [`poly`]: exact piecewise polynomials with rational coefficients, Sturm root isolation;
 //! - [`fastpoly`]: their f64 evaluation, cancellation-free near the breakpoints;
 //! - [`kernel`]: the seven SPH kernel families in 1D/2D/3D, exact and fast;
+//! - [`lattice`]: the six lattices (unit volume per particle) and their neighbour shells;
+//! - [`stability`]: dispersion relations D(k), eigen-solves, leapfrog amplification, onset, maps;
 //! - [`plot`]: plotters figures, one function per kind of figure;
 //! - [`io`]: atomic file output;
 //! - [`cli`]: the `sphstab` command line (argument parsing and output; no numerics).
@@ -16,5 +18,7 @@ pub mod cli;
 pub mod fastpoly;
 pub mod io;
 pub mod kernel;
+pub mod lattice;
 pub mod plot;
 pub mod poly;
+pub mod stability;

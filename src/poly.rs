@@ -440,6 +440,15 @@ impl std::fmt::Display for RealPoint {
     }
 }
 
+/// The simplest rational (smallest denominator) that rounds to the f64 `x`: `0.3` gives `3/10`.
+/// Used to turn user-given decimals into the exact values they denote.
+pub fn rational_near(x: f64) -> Rational {
+    let exact = Rational::from_float(x).expect("finite");
+    let ulp = Rational::from_float(x.abs() * f64::EPSILON / 4.0).unwrap_or_else(Rational::zero);
+    let r = simplest_rational_in(&(&exact - &ulp), &(&exact + &ulp));
+    if to_f64(&r) == x { r } else { exact }
+}
+
 /// Correctly rounded f64 of a rational (via the numerator and denominator; exact for the
 /// rationals used here, whose parts fit in f64 or whose ratio is well scaled).
 pub fn to_f64(x: &Rational) -> f64 {
@@ -516,6 +525,17 @@ impl Piecewise {
             breaks: vec![lo, hi],
             pieces: vec![p],
         }
+    }
+
+    /// The pieces `pieces[i]` on `[breaks[i], breaks[i+1])`, zero elsewhere. Breakpoints must be
+    /// strictly increasing and one more than the pieces.
+    pub fn from_pieces(breaks: Vec<Rational>, pieces: Vec<Poly>) -> Self {
+        assert_eq!(breaks.len(), pieces.len() + 1, "one more break than pieces");
+        assert!(
+            breaks.windows(2).all(|w| w[0] < w[1]),
+            "breaks must increase"
+        );
+        Piecewise { breaks, pieces }.simplified()
     }
 
     /// The truncated power `(a − x)₊ⁿ` restricted to `[from, ∞)`: zero if `a ≤ from`.

@@ -3,8 +3,11 @@
 //! while producing output (exit code 1).
 
 pub mod args;
+pub mod dispersion;
 pub mod kernel;
 pub mod kernels;
+pub mod map;
+pub mod onset;
 pub mod reproduce;
 
 use clap::{Parser, Subcommand};
@@ -29,6 +32,12 @@ pub enum Command {
     Kernels(kernels::Args),
     /// Show one kernel's exact pieces of W, W', W'' (or their values at one q).
     Kernel(kernel::Args),
+    /// The dispersion relation ω²(k) of SPH on a lattice (and the leapfrog's amplification).
+    Dispersion(dispersion::Args),
+    /// Spacing intervals unstable under infinitesimal stress, and critical stress curves.
+    Onset(onset::Args),
+    /// Growth-rate map over kernel × spacing × stress (CSV and heatmap).
+    Map(map::Args),
     /// Regenerate every figure and report of the toolkit (the main job).
     Reproduce(reproduce::Args),
 }
@@ -68,6 +77,9 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Kernels(a) => kernels::run(&a),
         Command::Kernel(a) => kernel::run(&a),
+        Command::Dispersion(a) => dispersion::run(&a),
+        Command::Onset(a) => onset::run(&a),
+        Command::Map(a) => map::run(&a),
         Command::Reproduce(a) => reproduce::run(&a),
     }
 }

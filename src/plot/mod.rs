@@ -4,6 +4,7 @@
 //! machine, and both written atomically.
 
 pub mod kernels;
+pub mod map;
 
 use std::path::{Path, PathBuf};
 use std::sync::Once;

@@ -1,0 +1,143 @@
+//! `sphstab onset`: exact spacing intervals unstable under infinitesimal tension/compression,
+//! and the critical stress curves s_t(q), s_c(q).
+
+use serde::Serialize;
+
+use super::args::{Sweep, TableFormat, kernel_name, lattice_name, spacing_sweep};
+use super::{CliError, to_json};
+use crate::kernel::{Kernel, KernelName};
+use crate::lattice::LatticeName;
+use crate::poly::RealPoint;
+use crate::stability::onset::{critical_stress, onset_intervals};
+
+/// Onset of the tensile (and compressive) instability on the chain.
+///
+/// The zone-boundary mode k = π is unstable under an infinitesimal stress s where
+/// s · Σ_{n odd} W''(nq) > 0; the interval ends are roots of that exact polynomial in q
+/// (cubic spline in tension: exactly (2/3, 2)). With --spacing A:B:N, also the critical stresses
+/// s_t(q) = inf{s > 0 : γ > 0} and s_c(q) = sup{s < 0 : γ > 0} (null where none) on N spacings.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Kernel name (a polynomial kernel: not gaussian).
+    #[arg(long, value_parser = kernel_name)]
+    pub kernel: KernelName,
+    /// Lattice (chain only for now).
+    #[arg(long, value_parser = lattice_name, default_value = "chain")]
+    pub lattice: LatticeName,
+    /// Spacings A:B:N for the intervals' range and the critical-stress curve (default: the
+    /// intervals on (1/4, support), no curve).
+    #[arg(long, value_parser = spacing_sweep)]
+    pub spacing: Option<Sweep>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = TableFormat::Table)]
+    pub format: TableFormat,
+}
+
+#[derive(Debug, Serialize)]
+struct CurveRow {
+    spacing: f64,
+    tension: Option<f64>,
+    compression: Option<f64>,
+}
+
+#[derive(Debug, Serialize)]
+struct Report {
+    kernel: String,
+    lattice: String,
+    range: [f64; 2],
+    criterion: &'static str,
+    tension: Vec<[f64; 2]>,
+    compression: Vec<[f64; 2]>,
+    tension_exact: Vec<String>,
+    compression_exact: Vec<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    curve: Option<Vec<CurveRow>>,
+}
+
+fn pairs(v: &[(RealPoint, RealPoint)]) -> Vec<[f64; 2]> {
+    v.iter().map(|(a, b)| [a.value(), b.value()]).collect()
+}
+
+fn exact(v: &[(RealPoint, RealPoint)]) -> Vec<String> {
+    v.iter().map(|(a, b)| format!("({a}, {b})")).collect()
+}
+
+/// Runs `sphstab onset`.
+pub fn run(a: &Args) -> Result<(), CliError> {
+    if a.lattice != LatticeName::Chain {
+        return Err(CliError::BadInput(format!(
+            "onset is available for --lattice chain only (got {})",
+            a.lattice
+        )));
+    }
+    let kernel = Kernel::new(a.kernel, 1)?;
+    if kernel.is_gaussian() {
+        return Err(CliError::BadInput(
+            "onset needs a polynomial kernel (valid: cubic-spline, quartic-spline, quintic-spline, wendland-c2, wendland-c4, wendland-c6)".into(),
+        ));
+    }
+    let (lo, hi) = a
+        .spacing
+        .map_or((0.25, kernel.support()), |s| (s.from, s.to));
+    if lo >= hi {
+        return Err(CliError::BadInput(format!(
+            "--spacing {lo}:{hi}:N is empty (expected A < B)"
+        )));
+    }
+    let iv = onset_intervals(&kernel, lo, hi);
+    let curve = match a.spacing {
+        Some(s) => Some(
+            s.values()
+                .iter()
+                .map(|&q| {
+                    critical_stress(&kernel, q)
+                        .map(|c| CurveRow {
+                            spacing: q,
+                            tension: c.tension,
+                            compression: c.compression,
+                        })
+                        .map_err(|e| CliError::BadInput(e.to_string()))
+                })
+                .collect::<Result<Vec<_>, _>>()?,
+        ),
+        None => None,
+    };
+    let r = Report {
+        kernel: kernel.name().to_string(),
+        lattice: a.lattice.to_string(),
+        range: [lo, hi],
+        criterion: "k = pi mode: s * sum over odd n of W''(n q) > 0",
+        tension: pairs(&iv.tension),
+        compression: pairs(&iv.compression),
+        tension_exact: exact(&iv.tension),
+        compression_exact: exact(&iv.compression),
+        curve,
+    };
+    match a.format {
+        TableFormat::Json => println!("{}", to_json(&r)),
+        TableFormat::Table => {
+            println!("{} on the chain, spacings q in ({lo}, {hi}):", r.kernel);
+            println!(
+                "  unstable under infinitesimal tension:     {}",
+                r.tension_exact.join(" ∪ ")
+            );
+            println!(
+                "  unstable under infinitesimal compression: {}",
+                r.compression_exact.join(" ∪ ")
+            );
+            if let Some(c) = &r.curve {
+                println!("\n| q | s_t(q) | s_c(q) |\n|---|---|---|");
+                let f = |x: Option<f64>| x.map_or("none".into(), |v| format!("{v:.12e}"));
+                for row in c {
+                    println!(
+                        "| {} | {} | {} |",
+                        row.spacing,
+                        f(row.tension),
+                        f(row.compression)
+                    );
+                }
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,251 @@
+//! The dynamical matrix `D(k)` of SPH on a uniform lattice, in closed form.
+//!
+//! # Derivation
+//!
+//! Units h = c = ρ_ref = 1 (DESIGN.md). Particles sit at `x_j = R_j + u_j` on a lattice of
+//! spacing Δx = q with mass `m = Δx^d`. Summation density `ρ_i = Σ_j m W(|x_i − x_j|)` (self term
+//! included) gives the equilibrium `ρ0 = m Σ_R W(|R|)`; the linear equation of state is
+//! `σ_i = σ0 − c²(ρ_i − ρ0)` with `σ0 = s ρ0 c²`. The symmetric momentum equation is
+//! `a_i = Σ_j m (P_i + P_j) ∇_i W_ij` with `P = σ/ρ²` and `∇_i W_ij = W'(r_ij) r̂_ij`,
+//! `r_ij = x_i − x_j`.
+//!
+//! Linearise about `u = 0`, with `R = R_i − R_j` running over the lattice vectors ≠ 0:
+//! - `δρ_i = Σ_j m ∇W(R)·(u_i − u_j)`;
+//! - `δP_i = δσ_i/ρ0² − 2σ0 δρ_i/ρ0³ = −α δρ_i` with `α = c²(1 + 2s)/ρ0²`;
+//! - `δa_i = Σ_j m (δP_i + δP_j) ∇W(R) + 2 m P0 Σ_j H(R)(u_i − u_j)`, `P0 = σ0/ρ0² = s c²/ρ0`,
+//!   `H = ∇∇W`; the `δP_i` term vanishes because `Σ_R ∇W(R) = 0` on a lattice.
+//!
+//! For a Bloch mode `u_j = U e^{i k·R_j}` (so `u_j = u_i e^{−i k·R}`), using that `∇W` is odd and
+//! `H` even in `R`: `Σ_R ∇W(R)(1 − e^{−ik·R}) = i g(k)` with `g(k) = Σ_R sin(k·R) ∇W(R)`, and
+//! `Σ_R H(R)(1 − e^{−ik·R}) = 2 Σ_R H(R) sin²(k·R/2)` (the cancellation-free form of `1 − cos`).
+//! Hence `δρ = i m g·U`, `δP = −α i m g·U`, and `Ü = −D(k) U` with
+//!
+//! ```text
+//! D(k) = c²(1 + 2s) (m/ρ0)² g gᵀ  −  4 s c² (m/ρ0) Σ_R H(R) sin²(k·R/2)
+//!      = (1 + 2s) M₁(k) − s M₂(k).
+//! ```
+//!
+//! `D` is real symmetric, so `ω² = eig D` is real; a mode grows as `e^{γt}`, `γ = √(−ω²)`, when
+//! `ω² < 0`. Checks: for `s = 0` only `M₁` (rank one, along `g`) remains, so transverse modes have
+//! `ω² = 0`; as `k → 0` and in the continuum limit, `(m/ρ0) g → −k` and
+//! `M₂ → −2 ∫ H cos(k·x) dx = 2 k kᵀ`, so `D → k kᵀ`: `ω² → c²|k|²` whatever `s` (the linear
+//! equation of state's sound speed) for the longitudinal branch; on a chain with only
+//! nearest neighbours, at `k = π/Δx`: `g = 0` and `ω² = −8 s c² (m/ρ0) W''(Δx)`, unstable exactly
+//! when `s W''(Δx) > 0` (Swegle, Hicks & Attaway 1995).
+//!
+//! **The seed's EQ 11 form** `a_i = Σ_j m (σ_i + σ_j)/(ρ_i ρ_j) ∇_i W_ij` linearises to the same
+//! `D(k)`: `F = (σ_i + σ_j)/(ρ_iρ_j)` has `F0 = 2P0` and `δF = −α(δρ_i + δρ_j) = δP_i + δP_j`.
+//! The two forms differ only at second order about a uniform state.
+//!
+//! **Continuity density** `ρ̇_i = Σ_j m (v_i − v_j)·∇_i W_ij` linearises to `δρ̇ = i m g·U̇`, so
+//! `δρ = i m g·U + C` with a constant `C`: the same `D(k)` plus one neutral (ω = 0) density mode
+//! per k carrying `C`. The stability verdict is the summation-density one.
+//!
+//! Wavenumbers are in units of 1/Δx (the CLI's), so the phase is `k·R` with `R` in units of Δx.
+
+use crate::kernel::Kernel;
+use crate::lattice::{Lattice, Vec3, dot, norm};
+
+/// A symmetric matrix of size `dim ≤ 3`, stored full (the unused rows and columns are zero).
+pub type Sym3 = [[f64; 3]; 3];
+
+/// One lattice vector of the half shell: its phase vector and the kernel's gradient and
+/// Hessian there (physical units, h = 1).
+#[derive(Clone, Copy, Debug)]
+struct PairTerm {
+    /// `R` in units of Δx (for the phase `k·R`).
+    r: Vec3,
+    /// `∇W(R)`.
+    grad: Vec3,
+    /// `∇∇W(R)`.
+    hess: Sym3,
+}
+
+/// The two parts of `D(k) = (1 + 2s) M₁ − s M₂` at one wavevector.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Modal {
+    /// Dimension (1, 2 or 3).
+    pub dim: usize,
+    /// `M₁ = (m/ρ0)² g gᵀ`: the pressure (density-response) part.
+    pub m1: Sym3,
+    /// `M₂ = 4 (m/ρ0) Σ_R H(R) sin²(k·R/2)`: the background-stress part.
+    pub m2: Sym3,
+}
+
+impl Modal {
+    /// `D(k)` at the dimensionless background stress `s = σ0/(ρ0 c²)`.
+    pub fn at_stress(&self, s: f64) -> Sym3 {
+        let mut d = [[0.0; 3]; 3];
+        for (i, row) in d.iter_mut().enumerate() {
+            for (j, x) in row.iter_mut().enumerate() {
+                *x = (1.0 + 2.0 * s) * self.m1[i][j] - s * self.m2[i][j];
+            }
+        }
+        d
+    }
+}
+
+/// Errors of the stability analysis.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StabilityError {
+    /// Kernel and lattice dimensions differ.
+    #[error("the {lattice} lattice is {lattice_dim}D but the kernel was built for {kernel_dim}D")]
+    DimensionMismatch {
+        lattice: String,
+        lattice_dim: usize,
+        kernel_dim: usize,
+    },
+    /// A spacing that is not finite and positive.
+    #[error("spacing {spacing} is out of range (expected a finite number > 0)")]
+    BadSpacing { spacing: f64 },
+    /// A wavevector with the wrong number of components or a non-finite one.
+    #[error("wavevector {k:?} is invalid for a {dim}D lattice (expected {dim} finite components)")]
+    BadWavevector { k: Vec<f64>, dim: usize },
+    /// faer's eigen-solver did not converge.
+    #[error("the eigen-solver did not converge")]
+    NoConvergence,
+}
+
+impl From<faer::linalg::evd::EvdError> for StabilityError {
+    fn from(_: faer::linalg::evd::EvdError) -> Self {
+        StabilityError::NoConvergence
+    }
+}
+
+/// SPH on one lattice at one spacing: the lattice sums that `D(k)` needs, precomputed.
+#[derive(Clone, Debug)]
+pub struct LatticeDispersion {
+    dim: usize,
+    spacing: f64,
+    mass: f64,
+    rho0: f64,
+    /// Half of the neighbour shell (one of each ±R), farthest first so that the small terms are
+    /// summed before the large ones.
+    half: Vec<PairTerm>,
+}
+
+impl LatticeDispersion {
+    /// Precomputes the lattice sums for `kernel` on `lattice` at spacing `q = Δx/h`.
+    pub fn new(kernel: &Kernel, lattice: &Lattice, spacing: f64) -> Result<Self, StabilityError> {
+        if lattice.dim() != kernel.dim() {
+            return Err(StabilityError::DimensionMismatch {
+                lattice: lattice.name().to_string(),
+                lattice_dim: lattice.dim(),
+                kernel_dim: kernel.dim(),
+            });
+        }
+        if !(spacing.is_finite() && spacing > 0.0) {
+            return Err(StabilityError::BadSpacing { spacing });
+        }
+        let dim = lattice.dim();
+        let mut shell = lattice.half_shell(kernel.support() / spacing);
+        shell.sort_by(|a, b| norm(b).total_cmp(&norm(a)));
+        let mut wsum = 0.0;
+        let half: Vec<PairTerm> = shell
+            .into_iter()
+            .map(|r| {
+                let x = r.map(|c| c * spacing);
+                let dist = norm(&x);
+                let v = kernel.radial(dist, 1.0);
+                wsum += 2.0 * v.w;
+                let n = x.map(|c| c / dist);
+                let mut hess = [[0.0; 3]; 3];
+                for i in 0..dim {
+                    for j in 0..dim {
+                        let nn = n[i] * n[j];
+                        let id = if i == j { 1.0 } else { 0.0 };
+                        hess[i][j] = v.d2w * nn + v.dw / dist * (id - nn);
+                    }
+                }
+                PairTerm {
+                    r,
+                    grad: n.map(|c| c * v.dw),
+                    hess,
+                }
+            })
+            .collect();
+        let mass = spacing.powi(dim as i32);
+        let rho0 = mass * (wsum + kernel.w0());
+        Ok(LatticeDispersion {
+            dim,
+            spacing,
+            mass,
+            rho0,
+            half,
+        })
+    }
+
+    /// Dimension.
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// Spacing q = Δx/h.
+    pub fn spacing(&self) -> f64 {
+        self.spacing
+    }
+
+    /// Particle mass `m = Δx^d`.
+    pub fn mass(&self) -> f64 {
+        self.mass
+    }
+
+    /// Equilibrium summation density `ρ0 = m Σ_R W(|R|)`, self term included.
+    pub fn rho0(&self) -> f64 {
+        self.rho0
+    }
+
+    /// Number of neighbours inside the support (both of each ±R pair).
+    pub fn neighbours(&self) -> usize {
+        2 * self.half.len()
+    }
+
+    /// `M₁(k)` and `M₂(k)` at the wavevector `k` (units of 1/Δx, Cartesian).
+    pub fn modal(&self, k: &Vec3) -> Modal {
+        let mut g = [0.0; 3];
+        let mut h = [[0.0; 3]; 3];
+        let d = self.dim;
+        for t in &self.half {
+            let phase = dot(k, &t.r);
+            let sn = phase.sin();
+            let s2 = (0.5 * phase).sin().powi(2);
+            for ((gi, hi), (ti, hti)) in g
+                .iter_mut()
+                .zip(&mut h)
+                .zip(t.grad.iter().zip(&t.hess))
+                .take(d)
+            {
+                *gi += sn * ti;
+                for (hij, tij) in hi.iter_mut().zip(hti).take(d) {
+                    *hij += s2 * tij;
+                }
+            }
+        }
+        // The half shell counts each ±R pair once: both sums double.
+        let mor = self.mass / self.rho0;
+        let mut m1 = [[0.0; 3]; 3];
+        let mut m2 = [[0.0; 3]; 3];
+        for i in 0..d {
+            for j in 0..d {
+                m1[i][j] = mor * mor * 4.0 * g[i] * g[j];
+                m2[i][j] = 8.0 * mor * h[i][j];
+            }
+        }
+        Modal { dim: d, m1, m2 }
+    }
+
+    /// The chain's `D(k)` parts as scalars: `ω² = (1 + 2s) a − s b` with
+    /// `a = (m/ρ0)² (2 Σ_{n≥1} W'(nΔx) sin nk)²` and `b = 8 (m/ρ0) Σ_{n≥1} W''(nΔx) sin²(nk/2)`.
+    /// Equal to [`Self::modal`] for d = 1, without the matrix bookkeeping (the map's hot path).
+    #[inline]
+    pub fn chain_modal(&self, k: f64) -> (f64, f64) {
+        let (mut g, mut h) = (0.0, 0.0);
+        for t in &self.half {
+            let phase = k * t.r[0];
+            g += phase.sin() * t.grad[0];
+            h += (0.5 * phase).sin().powi(2) * t.hess[0][0];
+        }
+        let mor = self.mass / self.rho0;
+        (4.0 * mor * mor * g * g, 8.0 * mor * h)
+    }
+}

@@ -1,0 +1,107 @@
+//! Eigen-solves of the dynamical matrix: faer's self-adjoint solver, and closed-form fast paths
+//! for d ≤ 3 (checked against faer in the tests), plus the classification of branches.
+
+use faer::{Mat, Side};
+
+use super::dispersion::{Modal, StabilityError, Sym3};
+use crate::lattice::{Vec3, dot, norm};
+
+/// Eigenvalues of the leading `dim × dim` block of a symmetric matrix, ascending, by faer.
+pub fn eigenvalues_faer(a: &Sym3, dim: usize) -> Result<Vec<f64>, StabilityError> {
+    let m = Mat::<f64>::from_fn(dim, dim, |i, j| a[i][j]);
+    Ok(m.self_adjoint_eigenvalues(Side::Lower)?)
+}
+
+/// Eigenvalues of the leading `dim × dim` block, ascending, in closed form (fast path).
+///
+/// 2 × 2: `(a+c)/2 ∓ hypot((a−c)/2, b)`. 3 × 3: the trigonometric solution of the
+/// characteristic cubic (Smith, Comm. ACM 4, 1961) with the shift `p = tr/3` and the scale
+/// `r = √(tr((A−pI)²)/6)`, which loses no more than a few ulps of `r` and is exact for diagonal
+/// input (the off-diagonal part is tested separately so that the common diagonal case costs
+/// nothing).
+pub fn eigenvalues_small(a: &Sym3, dim: usize) -> [f64; 3] {
+    match dim {
+        1 => [a[0][0], f64::NAN, f64::NAN],
+        2 => {
+            let mean = 0.5 * (a[0][0] + a[1][1]);
+            let rad = (0.5 * (a[0][0] - a[1][1])).hypot(a[0][1]);
+            [mean - rad, mean + rad, f64::NAN]
+        }
+        _ => {
+            let off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
+            if off == 0.0 {
+                let mut d = [a[0][0], a[1][1], a[2][2]];
+                d.sort_by(f64::total_cmp);
+                return d;
+            }
+            let p = (a[0][0] + a[1][1] + a[2][2]) / 3.0;
+            let b = [
+                [a[0][0] - p, a[0][1], a[0][2]],
+                [a[1][0], a[1][1] - p, a[1][2]],
+                [a[2][0], a[2][1], a[2][2] - p],
+            ];
+            let r =
+                ((b[0][0].powi(2) + b[1][1].powi(2) + b[2][2].powi(2) + 2.0 * off) / 6.0).sqrt();
+            let det = b[0][0] * (b[1][1] * b[2][2] - b[1][2] * b[2][1])
+                - b[0][1] * (b[1][0] * b[2][2] - b[1][2] * b[2][0])
+                + b[0][2] * (b[1][0] * b[2][1] - b[1][1] * b[2][0]);
+            let half = (det / (2.0 * r.powi(3))).clamp(-1.0, 1.0);
+            let phi = half.acos() / 3.0;
+            let tau3 = 2.0 * std::f64::consts::PI / 3.0;
+            let big = p + 2.0 * r * phi.cos();
+            let small = p + 2.0 * r * (phi + tau3).cos();
+            [small, 3.0 * p - big - small, big]
+        }
+    }
+}
+
+/// Which branches of `D(k)` to keep.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Branch {
+    /// Every branch.
+    All,
+    /// The branch whose polarisation is most nearly along k (pairing, sound).
+    Longitudinal,
+    /// The other branches (shear-like; zone-boundary instabilities of perfect lattices).
+    Transverse,
+}
+
+/// The smallest eigenvalue of `D` among the branches kept; `None` if no branch is kept (the
+/// transverse branch of a chain). The longitudinal branch is the eigenvector with the largest
+/// `|e·k̂|`.
+pub fn min_eigenvalue(d: &Sym3, dim: usize, k: &Vec3, branch: Branch) -> Option<f64> {
+    if branch == Branch::All || dim == 1 {
+        return match (branch, dim) {
+            (Branch::Transverse, 1) => None,
+            _ => Some(eigenvalues_small(d, dim)[0]),
+        };
+    }
+    let m = nalgebra::DMatrix::from_fn(dim, dim, |i, j| d[i][j]);
+    let eig = m.symmetric_eigen();
+    let kn = norm(k);
+    let along = |c: usize| {
+        let e: Vec3 = std::array::from_fn(|i| {
+            if i < dim {
+                eig.eigenvectors[(i, c)]
+            } else {
+                0.0
+            }
+        });
+        (dot(&e, k) / kn).abs()
+    };
+    let longitudinal = (0..dim).max_by(|&a, &b| along(a).total_cmp(&along(b)))?;
+    (0..dim)
+        .filter(|&c| (c == longitudinal) == (branch == Branch::Longitudinal))
+        .map(|c| eig.eigenvalues[c])
+        .min_by(f64::total_cmp)
+}
+
+/// `D(k)` eigenvalues ascending, by faer, for a modal decomposition at stress `s`.
+pub fn omega2(modal: &Modal, s: f64) -> Result<Vec<f64>, StabilityError> {
+    eigenvalues_faer(&modal.at_stress(s), modal.dim)
+}
+
+/// The semi-discrete growth rate `γ = √max(0, −ω²_min)` from the smallest eigenvalue.
+pub fn growth_rate(omega2_min: f64) -> f64 {
+    (-omega2_min).max(0.0).sqrt()
+}

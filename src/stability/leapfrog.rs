@@ -1,0 +1,50 @@
+//! The leapfrog (kick-drift-kick) integrator applied to one Bloch mode `Ü = −D U`.
+//!
+//! One step of size Δt maps `(U, V)` to
+//!
+//! ```text
+//! U' = (I − Δt²D/2) U + Δt V
+//! V' = −Δt D (I − Δt²D/4) U + (I − Δt²D/2) V
+//! ```
+//!
+//! (kick `V½ = V − ½Δt D U`, drift `U' = U + Δt V½`, kick `V' = V½ − ½Δt D U'`). The `2d × 2d`
+//! amplification matrix has, per eigenvalue `ω²` of `D`, the pair of eigenvalues `λ` with
+//! `λ² − 2(1 − ω²Δt²/2) λ + 1 = 0`: `|λ| = 1` when `0 ≤ ωΔt ≤ 2` (stable, limit `Δt = 2/ω`),
+//! and a real pair `λ > 1` otherwise, with `λ → e^{γΔt}` as Δt → 0 for `ω² = −γ² < 0`.
+
+use faer::Mat;
+
+use super::dispersion::{StabilityError, Sym3};
+
+/// The amplification matrix of one leapfrog step for `D` (leading `dim × dim` block).
+pub fn amplification_matrix(d: &Sym3, dim: usize, dt: f64) -> Mat<f64> {
+    let n = 2 * dim;
+    let d2 = |i: usize, j: usize| -> f64 { (0..dim).map(|l| d[i][l] * d[l][j]).sum() };
+    Mat::from_fn(n, n, |r, c| {
+        let (i, j) = (r % dim, c % dim);
+        let id = if i == j { 1.0 } else { 0.0 };
+        let a = id - 0.5 * dt * dt * d[i][j];
+        match (r < dim, c < dim) {
+            (true, true) | (false, false) => a,
+            (true, false) => dt * id,
+            (false, true) => -dt * (d[i][j] - 0.25 * dt * dt * d2(i, j)),
+        }
+    })
+}
+
+/// Moduli of the amplification matrix's eigenvalues (general eigen-solve by faer), descending.
+pub fn amplification_moduli(d: &Sym3, dim: usize, dt: f64) -> Result<Vec<f64>, StabilityError> {
+    let mut moduli: Vec<f64> = amplification_matrix(d, dim, dt)
+        .eigenvalues()?
+        .iter()
+        .map(|z| z.norm())
+        .collect();
+    moduli.sort_by(|a, b| b.total_cmp(a));
+    Ok(moduli)
+}
+
+/// The stable step limit `Δt = 2/ω` of a mode with eigenvalue `ω²`; `None` when `ω² ≤ 0` (a
+/// growing or neutral mode, unstable or marginal at every step).
+pub fn stable_dt(omega2: f64) -> Option<f64> {
+    (omega2 > 0.0).then(|| 2.0 / omega2.sqrt())
+}

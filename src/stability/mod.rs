@@ -1,0 +1,10 @@
+//! Linear (von Neumann) stability analysis of SPH on uniform lattices: the closed-form dynamical
+//! matrix, its eigen-solves, the leapfrog's amplification, k-sample sets, onset and maps.
+
+pub mod dispersion;
+pub mod eigen;
+pub mod ksamples;
+pub mod leapfrog;
+pub mod map;
+pub mod onset;
+pub mod symbolic;
