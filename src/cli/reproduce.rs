@@ -1,17 +1,28 @@
 //! `sphstab reproduce`: the main job, regenerating every figure and report of the toolkit.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::Serialize;
 
 use super::kernels::{summaries, table};
 use super::{CliError, to_json};
 use crate::io::{ensure_dir, write_atomic};
-use crate::plot::{kernels::KernelFigure, save};
+use crate::kernel::{Kernel, KernelName};
+use crate::lattice::LatticeName;
+use crate::plot::{kernels::KernelFigure, map::MapFigure, pairing::PairingFigure, save};
+use crate::stability::eigen::Branch;
+use crate::stability::map::MapSpec;
+use crate::stability::onset::onset_intervals;
+use crate::stability::pairing::pairing_chart;
 
 /// Regenerate every figure and report of the toolkit (the main job).
 ///
-/// Writes into DIR: kernels.png and kernels.svg (W, W', W'' of every kernel in 1D and the pair
-/// interaction |A_IJ| against separation), kernel_table.md and kernel_table.json (the constants
-/// of every kernel in 1D, 2D and 3D). Every file is written atomically.
+/// Writes into DIR: kernels.png/.svg and kernel_table.md/.json (every kernel's constants);
+/// map_chain.png/.svg and map_square.png/.svg (growth-rate maps of every kernel, with the CSVs
+/// under DIR/data/); pairing.png/.svg and pairing.csv (longitudinal growth under pressure
+/// against h/Δx on sc, bcc, fcc); onset.md/.json (the exact chain onset intervals). Every file
+/// is written atomically.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Output directory for figures and reports.
@@ -22,9 +33,29 @@ pub struct Args {
 /// Runs `sphstab reproduce`.
 pub fn run(a: &Args) -> Result<(), CliError> {
     ensure_dir(&a.out)?;
-    let mut written = save(&KernelFigure::one_d(), &a.out.join("kernels"))?;
+    ensure_dir(&a.out.join("data"))?;
+    let studies: [(&str, fn(&Path) -> Result<Vec<PathBuf>, CliError>); 5] = [
+        ("kernels", kernel_study),
+        ("chain map", chain_map),
+        ("square map", square_map),
+        ("pairing chart", pairing_study),
+        ("chain onset", onset_study),
+    ];
+    for (name, study) in studies {
+        let t = Instant::now();
+        let written = study(&a.out)?;
+        eprintln!("{name}: {:.2} s", t.elapsed().as_secs_f64());
+        for p in &written {
+            eprintln!("  wrote {}", p.display());
+        }
+    }
+    Ok(())
+}
+
+fn kernel_study(out: &Path) -> Result<Vec<PathBuf>, CliError> {
+    let mut written = save(&KernelFigure::one_d(), &out.join("kernels"))?;
     let rows = summaries(&[1, 2, 3]);
-    let md = a.out.join("kernel_table.md");
+    let md = out.join("kernel_table.md");
     write_atomic(
         &md,
         format!(
@@ -33,11 +64,113 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         )
         .as_bytes(),
     )?;
-    let json = a.out.join("kernel_table.json");
+    let json = out.join("kernel_table.json");
     write_atomic(&json, (to_json(&rows) + "\n").as_bytes())?;
     written.extend([md, json]);
-    for p in &written {
-        eprintln!("wrote {}", p.display());
+    Ok(written)
+}
+
+fn sweep(from: f64, to: f64, n: usize) -> Vec<f64> {
+    super::args::Sweep { from, to, n }.values()
+}
+
+/// A map study: the map, its CSV under data/ and its figure.
+fn map_study(out: &Path, name: &str, spec: &MapSpec) -> Result<Vec<PathBuf>, CliError> {
+    let cells = super::map::compute(spec)?;
+    let csv = out.join("data").join(format!("{name}.csv"));
+    write_atomic(&csv, super::map::csv(spec, &cells).as_bytes())?;
+    let mut written = save(&MapFigure::new(spec, &cells), &out.join(name))?;
+    written.push(csv);
+    Ok(written)
+}
+
+fn chain_map(out: &Path) -> Result<Vec<PathBuf>, CliError> {
+    let spec = MapSpec {
+        kernels: KernelName::ALL.to_vec(),
+        lattice: LatticeName::Chain,
+        spacings: sweep(0.2, 2.6, 241),
+        stresses: sweep(-0.5, 0.5, 201),
+        k_samples: 256,
+        branch: Branch::All,
+    };
+    map_study(out, "map_chain", &spec)
+}
+
+fn square_map(out: &Path) -> Result<Vec<PathBuf>, CliError> {
+    let spec = MapSpec {
+        kernels: KernelName::ALL.to_vec(),
+        lattice: LatticeName::Square,
+        spacings: sweep(0.4, 1.6, 61),
+        stresses: sweep(-0.3, 0.3, 61),
+        k_samples: 24,
+        branch: Branch::All,
+    };
+    map_study(out, "map_square", &spec)
+}
+
+/// The pressure of the pairing chart: s = −1 is an isothermal gas, p = c²ρ.
+const PAIRING_STRESS: f64 = -1.0;
+
+fn pairing_study(out: &Path) -> Result<Vec<PathBuf>, CliError> {
+    let ratios = sweep(1.0, 3.0, 41);
+    let pts = pairing_chart(&KernelName::ALL, &ratios, PAIRING_STRESS)
+        .map_err(|e| CliError::BadInput(e.to_string()))?;
+    let mut csv = String::from("lattice,kernel,h_over_dx,growth_rate\n");
+    for p in &pts {
+        csv += &format!(
+            "{},{},{},{}\n",
+            p.lattice, p.kernel, p.h_over_dx, p.growth_rate
+        );
     }
-    Ok(())
+    let path = out.join("pairing.csv");
+    write_atomic(&path, csv.as_bytes())?;
+    let mut written = save(
+        &PairingFigure::new(&pts, PAIRING_STRESS),
+        &out.join("pairing"),
+    )?;
+    written.push(path);
+    Ok(written)
+}
+
+#[derive(Serialize)]
+struct OnsetRow {
+    kernel: String,
+    range: [f64; 2],
+    tension: Vec<String>,
+    compression: Vec<String>,
+}
+
+fn onset_study(out: &Path) -> Result<Vec<PathBuf>, CliError> {
+    let rows: Vec<OnsetRow> = KernelName::ALL
+        .iter()
+        .filter(|&&k| k != KernelName::Gaussian)
+        .map(|&name| {
+            let k = Kernel::new(name, 1).expect("1D");
+            let iv = onset_intervals(&k, 0.25, k.support());
+            let show = |v: &[(crate::poly::RealPoint, crate::poly::RealPoint)]| {
+                v.iter().map(|(a, b)| format!("({a}, {b})")).collect()
+            };
+            OnsetRow {
+                kernel: name.to_string(),
+                range: [0.25, k.support()],
+                tension: show(&iv.tension),
+                compression: show(&iv.compression),
+            }
+        })
+        .collect();
+    let mut md = String::from(
+        "# Chain onset under infinitesimal stress\n\nGenerated by `sphstab reproduce`. Spacings q = Δx/h in (1/4, support) at which the zone-boundary mode k = π grows under an infinitesimal tension or compression: s · Σ_{n odd} W''(nq) > 0, ends found by exact root isolation.\n\n| kernel | tension unstable | compression unstable |\n|---|---|---|\n",
+    );
+    for r in &rows {
+        md += &format!(
+            "| {} | {} | {} |\n",
+            r.kernel,
+            r.tension.join(" ∪ "),
+            r.compression.join(" ∪ ")
+        );
+    }
+    let (p_md, p_json) = (out.join("onset.md"), out.join("onset.json"));
+    write_atomic(&p_md, md.as_bytes())?;
+    write_atomic(&p_json, (to_json(&rows) + "\n").as_bytes())?;
+    Ok(vec![p_md, p_json])
 }

@@ -5,6 +5,7 @@
 
 pub mod kernels;
 pub mod map;
+pub mod pairing;
 
 use std::path::{Path, PathBuf};
 use std::sync::Once;

@@ -14,7 +14,8 @@ pub fn eigenvalues_faer(a: &Sym3, dim: usize) -> Result<Vec<f64>, StabilityError
 
 /// Eigenvalues of the leading `dim × dim` block, ascending, in closed form (fast path).
 ///
-/// 2 × 2: `(a+c)/2 ∓ hypot((a−c)/2, b)`. 3 × 3: the trigonometric solution of the
+/// 2 × 2: `(a+c)/2 ± hypot((a−c)/2, b)` for the root of larger magnitude and `det/that` for
+/// the other, free of cancellation (a rank-one D(k) at zero stress gets an exact-looking zero). 3 × 3: the trigonometric solution of the
 /// characteristic cubic (Smith, Comm. ACM 4, 1961) with the shift `p = tr/3` and the scale
 /// `r = √(tr((A−pI)²)/6)`, which loses no more than a few ulps of `r` and is exact for diagonal
 /// input (the off-diagonal part is tested separately so that the common diagonal case costs
@@ -23,9 +24,18 @@ pub fn eigenvalues_small(a: &Sym3, dim: usize) -> [f64; 3] {
     match dim {
         1 => [a[0][0], f64::NAN, f64::NAN],
         2 => {
+            // The root of larger magnitude has no cancellation; the other is det/that root.
             let mean = 0.5 * (a[0][0] + a[1][1]);
             let rad = (0.5 * (a[0][0] - a[1][1])).hypot(a[0][1]);
-            [mean - rad, mean + rad, f64::NAN]
+            let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+            if mean >= 0.0 {
+                let big = mean + rad;
+                let small = if big == 0.0 { 0.0 } else { det / big };
+                [small, big, f64::NAN]
+            } else {
+                let small = mean - rad;
+                [small, det / small, f64::NAN]
+            }
         }
         _ => {
             let off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];

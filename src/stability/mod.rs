@@ -7,4 +7,5 @@ pub mod ksamples;
 pub mod leapfrog;
 pub mod map;
 pub mod onset;
+pub mod pairing;
 pub mod symbolic;

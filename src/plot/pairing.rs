@@ -1,0 +1,113 @@
+//! The pairing chart: longitudinal growth rate under pressure against h/Δx, one panel per cubic
+//! lattice, one curve per kernel.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::{Figure, PlotError, draw_err, font, kernel_colour, tick};
+use crate::kernel::KernelName;
+use crate::stability::pairing::{LATTICES, PairingPoint};
+
+/// The pairing chart of computed points at stress `stress`.
+pub struct PairingFigure<'a> {
+    points: &'a [PairingPoint],
+    stress: f64,
+}
+
+impl<'a> PairingFigure<'a> {
+    /// The figure.
+    pub fn new(points: &'a [PairingPoint], stress: f64) -> Self {
+        PairingFigure { points, stress }
+    }
+}
+
+impl Figure for PairingFigure<'_> {
+    fn name(&self) -> &str {
+        "pairing chart"
+    }
+
+    fn size(&self) -> (u32, u32) {
+        (1500, 520)
+    }
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        s: f64,
+    ) -> Result<(), PlotError> {
+        let e = draw_err(self.name());
+        root.fill(&WHITE).map_err(&e)?;
+        let title = format!(
+            "pairing: longitudinal growth rate γ [c/h] under pressure, s = {} (lines [100], [110], [111])",
+            self.stress
+        );
+        let root = root.titled(&title, font(17.0, s)).map_err(&e)?;
+        let panels = root.split_evenly((1, LATTICES.len()));
+        let (x0, x1) = self
+            .points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(p.h_over_dx), b.max(p.h_over_dx))
+            });
+        let ymax = self
+            .points
+            .iter()
+            .map(|p| p.growth_rate)
+            .fold(0.1, f64::max)
+            * 1.08;
+        for (n, (lattice, area)) in LATTICES.iter().zip(&panels).enumerate() {
+            let mut chart = ChartBuilder::on(area)
+                .caption(lattice.as_str(), font(16.0, s))
+                .margin((10.0 * s) as i32)
+                .x_label_area_size((40.0 * s) as i32)
+                .y_label_area_size((52.0 * s) as i32)
+                .build_cartesian_2d(x0..x1, 0.0..ymax)
+                .map_err(&e)?;
+            chart
+                .configure_mesh()
+                .x_desc("neighbour number h/Δx")
+                .y_desc("γ [c/h]")
+                .y_label_formatter(&|v| tick(*v))
+                .label_style(font(12.0, s))
+                .axis_desc_style(font(13.0, s))
+                .light_line_style(WHITE.mix(0.0))
+                .draw()
+                .map_err(&e)?;
+            for k in KernelName::ALL {
+                let pts: Vec<(f64, f64)> = self
+                    .points
+                    .iter()
+                    .filter(|p| p.lattice == *lattice && p.kernel == k)
+                    .map(|p| (p.h_over_dx, p.growth_rate))
+                    .collect();
+                if pts.is_empty() {
+                    continue;
+                }
+                let c = kernel_colour(k);
+                let series = chart
+                    .draw_series(LineSeries::new(pts, c.stroke_width((2.0 * s) as u32)))
+                    .map_err(&e)?;
+                if n == 0 {
+                    series.label(k.as_str()).legend(move |(x, y)| {
+                        PathElement::new(
+                            vec![(x, y), (x + (20.0 * s) as i32, y)],
+                            c.stroke_width((3.0 * s) as u32),
+                        )
+                    });
+                }
+            }
+            if n == 0 {
+                chart
+                    .configure_series_labels()
+                    .position(SeriesLabelPosition::UpperLeft)
+                    .label_font(font(11.0, s))
+                    .legend_area_size((26.0 * s) as i32)
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(BLACK.mix(0.5))
+                    .draw()
+                    .map_err(&e)?;
+            }
+        }
+        Ok(())
+    }
+}
