@@ -30,11 +30,14 @@ pub struct Args {
     pub out: PathBuf,
 }
 
+/// A study: writes its figures and reports into the output directory, returns the paths.
+type Study = fn(&Path) -> Result<Vec<PathBuf>, CliError>;
+
 /// Runs `sphstab reproduce`.
 pub fn run(a: &Args) -> Result<(), CliError> {
     ensure_dir(&a.out)?;
     ensure_dir(&a.out.join("data"))?;
-    let studies: [(&str, fn(&Path) -> Result<Vec<PathBuf>, CliError>); 5] = [
+    let studies: [(&str, Study); 5] = [
         ("kernels", kernel_study),
         ("chain map", chain_map),
         ("square map", square_map),
