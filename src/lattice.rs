@@ -148,6 +148,14 @@ impl Lattice {
     /// Every lattice vector `R ≠ 0` with `|R| < radius` (units of Δx), one of each pair `±R`
     /// (the one whose first non-zero integer coordinate is positive), in a deterministic order.
     pub fn half_shell(&self, radius: f64) -> Vec<Vec3> {
+        self.half_shell_indexed(radius)
+            .into_iter()
+            .map(|p| p.r)
+            .collect()
+    }
+
+    /// [`Self::half_shell`] with the integer coordinates `n` of each `R = Σ nᵢ aᵢ`.
+    pub fn half_shell_indexed(&self, radius: f64) -> Vec<ShellPoint> {
         let d = self.dim();
         // |n_i| = |b_i · R| / 2π ≤ |b_i| |R| / 2π bounds the integer coordinates.
         let bound: Vec<i64> = self
@@ -162,17 +170,28 @@ impl Lattice {
                 return;
             }
             let mut r = [0.0; 3];
-            for (ni, a) in n.iter().zip(&self.primitive) {
+            let mut idx = [0i32; 3];
+            for (i, (ni, a)) in n.iter().zip(&self.primitive).enumerate() {
+                idx[i] = *ni as i32;
                 for c in 0..3 {
                     r[c] += *ni as f64 * a[c];
                 }
             }
             if norm(&r) < radius {
-                out.push(r);
+                out.push(ShellPoint { n: idx, r });
             }
         });
         out
     }
+}
+
+/// A lattice vector with its integer coordinates in the primitive basis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShellPoint {
+    /// Integer coordinates (trailing zeros below dimension 3).
+    pub n: [i32; 3],
+    /// The vector (units of Δx).
+    pub r: Vec3,
 }
 
 /// Visits every integer vector with `|n_i| ≤ bound_i`.

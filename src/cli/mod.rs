@@ -3,6 +3,7 @@
 //! while producing output (exit code 1).
 
 pub mod args;
+pub mod bench;
 pub mod dispersion;
 pub mod kernel;
 pub mod kernels;
@@ -40,6 +41,8 @@ pub enum Command {
     Map(map::Args),
     /// Regenerate every figure and report of the toolkit (the main job).
     Reproduce(reproduce::Args),
+    /// Time the hot paths (medians, evaluations per second, ratios).
+    Bench(bench::Args),
 }
 
 /// A failure of a subcommand.
@@ -81,6 +84,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Onset(a) => onset::run(&a),
         Command::Map(a) => map::run(&a),
         Command::Reproduce(a) => reproduce::run(&a),
+        Command::Bench(a) => bench::run(&a),
     }
 }
 

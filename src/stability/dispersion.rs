@@ -53,8 +53,8 @@ pub type Sym3 = [[f64; 3]; 3];
 /// Hessian there (physical units, h = 1).
 #[derive(Clone, Copy, Debug)]
 struct PairTerm {
-    /// `R` in units of Δx (for the phase `k·R`).
-    r: Vec3,
+    /// Integer coordinates of `R` in the primitive basis (for the phase `k·R = Σ nᵢ k·aᵢ`).
+    n: [i32; 3],
     /// `∇W(R)`.
     grad: Vec3,
     /// `∇∇W(R)`.
@@ -122,6 +122,10 @@ pub struct LatticeDispersion {
     /// Half of the neighbour shell (one of each ±R), farthest first so that the small terms are
     /// summed before the large ones.
     half: Vec<PairTerm>,
+    /// Primitive vectors (units of Δx).
+    primitive: Vec<Vec3>,
+    /// Largest |nᵢ| in the shell.
+    max_n: usize,
 }
 
 impl LatticeDispersion {
@@ -138,13 +142,19 @@ impl LatticeDispersion {
             return Err(StabilityError::BadSpacing { spacing });
         }
         let dim = lattice.dim();
-        let mut shell = lattice.half_shell(kernel.support() / spacing);
-        shell.sort_by(|a, b| norm(b).total_cmp(&norm(a)));
+        let mut shell = lattice.half_shell_indexed(kernel.support() / spacing);
+        shell.sort_by(|a, b| norm(&b.r).total_cmp(&norm(&a.r)));
+        let max_n = shell
+            .iter()
+            .flat_map(|p| p.n)
+            .map(|x| x.unsigned_abs() as usize)
+            .max()
+            .unwrap_or(0);
         let mut wsum = 0.0;
         let half: Vec<PairTerm> = shell
             .into_iter()
-            .map(|r| {
-                let x = r.map(|c| c * spacing);
+            .map(|p| {
+                let x = p.r.map(|c| c * spacing);
                 let dist = norm(&x);
                 let v = kernel.radial(dist, 1.0);
                 wsum += 2.0 * v.w;
@@ -158,7 +168,7 @@ impl LatticeDispersion {
                     }
                 }
                 PairTerm {
-                    r,
+                    n: p.n,
                     grad: n.map(|c| c * v.dw),
                     hess,
                 }
@@ -172,6 +182,8 @@ impl LatticeDispersion {
             mass,
             rho0,
             half,
+            primitive: lattice.primitive().to_vec(),
+            max_n,
         })
     }
 
@@ -200,15 +212,41 @@ impl LatticeDispersion {
         2 * self.half.len()
     }
 
+    /// `(sin φ, sin²(φ/2))` for the phase `φ = k·R` of every half-shell term, from the
+    /// half-angle exponentials `e^{iφ/2} = Π_i (e^{i k·aᵢ/2})^{nᵢ}`: one `sin_cos` per primitive
+    /// vector and then only complex products, with `sin φ = 2 sin(φ/2) cos(φ/2)` and the
+    /// cancellation-free `sin²(φ/2)` (never `1 − cos φ`).
+    fn phases(&self, k: &Vec3, out: &mut Vec<(f64, f64)>) {
+        let width = 2 * self.max_n + 1;
+        let mut table = vec![(1.0, 0.0); self.dim * width];
+        for (i, a) in self.primitive.iter().enumerate() {
+            let (s, c) = (0.5 * dot(k, a)).sin_cos();
+            let row = &mut table[i * width..(i + 1) * width];
+            for n in 1..=self.max_n {
+                let (re, im) = row[self.max_n + n - 1];
+                row[self.max_n + n] = (re * c - im * s, re * s + im * c);
+                row[self.max_n - n] = (row[self.max_n + n].0, -row[self.max_n + n].1);
+            }
+        }
+        out.clear();
+        out.extend(self.half.iter().map(|t| {
+            let (mut re, mut im) = (1.0, 0.0);
+            for i in 0..self.dim {
+                let (a, b) = table[i * width + (t.n[i] + self.max_n as i32) as usize];
+                (re, im) = (re * a - im * b, re * b + im * a);
+            }
+            (2.0 * im * re, im * im)
+        }));
+    }
+
     /// `M₁(k)` and `M₂(k)` at the wavevector `k` (units of 1/Δx, Cartesian).
     pub fn modal(&self, k: &Vec3) -> Modal {
         let mut g = [0.0; 3];
         let mut h = [[0.0; 3]; 3];
         let d = self.dim;
-        for t in &self.half {
-            let phase = dot(k, &t.r);
-            let sn = phase.sin();
-            let s2 = (0.5 * phase).sin().powi(2);
+        let mut ph = Vec::with_capacity(self.half.len());
+        self.phases(k, &mut ph);
+        for (t, &(sn, s2)) in self.half.iter().zip(&ph) {
             for ((gi, hi), (ti, hti)) in g
                 .iter_mut()
                 .zip(&mut h)
@@ -237,13 +275,13 @@ impl LatticeDispersion {
     /// The chain's `D(k)` parts as scalars: `ω² = (1 + 2s) a − s b` with
     /// `a = (m/ρ0)² (2 Σ_{n≥1} W'(nΔx) sin nk)²` and `b = 8 (m/ρ0) Σ_{n≥1} W''(nΔx) sin²(nk/2)`.
     /// Equal to [`Self::modal`] for d = 1, without the matrix bookkeeping (the map's hot path).
-    #[inline]
     pub fn chain_modal(&self, k: f64) -> (f64, f64) {
+        let mut ph = Vec::with_capacity(self.half.len());
+        self.phases(&[k, 0.0, 0.0], &mut ph);
         let (mut g, mut h) = (0.0, 0.0);
-        for t in &self.half {
-            let phase = k * t.r[0];
-            g += phase.sin() * t.grad[0];
-            h += (0.5 * phase).sin().powi(2) * t.hess[0][0];
+        for (t, &(sn, s2)) in self.half.iter().zip(&ph) {
+            g += sn * t.grad[0];
+            h += s2 * t.hess[0][0];
         }
         let mor = self.mass / self.rho0;
         (4.0 * mor * mor * g * g, 8.0 * mor * h)

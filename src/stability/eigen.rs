@@ -24,18 +24,8 @@ pub fn eigenvalues_small(a: &Sym3, dim: usize) -> [f64; 3] {
     match dim {
         1 => [a[0][0], f64::NAN, f64::NAN],
         2 => {
-            // The root of larger magnitude has no cancellation; the other is det/that root.
-            let mean = 0.5 * (a[0][0] + a[1][1]);
-            let rad = (0.5 * (a[0][0] - a[1][1])).hypot(a[0][1]);
-            let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
-            if mean >= 0.0 {
-                let big = mean + rad;
-                let small = if big == 0.0 { 0.0 } else { det / big };
-                [small, big, f64::NAN]
-            } else {
-                let small = mean - rad;
-                [small, det / small, f64::NAN]
-            }
+            let (small, big) = eigenvalues_2x2(a[0][0], a[0][1], a[1][1]);
+            [small, big, f64::NAN]
         }
         _ => {
             let off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
@@ -63,6 +53,32 @@ pub fn eigenvalues_small(a: &Sym3, dim: usize) -> [f64; 3] {
             [small, 3.0 * p - big - small, big]
         }
     }
+}
+
+/// Eigenvalues `(small, big)` of the symmetric `[[a, b], [b, c]]`: the root of larger
+/// magnitude from `(a+c)/2 ± √(((a−c)/2)² + b²)`, which has no cancellation, and the other as
+/// `det / that root`. (`√(x² + y²)` rather than `hypot`: entries of D(k) are bounded by
+/// ~10⁶ c²/h² for any admissible spacing, far from overflow, and the map's inner loop
+/// vectorises.)
+#[inline]
+pub fn eigenvalues_2x2(a: f64, b: f64, c: f64) -> (f64, f64) {
+    let mean = 0.5 * (a + c);
+    let half = 0.5 * (a - c);
+    let rad = (half * half + b * b).sqrt();
+    let det = a * c - b * b;
+    if mean >= 0.0 {
+        let big = mean + rad;
+        (if big == 0.0 { 0.0 } else { det / big }, big)
+    } else {
+        let small = mean - rad;
+        (small, det / small)
+    }
+}
+
+/// The smaller eigenvalue of `[[a, b], [b, c]]` ([`eigenvalues_2x2`]).
+#[inline]
+pub fn min_eigenvalue_2x2(a: f64, b: f64, c: f64) -> f64 {
+    eigenvalues_2x2(a, b, c).0
 }
 
 /// Which branches of `D(k)` to keep.

@@ -5,7 +5,7 @@
 use rayon::prelude::*;
 
 use super::dispersion::{LatticeDispersion, StabilityError};
-use super::eigen::{Branch, growth_rate, min_eigenvalue};
+use super::eigen::{Branch, growth_rate, min_eigenvalue, min_eigenvalue_2x2};
 use super::ksamples::k_samples;
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{Lattice, LatticeName, Vec3};
@@ -54,20 +54,38 @@ fn row(
 ) -> Result<Vec<MapCell>, StabilityError> {
     let disp = LatticeDispersion::new(kernel, lattice, q)?;
     let mut best = vec![(f64::INFINITY, [0.0; 3]); spec.stresses.len()];
-    let chain = lattice.dim() == 1;
-    for k in ks {
-        if chain {
-            if spec.branch == Branch::Transverse {
-                break;
+    if lattice.dim() == 1 {
+        if spec.branch != Branch::Transverse {
+            let lines: Vec<(f64, f64)> = ks
+                .iter()
+                .map(|k| {
+                    let (a, b) = disp.chain_modal(k[0]);
+                    (a, 2.0 * a - b)
+                })
+                .collect();
+            for (cell, (w2, i)) in best.iter_mut().zip(lower_envelope(&lines, &spec.stresses)) {
+                *cell = (w2, ks[i]);
             }
-            let (a, b) = disp.chain_modal(k[0]);
-            for (cell, &s) in best.iter_mut().zip(&spec.stresses) {
-                let w2 = a + s * (2.0 * a - b);
+        }
+    } else if lattice.dim() == 2 && spec.branch == Branch::All {
+        // D(s) = M₁ + s (2M₁ − M₂): its three entries are linear in s, and the smaller
+        // eigenvalue has the closed form of `eigenvalues_small`, vectorised over the stresses.
+        let mut lam = vec![0.0; spec.stresses.len()];
+        for k in ks {
+            let m = disp.modal(k);
+            let entry = |i: usize, j: usize| (m.m1[i][j], 2.0 * m.m1[i][j] - m.m2[i][j]);
+            let ((a0, a1), (b0, b1), (c0, c1)) = (entry(0, 0), entry(0, 1), entry(1, 1));
+            for (l, &s) in lam.iter_mut().zip(&spec.stresses) {
+                *l = min_eigenvalue_2x2(a0 + s * a1, b0 + s * b1, c0 + s * c1);
+            }
+            for (cell, &w2) in best.iter_mut().zip(&lam) {
                 if w2 < cell.0 {
                     *cell = (w2, *k);
                 }
             }
-        } else {
+        }
+    } else {
+        for k in ks {
             let modal = disp.modal(k);
             for (cell, &s) in best.iter_mut().zip(&spec.stresses) {
                 let d = modal.at_stress(s);
@@ -91,6 +109,55 @@ fn row(
             k,
         })
         .collect())
+}
+
+/// For lines `yᵢ(s) = aᵢ + s cᵢ` (`lines[i] = (aᵢ, cᵢ)`), the minimum over i at each `s` and
+/// the minimising line: the lower envelope of the lines (convex-hull trick), built in
+/// O(n log n) and walked once over the sorted stresses, instead of O(n·m) evaluations.
+///
+/// On the chain `ω²(k, s) = a(k) + s (2a(k) − b(k))` is such a line for every k, so the
+/// minimum over the k-samples is exactly this envelope. Each returned value is computed as
+/// `aᵢ + s cᵢ` like a direct evaluation; only lines whose envelope interval is narrower than the
+/// round-off of the intersection test can be missed, which changes the minimum by round-off.
+pub fn lower_envelope(lines: &[(f64, f64)], stresses: &[f64]) -> Vec<(f64, usize)> {
+    let mut order: Vec<usize> = (0..lines.len()).collect();
+    // Slopes descending (the envelope's line at s → −∞ first), then intercepts ascending.
+    order.sort_by(|&i, &j| {
+        lines[j]
+            .1
+            .total_cmp(&lines[i].1)
+            .then(lines[i].0.total_cmp(&lines[j].0))
+            .then(i.cmp(&j))
+    });
+    order.dedup_by(|j, i| lines[*i].1 == lines[*j].1);
+    let mut hull: Vec<usize> = Vec::with_capacity(order.len());
+    for &l in &order {
+        while let [.., l1, l2] = hull[..] {
+            let ((a1, c1), (a2, c2), (a3, c3)) = (lines[l1], lines[l2], lines[l]);
+            // l2 is never strictly lowest if l3 crosses l1 no later than l2 does.
+            if (a3 - a1) * (c1 - c2) <= (a2 - a1) * (c1 - c3) {
+                hull.pop();
+            } else {
+                break;
+            }
+        }
+        hull.push(l);
+    }
+    let y = |i: usize, s: f64| lines[i].0 + s * lines[i].1;
+    let mut by_stress: Vec<usize> = (0..stresses.len()).collect();
+    by_stress.sort_by(|&i, &j| stresses[i].total_cmp(&stresses[j]));
+    let mut out = vec![(f64::INFINITY, 0); stresses.len()];
+    let mut p = 0;
+    for j in by_stress {
+        let s = stresses[j];
+        while p + 1 < hull.len() && y(hull[p + 1], s) <= y(hull[p], s) {
+            p += 1;
+        }
+        if let Some(&i) = hull.get(p) {
+            out[j] = (y(i, s), i);
+        }
+    }
+    out
 }
 
 /// Computes the map, kernel-major, then spacing, then stress (a deterministic order whatever
@@ -128,4 +195,49 @@ pub fn mode_evaluations(spec: &MapSpec) -> usize {
         * spec.spacings.len()
         * spec.stresses.len()
         * spec.kernels.len()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::lower_envelope;
+
+    /// A deterministic pseudo-random sequence in [−1, 1) (splitmix64), so the test needs no
+    /// dependency and always sees the same lines.
+    fn uniform(state: &mut u64) -> f64 {
+        *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = *state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+
+    #[test]
+    fn lower_envelope_equals_the_brute_force_minimum() {
+        let mut st = 7;
+        for trial in 0..200 {
+            let n = 1 + trial % 60;
+            let lines: Vec<(f64, f64)> = (0..n)
+                .map(|i| {
+                    // Some repeated slopes and intercepts, as at symmetric k.
+                    let c = if i % 7 == 3 { 0.5 } else { uniform(&mut st) };
+                    (uniform(&mut st).abs(), c)
+                })
+                .collect();
+            let stresses: Vec<f64> = (0..37).map(|_| 3.0 * uniform(&mut st)).collect();
+            for ((v, i), &s) in lower_envelope(&lines, &stresses).iter().zip(&stresses) {
+                let brute = lines
+                    .iter()
+                    .map(|(a, c)| a + s * c)
+                    .fold(f64::INFINITY, f64::min);
+                // Values are O(1): a missed sliver of the envelope changes the minimum by at
+                // most the round-off of the intersection test, a few ulps.
+                assert!(
+                    (v - brute).abs() <= 1e-14,
+                    "trial {trial}, s = {s}: {v} vs {brute}"
+                );
+                let (a, c) = lines[*i];
+                assert_eq!(*v, a + s * c, "the value is the returned line's");
+            }
+        }
+    }
 }
