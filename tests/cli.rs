@@ -68,6 +68,164 @@ fn bad_input_gives_one_line_naming_the_value_and_exit_code_2() {
         (&["kernels", "--dim", "7"], "7", "1..=3"),
         (&["kernels", "--format", "xml"], "xml", "json"),
         (&["no-such-command"], "no-such-command", ""),
+        (
+            &[
+                "dispersion",
+                "--kernel",
+                "cubic-spline",
+                "--lattice",
+                "foo",
+                "--spacing",
+                "1",
+                "--k",
+                "1",
+            ],
+            "foo",
+            "fcc",
+        ),
+        (
+            &[
+                "dispersion",
+                "--kernel",
+                "cubic-spline",
+                "--spacing",
+                "0",
+                "--k",
+                "1",
+            ],
+            "0",
+            "> 0",
+        ),
+        (
+            &[
+                "dispersion",
+                "--kernel",
+                "cubic-spline",
+                "--spacing",
+                "-1",
+                "--k",
+                "1",
+            ],
+            "-1",
+            "> 0",
+        ),
+        (
+            &[
+                "dispersion",
+                "--kernel",
+                "cubic-spline",
+                "--spacing",
+                "1",
+                "--stress",
+                "nan",
+                "--k",
+                "1",
+            ],
+            "nan",
+            "finite",
+        ),
+        (
+            &[
+                "dispersion",
+                "--kernel",
+                "cubic-spline",
+                "--spacing",
+                "1",
+                "--k",
+                "1,2",
+            ],
+            "1,2",
+            "needs 1",
+        ),
+        (
+            &[
+                "dispersion",
+                "--kernel",
+                "cubic-spline",
+                "--spacing",
+                "1",
+                "--k",
+                "1",
+                "--dt",
+                "0",
+            ],
+            "0",
+            "> 0",
+        ),
+        (
+            &[
+                "dispersion",
+                "--kernel",
+                "gaussian",
+                "--spacing",
+                "1",
+                "--symbolic",
+            ],
+            "gaussian",
+            "polynomial",
+        ),
+        (
+            &[
+                "map",
+                "--kernel",
+                "cubic-spline",
+                "--lattice",
+                "chain",
+                "--spacing",
+                "1:0.5:3",
+                "--stress",
+                "0:0:1",
+                "--k-samples",
+                "4",
+                "--out",
+                "x.csv",
+            ],
+            "1:0.5:3",
+            "A <= B",
+        ),
+        (
+            &[
+                "map",
+                "--kernel",
+                "cubic-spline",
+                "--lattice",
+                "chain",
+                "--spacing",
+                "0.5:1:0",
+                "--stress",
+                "0:0:1",
+                "--k-samples",
+                "4",
+                "--out",
+                "x.csv",
+            ],
+            "0",
+            "1..=",
+        ),
+        (
+            &[
+                "map",
+                "--kernel",
+                "cubic-spline",
+                "--lattice",
+                "chain",
+                "--spacing",
+                "0.5:1:3",
+                "--stress",
+                "0:0:1",
+                "--k-samples",
+                "0",
+                "--out",
+                "x.csv",
+            ],
+            "0",
+            "1..=4096",
+        ),
+        (
+            &["onset", "--kernel", "gaussian"],
+            "gaussian",
+            "cubic-spline",
+        ),
     ];
     for (args, bad, valid) in cases {
         let o = sphstab(args);
@@ -247,4 +405,131 @@ fn reproduce_into_an_unwritable_place_fails_in_one_line() {
         "keep me",
         "existing file untouched"
     );
+}
+
+#[test]
+fn dispersion_json_matches_the_nearest_neighbour_closed_form() {
+    // Cubic spline, chain, q = 1: only the neighbours at ±Δx interact; W(0) = 2/3, W(1) = 1/6,
+    // so ρ0 = m(W(0) + 2W(1)) = 1 with m = 1, and W''(1) = (2/3)(3/2) = 1. At k = π the
+    // pressure part vanishes (sin π = 0) and ω² = −8 s (m/ρ0) W''(Δx) = −0.8 for s = 0.1.
+    let pi = std::f64::consts::PI.to_string();
+    let v = json(&[
+        "dispersion",
+        "--kernel",
+        "cubic-spline",
+        "--spacing",
+        "1",
+        "--stress",
+        "0.1",
+        "--k",
+        &pi,
+        "--dt",
+        "0.1",
+        "--format",
+        "json",
+    ]);
+    // sin(π) in f64 is 1.2e-16, not 0: ω² is −0.8 to ~1e-15.
+    assert!((v["rho0"].as_f64().unwrap() - 1.0).abs() < 1e-15, "{v}");
+    let w2 = v["omega2"][0].as_f64().unwrap();
+    assert!((w2 + 0.8).abs() < 1e-14, "{v}");
+    assert!(
+        (v["growth_rate"].as_f64().unwrap() - 0.8f64.sqrt()).abs() < 1e-14,
+        "{v}"
+    );
+    // Leapfrog: λ² − 2(1 + γ²Δt²/2)λ + 1 = 0, so the growing root is x + √(x² − 1).
+    let x: f64 = 1.0 + 0.8 * 0.01 / 2.0;
+    let lambda = x + (x * x - 1.0).sqrt();
+    let amp = v["amplification"].as_array().unwrap();
+    assert_eq!(amp.len(), 2, "2d × 2d amplification matrix in 1D");
+    // A general eigen-solve of a 2×2 matrix: a few ulps of its norm (~1).
+    assert!((amp[0].as_f64().unwrap() - lambda).abs() < 1e-13, "{v}");
+    assert!(
+        (amp[1].as_f64().unwrap() - 1.0 / lambda).abs() < 1e-13,
+        "{v}"
+    );
+    assert!(
+        (v["growth_per_step"].as_f64().unwrap() - lambda).abs() < 1e-13,
+        "{v}"
+    );
+}
+
+#[test]
+fn map_writes_the_contract_csv_and_a_figure() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("map");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("m.csv");
+    let png = dir.join("m.png");
+    let o = sphstab(&[
+        "map",
+        "--kernel",
+        "cubic-spline,wendland-c2",
+        "--lattice",
+        "square",
+        "--spacing",
+        "0.8:1.2:3",
+        "--stress",
+        "-0.1:0.1:5",
+        "--k-samples",
+        "4",
+        "--out",
+        csv.to_str().unwrap(),
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("kernel,lattice,spacing,stress,growth_rate,k1,k2,omega2_min")
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 2 * 3 * 5, "kernels × spacings × stresses");
+    assert_eq!(rows[0][..4], ["cubic-spline", "square", "0.8", "-0.1"]);
+    assert_eq!(rows[29][..4], ["wendland-c2", "square", "1.2", "0.1"]);
+    for r in &rows {
+        // growth_rate = √max(0, −ω²_min), by definition.
+        let g: f64 = r[4].parse().unwrap();
+        let w2: f64 = r[7].parse().unwrap();
+        assert_eq!(g, (-w2).max(0.0).sqrt(), "{r:?}");
+    }
+    assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
+    assert!(dir.join("m.svg").exists());
+}
+
+#[test]
+fn onset_json_reports_the_seeds_interval_and_a_curve() {
+    let v = json(&["onset", "--kernel", "cubic-spline", "--format", "json"]);
+    let t = v["tension"].as_array().unwrap();
+    let seed = t.iter().any(|iv| {
+        (iv[0].as_f64().unwrap() - 2.0 / 3.0).abs() < 1e-15 && iv[1].as_f64() == Some(2.0)
+    });
+    assert!(seed, "no (2/3, 2) tension interval in {v}");
+    assert!(
+        v["tension_exact"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|s| s == "(2/3, 2)"),
+        "{v}"
+    );
+    assert!(v["compression"].is_array());
+    let v = json(&[
+        "onset",
+        "--kernel",
+        "cubic-spline",
+        "--spacing",
+        "1:1.5:3",
+        "--format",
+        "json",
+    ]);
+    let curve = v["curve"].as_array().unwrap();
+    assert_eq!(curve.len(), 3);
+    for row in curve {
+        // q in (1, 2): only nearest neighbours, W'' > 0, so any tension destabilises k = π
+        // (s_t = 0 to the ~1e-32 round-off of sin(nπ)) and no compression does.
+        assert!(row["tension"].as_f64().unwrap().abs() < 1e-12, "{row}");
+        assert!(row["compression"].is_null(), "{row}");
+    }
 }

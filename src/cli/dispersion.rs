@@ -30,7 +30,7 @@ pub struct Args {
     #[arg(long, value_parser = lattice_name, default_value = "chain")]
     pub lattice: LatticeName,
     /// Spacing q = Δx/h (> 0).
-    #[arg(long, value_parser = positive)]
+    #[arg(long, value_parser = positive, allow_hyphen_values = true)]
     pub spacing: f64,
     /// Background stress s = σ0/(ρ0c²), positive in tension.
     #[arg(long, value_parser = finite, default_value_t = 0.0, allow_hyphen_values = true)]
@@ -45,7 +45,7 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = Density::Summation)]
     pub density: Density,
     /// Leapfrog step Δt (units h/c) for the amplification matrix.
-    #[arg(long, value_parser = positive)]
+    #[arg(long, value_parser = positive, allow_hyphen_values = true)]
     pub dt: Option<f64>,
     /// Print the closed form (chain, polynomial kernels) instead of numbers.
     #[arg(long)]

@@ -31,7 +31,7 @@ pub struct Args {
     #[arg(long, value_parser = lattice_name)]
     pub lattice: LatticeName,
     /// Spacings A:B:N (N points from A to B inclusive, A > 0).
-    #[arg(long, value_parser = spacing_sweep)]
+    #[arg(long, value_parser = spacing_sweep, allow_hyphen_values = true)]
     pub spacing: Sweep,
     /// Stresses A:B:N (s = σ0/(ρ0c²), positive in tension).
     #[arg(long, value_parser = stress_sweep, allow_hyphen_values = true)]

@@ -26,7 +26,7 @@ pub struct Args {
     pub lattice: LatticeName,
     /// Spacings A:B:N for the intervals' range and the critical-stress curve (default: the
     /// intervals on (1/4, support), no curve).
-    #[arg(long, value_parser = spacing_sweep)]
+    #[arg(long, value_parser = spacing_sweep, allow_hyphen_values = true)]
     pub spacing: Option<Sweep>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = TableFormat::Table)]
@@ -73,7 +73,7 @@ pub fn run(a: &Args) -> Result<(), CliError> {
     let kernel = Kernel::new(a.kernel, 1)?;
     if kernel.is_gaussian() {
         return Err(CliError::BadInput(
-            "onset needs a polynomial kernel (valid: cubic-spline, quartic-spline, quintic-spline, wendland-c2, wendland-c4, wendland-c6)".into(),
+            "onset needs a polynomial kernel, not gaussian (valid: cubic-spline, quartic-spline, quintic-spline, wendland-c2, wendland-c4, wendland-c6)".into(),
         ));
     }
     let (lo, hi) = a
