@@ -9,20 +9,25 @@ use super::kernels::{summaries, table};
 use super::{CliError, to_json};
 use crate::io::{ensure_dir, write_atomic};
 use crate::kernel::{Kernel, KernelName};
+use crate::lattice::Lattice;
 use crate::lattice::LatticeName;
+use crate::plot::onset::OnsetFigure;
 use crate::plot::{kernels::KernelFigure, map::MapFigure, pairing::PairingFigure, save};
-use crate::stability::eigen::Branch;
+use crate::stability::dispersion::LatticeDispersion;
+use crate::stability::eigen::{Branch, growth_rate};
+use crate::stability::leapfrog::amplification_moduli;
 use crate::stability::map::MapSpec;
-use crate::stability::onset::onset_intervals;
+use crate::stability::onset::{critical_stress, onset_intervals};
 use crate::stability::pairing::pairing_chart;
 
 /// Regenerate every figure and report of the toolkit (the main job).
 ///
 /// Writes into DIR: kernels.png/.svg and kernel_table.md/.json (every kernel's constants);
-/// map_chain.png/.svg and map_square.png/.svg (growth-rate maps of every kernel, with the CSVs
-/// under DIR/data/); pairing.png/.svg and pairing.csv (longitudinal growth under pressure
-/// against h/Δx on sc, bcc, fcc); onset.md/.json (the exact chain onset intervals). Every file
-/// is written atomically.
+/// map_chain, map_square and map_square_longitudinal .png/.svg (growth-rate maps of every
+/// kernel, with the CSVs under DIR/data/); pairing.png/.svg and pairing.csv (longitudinal growth
+/// under pressure against h/Δx on sc, bcc, fcc); onset.md/.json (the exact chain onset
+/// intervals) and onset_curves.png/.svg (critical stresses); leapfrog.md (amplification and
+/// its Δt → 0 limit). Every file is written atomically.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Output directory for figures and reports.
@@ -37,12 +42,14 @@ type Study = fn(&Path) -> Result<Vec<PathBuf>, CliError>;
 pub fn run(a: &Args) -> Result<(), CliError> {
     ensure_dir(&a.out)?;
     ensure_dir(&a.out.join("data"))?;
-    let studies: [(&str, Study); 5] = [
+    let studies: [(&str, Study); 7] = [
         ("kernels", kernel_study),
         ("chain map", chain_map),
         ("square map", square_map),
+        ("square map, longitudinal branch", square_map_longitudinal),
         ("pairing chart", pairing_study),
         ("chain onset", onset_study),
+        ("leapfrog", leapfrog_study),
     ];
     for (name, study) in studies {
         let t = Instant::now();
@@ -99,16 +106,29 @@ fn chain_map(out: &Path) -> Result<Vec<PathBuf>, CliError> {
     map_study(out, "map_chain", &spec)
 }
 
-fn square_map(out: &Path) -> Result<Vec<PathBuf>, CliError> {
-    let spec = MapSpec {
+fn square_spec(branch: Branch) -> MapSpec {
+    MapSpec {
         kernels: KernelName::ALL.to_vec(),
         lattice: LatticeName::Square,
         spacings: sweep(0.4, 1.6, 61),
         stresses: sweep(-0.3, 0.3, 61),
         k_samples: 24,
-        branch: Branch::All,
-    };
-    map_study(out, "map_square", &spec)
+        branch,
+    }
+}
+
+fn square_map(out: &Path) -> Result<Vec<PathBuf>, CliError> {
+    map_study(out, "map_square", &square_spec(Branch::All))
+}
+
+/// The pairing branch alone: without the transverse zone-boundary modes of a perfect lattice
+/// under pressure, B-splines pair under compression at small spacings and Wendland kernels not.
+fn square_map_longitudinal(out: &Path) -> Result<Vec<PathBuf>, CliError> {
+    map_study(
+        out,
+        "map_square_longitudinal",
+        &square_spec(Branch::Longitudinal),
+    )
 }
 
 /// The pressure of the pairing chart: s = −1 is an isothermal gas, p = c²ρ.
@@ -175,5 +195,58 @@ fn onset_study(out: &Path) -> Result<Vec<PathBuf>, CliError> {
     let (p_md, p_json) = (out.join("onset.md"), out.join("onset.json"));
     write_atomic(&p_md, md.as_bytes())?;
     write_atomic(&p_json, (to_json(&rows) + "\n").as_bytes())?;
-    Ok(vec![p_md, p_json])
+    let curves = KernelName::ALL
+        .iter()
+        .filter(|&&k| k != KernelName::Gaussian)
+        .map(|&name| {
+            let k = Kernel::new(name, 1).expect("1D");
+            sweep(0.25, k.support(), 200)
+                .iter()
+                .map(|&q| critical_stress(&k, q))
+                .collect::<Result<Vec<_>, _>>()
+                .map(|c| (name, c))
+        })
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| CliError::BadInput(e.to_string()))?;
+    let mut written = save(&OnsetFigure::new(&curves), &out.join("onset_curves"))?;
+    written.extend([p_md, p_json]);
+    Ok(written)
+}
+
+/// The leapfrog on the seed's mode (cubic spline, chain, q = 1, s = 0.1, k = π, ω² = −0.8):
+/// ln|λ|/Δt → γ as Δt → 0 with error O(Δt²), and a stable mode's |λ| = 1 up to ωΔt = 2.
+fn leapfrog_study(out: &Path) -> Result<Vec<PathBuf>, CliError> {
+    let k = Kernel::new(KernelName::CubicSpline, 1).expect("1D");
+    let disp = LatticeDispersion::new(&k, &Lattice::new(LatticeName::Chain), 1.0)
+        .map_err(|e| CliError::BadInput(e.to_string()))?;
+    let modal = disp.modal(&[std::f64::consts::PI, 0.0, 0.0]);
+    let bad = |e: crate::stability::dispersion::StabilityError| CliError::BadInput(e.to_string());
+    let unstable = modal.at_stress(0.1);
+    let gamma = growth_rate(unstable[0][0]);
+    let mut md = format!(
+        "# Leapfrog (kick-drift-kick) amplification\n\nGenerated by `sphstab reproduce`. Cubic spline, chain, q = 1, k = π.\n\n## Growing mode, s = 0.1: ω² = {:.12}, γ = {gamma:.12} c/h\n\n| Δt | growth per step, max abs(λ) | ln(abs λ)/Δt | error vs γ | error ratio |\n|---|---|---|---|---|\n",
+        unstable[0][0]
+    );
+    let mut last: Option<f64> = None;
+    for dt in [0.4, 0.2, 0.1, 0.05, 0.025, 0.0125] {
+        let lam = amplification_moduli(&unstable, 1, dt).map_err(bad)?[0];
+        let rate = lam.ln() / dt;
+        let err = (rate - gamma).abs();
+        let ratio = last.map_or("".to_string(), |l| format!("{:.3}", l / err));
+        md += &format!("| {dt} | {lam:.12} | {rate:.12} | {err:.3e} | {ratio} |\n");
+        last = Some(err);
+    }
+    let stable = modal.at_stress(-0.1);
+    let omega = stable[0][0].sqrt();
+    md += &format!(
+        "\n## Stable mode, s = −0.1: ω = {omega:.12} c/h, stable step limit 2/ω = {:.12} h/c\n\n| ωΔt | max abs(λ) |\n|---|---|\n",
+        2.0 / omega
+    );
+    for wdt in [0.5, 1.0, 1.5, 1.9, 1.99, 2.01, 2.1, 2.5] {
+        let lam = amplification_moduli(&stable, 1, wdt / omega).map_err(bad)?[0];
+        md += &format!("| {wdt} | {lam:.15} |\n");
+    }
+    let p = out.join("leapfrog.md");
+    write_atomic(&p, md.as_bytes())?;
+    Ok(vec![p])
 }

@@ -5,6 +5,7 @@
 
 pub mod kernels;
 pub mod map;
+pub mod onset;
 pub mod pairing;
 
 use std::path::{Path, PathBuf};

@@ -102,23 +102,44 @@ pub fn min_eigenvalue(d: &Sym3, dim: usize, k: &Vec3, branch: Branch) -> Option<
             _ => Some(eigenvalues_small(d, dim)[0]),
         };
     }
-    let m = nalgebra::DMatrix::from_fn(dim, dim, |i, j| d[i][j]);
-    let eig = m.symmetric_eigen();
     let kn = norm(k);
-    let along = |c: usize| {
-        let e: Vec3 = std::array::from_fn(|i| {
-            if i < dim {
-                eig.eigenvectors[(i, c)]
-            } else {
-                0.0
-            }
-        });
-        (dot(&e, k) / kn).abs()
+    let along = |e: &[f64]| {
+        let v: Vec3 = std::array::from_fn(|i| e.get(i).copied().unwrap_or(0.0));
+        if kn > 0.0 {
+            (dot(&v, k) / kn).abs()
+        } else {
+            0.0
+        }
     };
-    let longitudinal = (0..dim).max_by(|&a, &b| along(a).total_cmp(&along(b)))?;
+    // (eigenvalue, |e·k̂|) per branch, from nalgebra's fixed-size symmetric solver.
+    let branches: Vec<(f64, f64)> = if dim == 2 {
+        // Closed form: (b, λ − a) and (λ − c, b) both solve (D − λ)e = 0; take the longer.
+        let (a, b, c) = (d[0][0], d[0][1], d[1][1]);
+        let (small, big) = eigenvalues_2x2(a, b, c);
+        let vector = |l: f64| {
+            let (u, v) = ([b, l - a], [l - c, b]);
+            let (nu, nv) = (u[0].hypot(u[1]), v[0].hypot(v[1]));
+            match (nu.max(nv) > 0.0, nu >= nv) {
+                (false, _) if (l == small) == (a <= c) => [1.0, 0.0],
+                (false, _) => [0.0, 1.0],
+                (true, true) => [u[0] / nu, u[1] / nu],
+                (true, false) => [v[0] / nv, v[1] / nv],
+            }
+        };
+        [small, big]
+            .into_iter()
+            .map(|l| (l, along(&vector(l))))
+            .collect()
+    } else {
+        let e = nalgebra::Matrix3::from_fn(|i, j| d[i][j]).symmetric_eigen();
+        (0..3)
+            .map(|c| (e.eigenvalues[c], along(e.eigenvectors.column(c).as_slice())))
+            .collect()
+    };
+    let longitudinal = (0..dim).max_by(|&a, &b| branches[a].1.total_cmp(&branches[b].1))?;
     (0..dim)
         .filter(|&c| (c == longitudinal) == (branch == Branch::Longitudinal))
-        .map(|c| eig.eigenvalues[c])
+        .map(|c| branches[c].0)
         .min_by(f64::total_cmp)
 }
 

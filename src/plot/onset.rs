@@ -1,0 +1,137 @@
+//! Critical stress curves on the chain: s_t(q) (the smallest destabilising tension) and s_c(q)
+//! (the smallest destabilising compression) for every polynomial kernel.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::{Figure, PlotError, draw_err, font, kernel_colour, tick};
+use crate::kernel::KernelName;
+use crate::stability::onset::CriticalStress;
+
+/// The curves of each kernel.
+pub struct OnsetFigure<'a> {
+    curves: &'a [(KernelName, Vec<CriticalStress>)],
+}
+
+impl<'a> OnsetFigure<'a> {
+    /// The figure.
+    pub fn new(curves: &'a [(KernelName, Vec<CriticalStress>)]) -> Self {
+        OnsetFigure { curves }
+    }
+}
+
+/// Stress axes: tension up to this (the largest finite s_t of the polynomial kernels is about
+/// 0.024), compression down to [`S_MIN`].
+const S_MAX: f64 = 0.03;
+/// Lower end of the compression axis.
+const S_MIN: f64 = -2.0;
+
+impl Figure for OnsetFigure<'_> {
+    fn name(&self) -> &str {
+        "onset curves"
+    }
+
+    fn size(&self) -> (u32, u32) {
+        (1400, 560)
+    }
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        s: f64,
+    ) -> Result<(), PlotError> {
+        let e = draw_err(self.name());
+        root.fill(&WHITE).map_err(&e)?;
+        let root = root
+            .titled(
+                "chain: critical stresses, unstable beyond each curve (s_t = 0: any tension destabilises)",
+                font(16.0, s),
+            )
+            .map_err(&e)?;
+        let panels = root.split_evenly((1, 2));
+        let q_max = self
+            .curves
+            .iter()
+            .flat_map(|(_, c)| c.iter().map(|p| p.spacing))
+            .fold(0.0, f64::max);
+        let q_min = self
+            .curves
+            .iter()
+            .flat_map(|(_, c)| c.iter().map(|p| p.spacing))
+            .fold(f64::INFINITY, f64::min);
+        let sides: [(&str, f64, f64, fn(&CriticalStress) -> Option<f64>); 2] = [
+            (
+                "(a) tension: s_t(q) = inf{s > 0 : γ > 0}",
+                0.0,
+                S_MAX,
+                |c| c.tension,
+            ),
+            (
+                "(b) compression: s_c(q) = sup{s < 0 : γ > 0}",
+                S_MIN,
+                0.0,
+                |c| c.compression,
+            ),
+        ];
+        for (n, ((title, lo, hi, get), area)) in sides.iter().zip(&panels).enumerate() {
+            let mut chart = ChartBuilder::on(area)
+                .caption(*title, font(15.0, s))
+                .margin((10.0 * s) as i32)
+                .x_label_area_size((40.0 * s) as i32)
+                .y_label_area_size((52.0 * s) as i32)
+                .build_cartesian_2d(q_min..q_max, *lo..*hi)
+                .map_err(&e)?;
+            chart
+                .configure_mesh()
+                .x_desc("spacing q = Δx/h")
+                .y_desc("critical stress s = σ0/(ρ0c²)")
+                .y_label_formatter(&|v| {
+                    if *hi - *lo < 0.5 {
+                        format!("{v:.2}")
+                    } else {
+                        tick(*v)
+                    }
+                })
+                .label_style(font(12.0, s))
+                .axis_desc_style(font(13.0, s))
+                .light_line_style(WHITE.mix(0.0))
+                .draw()
+                .map_err(&e)?;
+            for (kernel, curve) in self.curves {
+                let c = kernel_colour(*kernel);
+                let style = c.stroke_width((2.0 * s) as u32);
+                // Break the line where the stress is absent (no instability of that sign) or
+                // off the axis.
+                let mut runs: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+                for p in curve {
+                    match get(p).filter(|v| *v >= *lo && *v <= *hi) {
+                        Some(v) => runs.last_mut().expect("non-empty").push((p.spacing, v)),
+                        None => runs.push(Vec::new()),
+                    }
+                }
+                let mut labelled = false;
+                for run in runs.into_iter().filter(|r| !r.is_empty()) {
+                    let series = chart.draw_series(LineSeries::new(run, style)).map_err(&e)?;
+                    if n == 0 && !labelled {
+                        series.label(kernel.as_str()).legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + (20.0 * s) as i32, y)], style)
+                        });
+                        labelled = true;
+                    }
+                }
+            }
+            if n == 0 {
+                chart
+                    .configure_series_labels()
+                    .position(SeriesLabelPosition::UpperRight)
+                    .label_font(font(11.0, s))
+                    .legend_area_size((26.0 * s) as i32)
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(BLACK.mix(0.5))
+                    .draw()
+                    .map_err(&e)?;
+            }
+        }
+        Ok(())
+    }
+}
