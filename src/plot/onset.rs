@@ -20,6 +20,9 @@ impl<'a> OnsetFigure<'a> {
     }
 }
 
+/// One panel: title, stress axis range and the curve it draws.
+type Side = (&'static str, f64, f64, fn(&CriticalStress) -> Option<f64>);
+
 /// Stress axes: tension up to this (the largest finite s_t of the polynomial kernels is about
 /// 0.024), compression down to [`S_MIN`].
 const S_MAX: f64 = 0.03;
@@ -59,7 +62,7 @@ impl Figure for OnsetFigure<'_> {
             .iter()
             .flat_map(|(_, c)| c.iter().map(|p| p.spacing))
             .fold(f64::INFINITY, f64::min);
-        let sides: [(&str, f64, f64, fn(&CriticalStress) -> Option<f64>); 2] = [
+        let sides: [Side; 2] = [
             (
                 "(a) tension: s_t(q) = inf{s > 0 : γ > 0}",
                 0.0,
