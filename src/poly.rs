@@ -317,6 +317,29 @@ impl Poly {
     }
 }
 
+/// The Sturm chain of a polynomial's square-free part, for counting distinct real roots.
+#[derive(Clone, Debug)]
+pub struct SturmChain {
+    chain: Vec<Poly>,
+}
+
+impl SturmChain {
+    /// The chain of `p`'s square-free part (`p` must not be zero).
+    pub fn new(p: &Poly) -> Result<Self, PolyError> {
+        if p.is_zero() {
+            return Err(PolyError::ZeroPolynomial);
+        }
+        Ok(SturmChain {
+            chain: p.square_free().sturm_chain(),
+        })
+    }
+
+    /// Number of distinct real roots in `(lo, hi]` (Sturm's theorem; `lo ≤ hi`).
+    pub fn count(&self, lo: &Rational, hi: &Rational) -> usize {
+        sign_changes(&self.chain, lo) - sign_changes(&self.chain, hi)
+    }
+}
+
 /// Sign changes of a Sturm chain at `x`, zeros dropped.
 fn sign_changes(chain: &[Poly], x: &Rational) -> usize {
     let signs: Vec<bool> = chain

@@ -12,9 +12,11 @@ use crate::stability::onset::{critical_stress, onset_intervals};
 
 /// Onset of the tensile (and compressive) instability on the chain.
 ///
-/// The zone-boundary mode k = π is unstable under an infinitesimal stress s where
-/// s · Σ_{n odd} W''(nq) > 0; the interval ends are roots of that exact polynomial in q
-/// (cubic spline in tension: exactly (2/3, 2)). With --spacing A:B:N, also the critical stresses
+/// An infinitesimal stress s destabilises the chain where a mode with no pressure restoring
+/// force (g(k) = 0: the zone boundary k = π, or a root of g inside the zone) has s·b(k) > 0;
+/// at k = π that is s · Σ_{n odd} W''(nq) > 0 (cubic spline in tension: exactly (2/3, 2)).
+/// Interval ends are exact roots of polynomials in q where rational or algebraic of that kind,
+/// else isolated to 1e-15 by exact bisection. With --spacing A:B:N, also the critical stresses
 /// s_t(q) = inf{s > 0 : γ > 0} and s_c(q) = sup{s < 0 : γ > 0} (null where none) on N spacings.
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -106,7 +108,7 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         kernel: kernel.name().to_string(),
         lattice: a.lattice.to_string(),
         range: [lo, hi],
-        criterion: "k = pi mode: s * sum over odd n of W''(n q) > 0",
+        criterion: "a mode with g(k) = 0 (k = pi, or a root of G(cos k) inside the zone) and s * b(k) > 0",
         tension: pairs(&iv.tension),
         compression: pairs(&iv.compression),
         tension_exact: exact(&iv.tension),

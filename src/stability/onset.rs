@@ -8,22 +8,25 @@
 //! `s_c(q) = sup{s < 0 : γ > 0} = max over k with b < 2a of a/(b − 2a)` (none if the set is
 //! empty). Both are found by a grid over `k ∈ (0, π]` refined by golden-section search.
 //!
-//! **Infinitesimal stress.** `s_t = 0` needs a mode with `a = 0`, i.e. `g(k) = 0`, and `b > 0`.
-//! `g(π) = 0` always (every `sin nπ` vanishes), where `sin²(nπ/2)` keeps the odd neighbours:
-//! `b(π) = 8 (m/ρ0) Σ_{n odd} W''(nΔx)`. So the zone-boundary mode is unstable under an
-//! infinitesimal tension exactly where `Σ_{n odd} W''(nq) > 0` and under an infinitesimal
-//! compression where it is `< 0`. On each q-interval on which every `nq` stays in one piece of
-//! the kernel this sum is an exact polynomial in q (the pieces of `W''` composed with `q ↦ nq`),
-//! so the interval ends are its roots, isolated exactly (cubic spline, tension: `(2/3, 2)`, the
-//! seed's result). Other zeros of `g` inside the zone would add unstable modes; the tests check
-//! on a grid that the numerical `s_t`, `s_c` vanish exactly on the exact intervals.
+//! **Infinitesimal stress.** `s_t = 0` needs a mode with `a = 0`, i.e. `g(k) = 0`, and `b > 0`
+//! (and `s_c = 0` one with `b < 0`). `g(π) = 0` always (every `sin nπ` vanishes), where
+//! `sin²(nπ/2)` keeps the odd neighbours: `b(π) = 8 (m/ρ0) Σ_{n odd} W''(nΔx)` (the seed's
+//! criterion generalised to many neighbours; cubic spline in tension: `(2/3, 2)`). But g can
+//! also vanish inside the zone: with `x = cos k`, `g ∝ sin k · G(x)` for a polynomial G, and
+//! every root of G in (−1, 1) is a further candidate (cubic spline: `(1/4, 1/2)`, where
+//! `Σ_{n odd} W''(nq)` vanishes identically on `(2/5, 2/3)` and the instability comes from
+//! roots of G near π). [`onset_intervals`] decides both exactly at rational q and finds the
+//! interval ends as exact polynomial roots in q where it can (see there).
 
-use num_traits::Zero;
+use num_traits::{Signed, Zero};
 
 use super::dispersion::{LatticeDispersion, StabilityError};
 use crate::kernel::Kernel;
 use crate::lattice::{Lattice, LatticeName};
-use crate::poly::{Piecewise, Poly, Rational, RealPoint, int, rational_near};
+use crate::poly::{
+    Piecewise, Poly, Rational, RealPoint, SturmChain, int, rational_near, simplest_rational_in,
+    to_f64,
+};
 
 /// Spacing intervals unstable under an infinitesimal stress of each sign.
 #[derive(Clone, Debug, PartialEq)]
@@ -34,14 +37,11 @@ pub struct OnsetIntervals {
     pub compression: Vec<(RealPoint, RealPoint)>,
 }
 
-/// The zone-boundary sum `Σ_{n odd} f''(nq)` (unnormalised shape `f`) as an exact piecewise
-/// polynomial in q on `[lo, hi)`.
-pub fn zone_boundary_curvature(kernel: &Kernel, lo: &Rational, hi: &Rational) -> Piecewise {
-    let f2 = kernel.exact(2);
-    let support = f2.end().clone();
-    // Every q where some nq crosses a breakpoint of f''.
+/// Every q in `(lo, hi)` at which some `nq` crosses a breakpoint of the kernel, with both ends.
+fn shell_cuts(kernel: &Kernel, lo: &Rational, hi: &Rational) -> Vec<Rational> {
+    let f = kernel.exact(0);
     let mut cuts = vec![lo.clone(), hi.clone()];
-    for b in f2.breaks().iter().filter(|b| !b.is_zero()) {
+    for b in f.breaks().iter().filter(|b| !b.is_zero()) {
         let mut n = 1i64;
         loop {
             let c = b / int(n);
@@ -56,18 +56,36 @@ pub fn zone_boundary_curvature(kernel: &Kernel, lo: &Rational, hi: &Rational) ->
     }
     cuts.sort();
     cuts.dedup();
+    cuts
+}
+
+/// `Σ_{n ≥ 1, nq < R} w(n) f⁽ᵈ⁾(nq)` as an exact piecewise polynomial in q on `[lo, hi)`.
+fn shell_sum(
+    kernel: &Kernel,
+    d: usize,
+    w: impl Fn(i64) -> Rational,
+    lo: &Rational,
+    hi: &Rational,
+) -> Piecewise {
+    let fd = kernel.exact(d);
+    let support = fd.end().clone();
+    let cuts = shell_cuts(kernel, lo, hi);
     let pieces = cuts
         .windows(2)
-        .map(|w| {
-            let mid = (&w[0] + &w[1]) / int(2);
+        .map(|c| {
+            let mid = (&c[0] + &c[1]) / int(2);
             let mut p = Poly::zero();
             let mut n = 1i64;
             while int(n) * &mid < support {
                 let x = int(n) * &mid;
-                if let Some(pc) = f2.pieces().find(|pc| pc.lo <= &x && &x < pc.hi) {
-                    p = &p + &pc.poly.compose_affine(&int(n), &Rational::zero());
+                if let Some(pc) = fd.pieces().find(|pc| pc.lo <= &x && &x < pc.hi) {
+                    p = &p
+                        + &pc
+                            .poly
+                            .compose_affine(&int(n), &Rational::zero())
+                            .scale(&w(n));
                 }
-                n += 2;
+                n += 1;
             }
             p
         })
@@ -75,14 +93,192 @@ pub fn zone_boundary_curvature(kernel: &Kernel, lo: &Rational, hi: &Rational) ->
     Piecewise::from_pieces(cuts, pieces)
 }
 
+/// The zone-boundary sum `Σ_{n odd} f''(nq)` (unnormalised shape `f`) as an exact piecewise
+/// polynomial in q on `[lo, hi)`.
+pub fn zone_boundary_curvature(kernel: &Kernel, lo: &Rational, hi: &Rational) -> Piecewise {
+    shell_sum(kernel, 2, |n| int(n % 2), lo, hi)
+}
+
+/// Which signs of an infinitesimal stress destabilise the chain at the rational spacing `q`:
+/// `(tension, compression)`, decided in exact arithmetic.
+///
+/// With `x = cos k`: `g ∝ sin k · G(x)`, `G = Σ_n f'(nq) U_{n−1}(x)`, and
+/// `b ∝ B(x) = Σ_n f''(nq) (1 − T_n(x))` (Chebyshev polynomials; `B = 2 Σ sin²(nk/2) f''`).
+/// A mode with `a = 0` exists at `k = π` (x = −1) and at every root of G in (−1, 1); there
+/// `ω² = −s b`, so tension destabilises iff `B > 0` at one of them and compression iff `B < 0`.
+/// Roots shared by G and B (`gcd`) are neutral to first order and divided out; each remaining
+/// root of G is isolated by bisection until its interval holds no root of B, so B's sign there
+/// is B's sign at the root.
+pub fn infinitesimal_signs(kernel: &Kernel, q: &Rational) -> (bool, bool) {
+    let support = kernel.exact(0).end().clone();
+    let (f1, f2) = (kernel.exact(1), kernel.exact(2));
+    let (mut g, mut b) = (Poly::zero(), Poly::zero());
+    let two_x = Poly::from_ratios(&[(0, 1), (2, 1)]);
+    let one = Poly::constant(int(1));
+    // (T_{n−1}, T_n) and (U_{n−2}, U_{n−1}), advanced by the three-term recurrences.
+    let (mut t_prev, mut t) = (one.clone(), Poly::x());
+    let (mut u_prev, mut u) = (Poly::zero(), one.clone());
+    let mut n = 1i64;
+    while int(n) * q < support {
+        let x = int(n) * q;
+        g = &g + &u.scale(&f1.eval(&x));
+        b = &b + &(&one - &t).scale(&f2.eval(&x));
+        (t_prev, t) = (t.clone(), &(&two_x * &t) - &t_prev);
+        (u_prev, u) = (u.clone(), &(&two_x * &u) - &u_prev);
+        n += 1;
+    }
+    let minus_one = int(-1);
+    let at_pi = b.eval(&minus_one);
+    let (mut tension, mut compression) = (at_pi.is_positive(), at_pi.is_negative());
+    if g.is_zero() || b.is_zero() {
+        return (tension, compression);
+    }
+    let mut gs = g.square_free();
+    let common = Poly::gcd(&gs, &b);
+    if common.degree().unwrap_or(0) > 0 {
+        gs = gs.div_rem(&common).0;
+    }
+    let (Ok(cg), Ok(cb)) = (SturmChain::new(&gs), SturmChain::new(&b)) else {
+        return (tension, compression);
+    };
+    let one_r = int(1);
+    // Roots of G in (−1, 1): (−1, 1] less a root at 1 (k = 0, the neutral translation).
+    let mut stack = vec![(minus_one, one_r.clone())];
+    while let Some((lo, hi)) = stack.pop() {
+        let mut count = cg.count(&lo, &hi);
+        if hi == one_r && gs.eval(&hi).is_zero() {
+            count -= 1;
+        }
+        if count == 0 {
+            continue;
+        }
+        if count == 1 && cb.count(&lo, &hi) == 0 {
+            let at = if gs.eval(&hi).is_zero() {
+                hi
+            } else {
+                (&lo + &hi) / int(2)
+            };
+            let v = b.eval(&at);
+            tension |= v.is_positive();
+            compression |= v.is_negative();
+            continue;
+        }
+        let mid = (&lo + &hi) / int(2);
+        stack.push((lo, mid.clone()));
+        stack.push((mid, hi));
+    }
+    (tension, compression)
+}
+
+/// Candidate ends of the onset intervals that are exact polynomial roots in q: the zeros of
+/// `B(−1; q)` (the zone-boundary mode changes sign) and of `G(±1; q)` (a root of G enters the
+/// zone through k = π or k = 0), on each shell piece.
+fn exact_candidates(kernel: &Kernel, lo: &Rational, hi: &Rational) -> Vec<RealPoint> {
+    let sums = [
+        zone_boundary_curvature(kernel, lo, hi),
+        shell_sum(kernel, 1, |n| int(if n % 2 == 1 { n } else { -n }), lo, hi),
+        shell_sum(kernel, 1, int, lo, hi),
+    ];
+    let mut out: Vec<RealPoint> = shell_cuts(kernel, lo, hi)
+        .into_iter()
+        .map(RealPoint::exact)
+        .collect();
+    for s in &sums {
+        out.extend(s.roots().into_iter().filter(|r| &r.lo > lo && &r.hi < hi));
+    }
+    out.sort_by(|a, b| a.lo.cmp(&b.lo));
+    out.dedup();
+    out
+}
+
+/// Samples per candidate interval at which the exact predicate is evaluated.
+const SAMPLES: i64 = 8;
+
 /// Exact onset intervals for spacings in `(lo, hi)` (chain, polynomial kernels).
+///
+/// The state (tension/compression unstable under an infinitesimal stress) can change only at
+/// the exact candidates ([`exact_candidates`]: roots of exact polynomials in q, isolated by
+/// Sturm sequences) or where a root of G meets a root of B or two roots of G merge (a resultant
+/// or discriminant in q). Between consecutive exact candidates the state is evaluated exactly
+/// ([`infinitesimal_signs`]) at [`SAMPLES`] rational points; a change between two samples is a
+/// resultant-type end, located by exact bisection to [`crate::poly::ROOT_WIDTH`] and returned as
+/// an isolating interval. A feature narrower than the sample spacing between two candidates
+/// would be missed; the tests compare against the numerical critical stress on a fine grid.
 pub fn onset_intervals(kernel: &Kernel, lo: f64, hi: f64) -> OnsetIntervals {
     let (lo, hi) = (rational_near(lo), rational_near(hi));
-    let p = zone_boundary_curvature(kernel, &lo, &hi);
-    OnsetIntervals {
-        tension: p.positive_intervals(),
-        compression: p.scale(&int(-1)).positive_intervals(),
+    let mut cands = vec![RealPoint::exact(lo.clone())];
+    cands.extend(exact_candidates(kernel, &lo, &hi));
+    cands.push(RealPoint::exact(hi.clone()));
+    cands.dedup();
+    // Segments (a, b) of constant state, each with the state's (tension, compression).
+    let mut segs: Vec<(RealPoint, RealPoint, (bool, bool))> = Vec::new();
+    for w in cands.windows(2) {
+        let (a, b) = (w[0].hi.clone(), w[1].lo.clone());
+        if a >= b {
+            continue;
+        }
+        // Sample i: the simplest rational in the i-th of SAMPLES + 1 equal slices (small
+        // denominators keep the exact predicate cheap).
+        let at = |i: i64| {
+            let frac =
+                |j: i64| &a + (&b - &a) * Rational::new((2 * j).into(), (2 * SAMPLES + 2).into());
+            simplest_rational_in(
+                &(frac(i) - (&b - &a) / int(4 * SAMPLES + 4)),
+                &(frac(i) + (&b - &a) / int(4 * SAMPLES + 4)),
+            )
+        };
+        let mut start = w[0].clone();
+        let mut x_prev = at(1);
+        let mut state = infinitesimal_signs(kernel, &x_prev);
+        for i in 2..=SAMPLES {
+            let x = at(i);
+            let st = infinitesimal_signs(kernel, &x);
+            if st != state {
+                let end = bisect_change(kernel, x_prev.clone(), x.clone(), state);
+                segs.push((start, end.clone(), state));
+                start = end;
+                state = st;
+            }
+            x_prev = x;
+        }
+        segs.push((start, w[1].clone(), state));
     }
+    let pick = |f: fn(&(bool, bool)) -> bool| {
+        let mut out: Vec<(RealPoint, RealPoint)> = Vec::new();
+        for (a, b, _) in segs.iter().filter(|s| f(&s.2)) {
+            match out.last_mut() {
+                Some(last) if last.1 == *a => last.1 = b.clone(),
+                _ => out.push((a.clone(), b.clone())),
+            }
+        }
+        out
+    };
+    OnsetIntervals {
+        tension: pick(|s| s.0),
+        compression: pick(|s| s.1),
+    }
+}
+
+/// Bisects `[lo, hi]` (state `left` at lo, different at hi) to the point where the state
+/// changes, returned as an isolating interval of width [`crate::poly::ROOT_WIDTH`].
+fn bisect_change(
+    kernel: &Kernel,
+    mut lo: Rational,
+    mut hi: Rational,
+    left: (bool, bool),
+) -> RealPoint {
+    while to_f64(&(&hi - &lo)) > crate::poly::ROOT_WIDTH * to_f64(&hi).max(1.0) {
+        // The simplest rational in the middle third: the bracket still shrinks by a third or
+        // more per step, and the denominators stay small.
+        let third = (&hi - &lo) / int(3);
+        let mid = simplest_rational_in(&(&lo + &third), &(&hi - &third));
+        if infinitesimal_signs(kernel, &mid) == left {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    RealPoint { lo, hi }
 }
 
 /// The critical stresses at one spacing (`None` where no stress of that sign destabilises).
