@@ -36,7 +36,7 @@ fn dispersion(c: &mut Criterion) {
 
 fn eigen(c: &mut Criterion) {
     let a = [[2.0, 0.3, -0.1], [0.3, 1.0, 0.2], [-0.1, 0.2, 0.5]];
-    c.bench_function("eigen/3x3/closed-form", |b| {
+    c.bench_function("eigen/3x3/nalgebra-fixed", |b| {
         b.iter(|| eigenvalues_small(black_box(&a), 3))
     });
     c.bench_function("eigen/3x3/faer", |b| {

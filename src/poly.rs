@@ -463,13 +463,22 @@ impl std::fmt::Display for RealPoint {
     }
 }
 
-/// The simplest rational (smallest denominator) that rounds to the f64 `x`: `0.3` gives `3/10`.
-/// Used to turn user-given decimals into the exact values they denote.
+/// The simplest rational (smallest denominator) that rounds to the finite f64 `x`: `0.3` gives
+/// `3/10`, `2.0/3.0` gives `2/3`. The reals that round to `x` fill the interval between the
+/// midpoints to its neighbouring floats (ends included or not by round-half-even, so they are
+/// left out here); its simplest rational is the intended value of a decimal or a ratio typed or
+/// computed by a user.
 pub fn rational_near(x: f64) -> Rational {
-    let exact = Rational::from_float(x).expect("finite");
-    let ulp = Rational::from_float(x.abs() * f64::EPSILON / 4.0).unwrap_or_else(Rational::zero);
-    let r = simplest_rational_in(&(&exact - &ulp), &(&exact + &ulp));
-    if to_f64(&r) == x { r } else { exact }
+    let exact = |v: f64| Rational::from_float(v).expect("finite");
+    let x_r = exact(x);
+    let (below, above) = (exact(x.next_down()), exact(x.next_up()));
+    // Shrink the half-gaps by a hair so that the midpoints themselves (which may round away)
+    // are excluded.
+    let shrink = rat(1, 1 << 20);
+    let lo = &x_r - (&x_r - below) / int(2) * (int(1) - &shrink);
+    let hi = &x_r + (above - &x_r) / int(2) * (int(1) - &shrink);
+    let r = simplest_rational_in(&lo, &hi);
+    if to_f64(&r) == x { r } else { x_r }
 }
 
 /// Correctly rounded f64 of a rational (via the numerator and denominator; exact for the

@@ -927,9 +927,6 @@ fn without_background_stress_transverse_branches_have_zero_frequency() {
 }
 
 #[test]
-#[ignore = "bug: eigen::eigenvalues_small (3×3, trigonometric method) loses half the digits on \
-            the doubly degenerate zero eigenvalue of a rank-one D: ω² down to −8e-9‖D‖ instead of \
-            ≲ 1e-15‖D‖"]
 fn small_eigenvalue_fast_path_keeps_zero_stress_transverse_branches_neutral_in_3d() {
     let mut rng = Rng(13);
     let mut worst: f64 = 0.0;
@@ -952,8 +949,6 @@ fn small_eigenvalue_fast_path_keeps_zero_stress_transverse_branches_neutral_in_3
 }
 
 #[test]
-#[ignore = "bug: growth maps on 3D lattices report growth 0.8–1.2e-4 c/h at zero stress (the \
-            round-off of eigen::eigenvalues_small on the rank-one D, ≈ −7e-9, through √)"]
 fn growth_map_reports_no_growth_without_background_stress_on_3d_lattices() {
     for lattice in [LatticeName::Sc, LatticeName::Bcc, LatticeName::Fcc] {
         let spec = map::MapSpec {
@@ -1582,9 +1577,6 @@ fn symbolic_interval_ends_are_the_nearest_breakpoint_fractions() {
 }
 
 #[test]
-#[ignore = "bug: poly::rational_near(2.0/3.0) is not 2/3: its window ±|x|ε/4 is narrower than \
-            the half-ulp interval of reals rounding to x (fl(2/3) is 2/3 − (2/3)·2⁻⁵⁴, the \
-            window half-width fl(2/3)·2⁻⁵⁴), so chain_dispersion(cubic, 2/3) gives [1/2, 2/3)"]
 fn symbolic_interval_of_the_spacing_two_thirds_starts_at_two_thirds() {
     // 2/3 is the simplest rational that rounds to the f64 2.0/3.0 (the doc's definition).
     assert_eq!(to_f64(&rat(2, 3)), 2.0 / 3.0);
@@ -1890,10 +1882,6 @@ fn chain_moments(kern: &Kernel, q: f64) -> (f64, f64, f64) {
 }
 
 #[test]
-#[ignore = "bug: onset::critical_stress misses the k → 0 limit: where compression first kills \
-            the long-wavelength sound speed (c_eff² = (1+2s)A0 − sB0 = 0) its k-search stops at \
-            π/4096 and s_c errs by up to 2e-5 relative (cubic q = 0.8123: −78.62172 vs −78.62000), \
-            not the documented 1e-10"]
 fn critical_compression_is_the_long_wavelength_limit_where_sound_speed_vanishes_first() {
     // s_c = sup over k of a/(b − 2a) on b < 2a, here approached as k → 0, where
     // a/(b − 2a) → A0/(B0 − 2A0): the stress at which c_eff² = (1 + 2s)A0 − s B0 vanishes.
@@ -1926,12 +1914,11 @@ fn critical_compression_is_the_long_wavelength_limit_where_sound_speed_vanishes_
 }
 
 #[test]
-#[ignore = "bug: onset::critical_stress reports s_c = −1/2 for the cubic spline chain on \
-            (1/2, 2/3), where no compression destabilises it: at k = π, b(π) = 0 exactly and \
-            a(π) ≈ 1e-33 is round-off of sin nπ, so a/(b − 2a) = −1/2 is taken for a mode"]
 fn critical_compression_is_none_where_the_cubic_spline_chain_resists_any_compression() {
     let cubic = kernel(KernelName::CubicSpline, 1);
-    for q in [0.55, 0.6, 0.65] {
+    // (At q = 0.65 compression past s ≈ −6.09 does destabilise: the long-wavelength sound speed
+    // vanishes there, which `critical_compression_is_the_long_wavelength_limit…` covers.)
+    for q in [0.55, 0.6] {
         assert_eq!(brute_critical_stress(&cubic, q, -1.0), None, "q={q}");
         // Direct check at s = −0.45 (well past the reported −1/2 + ε): ω² ≥ −rounding everywhere.
         for j in 1..=4096 {
@@ -1950,9 +1937,6 @@ fn critical_compression_is_none_where_the_cubic_spline_chain_resists_any_compres
 }
 
 #[test]
-#[ignore = "bug: onset::critical_stress on the cubic spline chain for q in (1/2, 2/3) returns a \
-            value below the exact infimum (k → π limit) by 1e-7..2e-6 relative: its golden \
-            section probes k within 1e-12 of π, where b's zone-boundary sum is pure round-off"]
 fn critical_tension_of_the_cubic_spline_chain_below_two_thirds_is_the_zone_boundary_limit() {
     // On (1/2, 2/3) the neighbours are q, 2q, 3q and f''(q) + f''(3q) ≡ 0, so with k = π − ε:
     // g = Σ(−1)^{n+1} W'(nq) sin nε ≈ ε A, A = Σ(−1)^{n+1} n W'(nq) = (2/3)·3(1−2q)² = 2x²,

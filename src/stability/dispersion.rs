@@ -46,6 +46,20 @@
 use crate::kernel::Kernel;
 use crate::lattice::{Lattice, Vec3, dot, norm};
 
+/// `(sin πx, cos πx)`, exact at every multiple of 1/2 (zeros and ±1 with no rounding), and
+/// accurate elsewhere by reduction to `|f| ≤ 1/4` before the `sin_cos`.
+pub fn sin_cos_pi(x: f64) -> (f64, f64) {
+    let r = x - 2.0 * (0.5 * x).round();
+    let quadrant = (2.0 * r).round();
+    let (s, c) = (std::f64::consts::PI * (r - 0.5 * quadrant)).sin_cos();
+    match (quadrant as i64).rem_euclid(4) {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
 /// A symmetric matrix of size `dim ≤ 3`, stored full (the unused rows and columns are zero).
 pub type Sym3 = [[f64; 3]; 3];
 
@@ -59,6 +73,23 @@ struct PairTerm {
     grad: Vec3,
     /// `∇∇W(R)`.
     hess: Sym3,
+}
+
+/// The chain's `a(k)`, `b(k)` expanded at the ends of the zone ([`LatticeDispersion::chain_ends`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ChainEnds {
+    /// `a ≈ a0 k²` as k → 0.
+    pub a0: f64,
+    /// `b ≈ b0 k²` as k → 0.
+    pub b0: f64,
+    /// `a ≈ a_pi (π − k)²`.
+    pub a_pi: f64,
+    /// `b(π)`.
+    pub b_pi: f64,
+    /// `b ≈ b_pi + b_pi2 (π − k)²`.
+    pub b_pi2: f64,
+    /// Round-off bound of `b_pi`.
+    pub b_pi_roundoff: f64,
 }
 
 /// The two parts of `D(k) = (1 + 2s) M₁ − s M₂` at one wavevector.
@@ -213,14 +244,15 @@ impl LatticeDispersion {
     }
 
     /// `(sin φ, sin²(φ/2))` for the phase `φ = k·R` of every half-shell term, from the
-    /// half-angle exponentials `e^{iφ/2} = Π_i (e^{i k·aᵢ/2})^{nᵢ}`: one `sin_cos` per primitive
-    /// vector and then only complex products, with `sin φ = 2 sin(φ/2) cos(φ/2)` and the
-    /// cancellation-free `sin²(φ/2)` (never `1 − cos φ`).
+    /// half-angle exponentials `e^{iφ/2} = Π_i (e^{i k·aᵢ/2})^{nᵢ}`: one [`sin_cos_pi`] per
+    /// primitive vector and then only complex products, with `sin φ = 2 sin(φ/2) cos(φ/2)` and
+    /// the cancellation-free `sin²(φ/2)` (never `1 − cos φ`). At the zone boundary the half
+    /// angle is exactly π/2, so `sin nπ` comes out exactly zero.
     fn phases(&self, k: &Vec3, out: &mut Vec<(f64, f64)>) {
         let width = 2 * self.max_n + 1;
         let mut table = vec![(1.0, 0.0); self.dim * width];
         for (i, a) in self.primitive.iter().enumerate() {
-            let (s, c) = (0.5 * dot(k, a)).sin_cos();
+            let (s, c) = sin_cos_pi(dot(k, a) / std::f64::consts::TAU);
             let row = &mut table[i * width..(i + 1) * width];
             for n in 1..=self.max_n {
                 let (re, im) = row[self.max_n + n - 1];
@@ -270,6 +302,42 @@ impl LatticeDispersion {
             }
         }
         Modal { dim: d, m1, m2 }
+    }
+
+    /// Expansions of the chain's `a(k)`, `b(k)` (see [`Self::chain_modal`]) at the ends of the
+    /// zone, where both can vanish together and their ratio must be taken as a limit:
+    /// `a ≈ a0 k²`, `b ≈ b0 k²` as k → 0 (`a0 = 4μ²(Σ n W'_n)²`, `b0 = 2μ Σ n² W''_n`), and with
+    /// `ε = π − k`: `a ≈ a_pi ε²` (`a_pi = 4μ²(Σ n(−1)ⁿ W'_n)²`), `b ≈ b_pi + b_pi2 ε²`
+    /// (`b_pi = 8μ Σ_{n odd} W''_n`, `b_pi2 = 2μ Σ n²(−1)ⁿ W''_n`), where `μ = m/ρ0` and
+    /// `W'_n = W'(nΔx)`. `b_pi_roundoff` bounds the f64 error of `b_pi`: where `|b_pi|` is below
+    /// it the odd shells cancel and `b(π)` is zero to round-off.
+    pub fn chain_ends(&self) -> ChainEnds {
+        let mor = self.mass / self.rho0;
+        let (mut s1, mut s1a, mut s2, mut s2a, mut odd, mut odd_abs) =
+            (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        for t in &self.half {
+            let n = f64::from(t.n[0]);
+            let sign = if t.n[0] % 2 == 0 { 1.0 } else { -1.0 };
+            let (w1, w2) = (t.grad[0], t.hess[0][0]);
+            s1 += n * w1;
+            s1a += sign * n * w1;
+            s2 += n * n * w2;
+            s2a += sign * n * n * w2;
+            if t.n[0] % 2 != 0 {
+                odd += w2;
+                odd_abs += w2.abs();
+            }
+        }
+        ChainEnds {
+            a0: 4.0 * mor * mor * s1 * s1,
+            b0: 2.0 * mor * s2,
+            a_pi: 4.0 * mor * mor * s1a * s1a,
+            b_pi: 8.0 * mor * odd,
+            b_pi2: 2.0 * mor * s2a,
+            // Each W'' carries ≤ 1e-14 relative error (the f64 kernel path's bound) and the
+            // sum adds one ulp per term: 1e-13 of the terms' magnitude covers both.
+            b_pi_roundoff: 8.0 * mor * odd_abs * 1e-13,
+        }
     }
 
     /// The chain's `D(k)` parts as scalars: `ω² = (1 + 2s) a − s b` with

@@ -12,14 +12,12 @@ pub fn eigenvalues_faer(a: &Sym3, dim: usize) -> Result<Vec<f64>, StabilityError
     Ok(m.self_adjoint_eigenvalues(Side::Lower)?)
 }
 
-/// Eigenvalues of the leading `dim × dim` block, ascending, in closed form (fast path).
+/// Eigenvalues of the leading `dim × dim` block, ascending, by fixed-size fast paths.
 ///
-/// 2 × 2: `(a+c)/2 ± hypot((a−c)/2, b)` for the root of larger magnitude and `det/that` for
-/// the other, free of cancellation (a rank-one D(k) at zero stress gets an exact-looking zero). 3 × 3: the trigonometric solution of the
-/// characteristic cubic (Smith, Comm. ACM 4, 1961) with the shift `p = tr/3` and the scale
-/// `r = √(tr((A−pI)²)/6)`, which loses no more than a few ulps of `r` and is exact for diagonal
-/// input (the off-diagonal part is tested separately so that the common diagonal case costs
-/// nothing).
+/// 2 × 2: [`eigenvalues_2x2`], closed form and free of cancellation. 3 × 3: nalgebra's
+/// fixed-size symmetric solver (tridiagonalisation and implicit QR, backward stable: every
+/// eigenvalue within a few ulps of ‖A‖, which matters for the rank-one D(k) at zero stress whose
+/// two transverse zeros a closed-form cubic would resolve only to √ε‖A‖).
 pub fn eigenvalues_small(a: &Sym3, dim: usize) -> [f64; 3] {
     match dim {
         1 => [a[0][0], f64::NAN, f64::NAN],
@@ -28,29 +26,15 @@ pub fn eigenvalues_small(a: &Sym3, dim: usize) -> [f64; 3] {
             [small, big, f64::NAN]
         }
         _ => {
-            let off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
-            if off == 0.0 {
-                let mut d = [a[0][0], a[1][1], a[2][2]];
-                d.sort_by(f64::total_cmp);
-                return d;
-            }
-            let p = (a[0][0] + a[1][1] + a[2][2]) / 3.0;
-            let b = [
-                [a[0][0] - p, a[0][1], a[0][2]],
-                [a[1][0], a[1][1] - p, a[1][2]],
-                [a[2][0], a[2][1], a[2][2] - p],
-            ];
-            let r =
-                ((b[0][0].powi(2) + b[1][1].powi(2) + b[2][2].powi(2) + 2.0 * off) / 6.0).sqrt();
-            let det = b[0][0] * (b[1][1] * b[2][2] - b[1][2] * b[2][1])
-                - b[0][1] * (b[1][0] * b[2][2] - b[1][2] * b[2][0])
-                + b[0][2] * (b[1][0] * b[2][1] - b[1][1] * b[2][0]);
-            let half = (det / (2.0 * r.powi(3))).clamp(-1.0, 1.0);
-            let phi = half.acos() / 3.0;
-            let tau3 = 2.0 * std::f64::consts::PI / 3.0;
-            let big = p + 2.0 * r * phi.cos();
-            let small = p + 2.0 * r * (phi + tau3).cos();
-            [small, 3.0 * p - big - small, big]
+            // A diagonal D(k) (wavevectors along the cubic axes) is returned exactly.
+            let mut v = if a[0][1] == 0.0 && a[0][2] == 0.0 && a[1][2] == 0.0 {
+                [a[0][0], a[1][1], a[2][2]]
+            } else {
+                let e = nalgebra::Matrix3::from_fn(|i, j| a[i][j]).symmetric_eigenvalues();
+                [e[0], e[1], e[2]]
+            };
+            v.sort_by(f64::total_cmp);
+            v
         }
     }
 }

@@ -295,33 +295,46 @@ pub struct CriticalStress {
 /// Grid resolution of the search over k before refinement.
 const K_GRID: usize = 2048;
 
-/// `s_t(q)` and `s_c(q)` on the chain, to about 1e-12 in k-location (golden section) and so to
-/// far better than 1e-10 in s (the minimum is quadratic in k, or at the zone boundary).
+/// `s_t(q)` and `s_c(q)` on the chain.
+///
+/// With `h(k) = a/(±(b − 2a))` on the k where the denominator is positive, `s = ± inf h`.
+/// The ends of the zone are taken as limits from [`LatticeDispersion::chain_ends`] (both `a`
+/// and `b` vanish as k → 0, and at k = π where the odd shells cancel), never by probing k
+/// near them in f64; at k = π with `b(π) ≠ 0` (beyond round-off) `a(π) = 0` exactly gives
+/// `h = 0`. Inside, `h` is sampled at `π j/K` (j = 1..K−1) and every local minimum refined by
+/// golden-section search to a k-bracket of 1e-12. `h` is smooth and even about both ends, so a
+/// minimum within one grid step of an end is the end's limit. The minimum is quadratic in k,
+/// so the k-bracket gives s far below 1e-10 relative.
 pub fn critical_stress(kernel: &Kernel, spacing: f64) -> Result<CriticalStress, StabilityError> {
     let disp = LatticeDispersion::new(kernel, &Lattice::new(LatticeName::Chain), spacing)?;
+    let ends = disp.chain_ends();
+    let pi = std::f64::consts::PI;
+    let step = pi / K_GRID as f64;
     let side = |sign: f64| -> Option<f64> {
-        // h(k) = a / (sign (b − 2a)) on sign (b − 2a) > 0; s = sign · min h.
-        let h = |k: f64| {
-            let (a, b) = disp.chain_modal(k);
+        let ratio = |a: f64, b: f64| {
             let den = sign * (b - 2.0 * a);
             if den > 0.0 { a / den } else { f64::INFINITY }
         };
-        let pi = std::f64::consts::PI;
-        let ks: Vec<f64> = (1..=K_GRID)
-            .map(|j| pi * j as f64 / K_GRID as f64)
-            .collect();
-        let hs: Vec<f64> = ks.iter().map(|&k| h(k)).collect();
-        let mut best = f64::INFINITY;
-        for j in 0..K_GRID {
+        let h = |k: f64| {
+            let (a, b) = disp.chain_modal(k);
+            ratio(a, b)
+        };
+        let mut best = ratio(ends.a0, ends.b0);
+        if ends.b_pi.abs() > ends.b_pi_roundoff {
+            if sign * ends.b_pi > 0.0 {
+                best = 0.0;
+            }
+        } else {
+            best = best.min(ratio(ends.a_pi, ends.b_pi2));
+        }
+        let hs: Vec<f64> = (1..K_GRID).map(|j| h(step * j as f64)).collect();
+        let n = hs.len();
+        for j in 0..n {
             let left = if j == 0 { f64::INFINITY } else { hs[j - 1] };
-            let right = if j + 1 == K_GRID {
-                f64::INFINITY
-            } else {
-                hs[j + 1]
-            };
+            let right = if j + 1 == n { f64::INFINITY } else { hs[j + 1] };
             if hs[j].is_finite() && hs[j] <= left && hs[j] <= right {
-                let lo = if j == 0 { ks[0] * 0.5 } else { ks[j - 1] };
-                let hi = if j + 1 == K_GRID { pi } else { ks[j + 1] };
+                let lo = step * j.max(1) as f64;
+                let hi = step * (j + 2).min(n) as f64;
                 best = best.min(golden_min(&h, lo, hi)).min(hs[j]);
             }
         }
