@@ -24,8 +24,8 @@ impl<'a> OnsetFigure<'a> {
 type Side = (&'static str, f64, f64, fn(&CriticalStress) -> Option<f64>);
 
 /// Stress axes: tension up to this (the largest finite s_t of the polynomial kernels is about
-/// 0.024), compression down to [`S_MIN`].
-const S_MAX: f64 = 0.03;
+/// 0.028), compression down to [`S_MIN`].
+const S_MAX: f64 = 0.035;
 /// Lower end of the compression axis.
 const S_MIN: f64 = -2.0;
 
@@ -90,7 +90,7 @@ impl Figure for OnsetFigure<'_> {
                 .y_desc("critical stress s = σ0/(ρ0c²)")
                 .y_label_formatter(&|v| {
                     if *hi - *lo < 0.5 {
-                        format!("{v:.2}")
+                        format!("{v:.3}")
                     } else {
                         tick(*v)
                     }
