@@ -75,6 +75,13 @@ struct PairTerm {
     hess: Sym3,
 }
 
+/// Reusable buffers for the phase computation of [`LatticeDispersion::modal_with`].
+#[derive(Clone, Debug, Default)]
+pub struct Scratch {
+    table: Vec<(f64, f64)>,
+    phases: Vec<(f64, f64)>,
+}
+
 /// The chain's `a(k)`, `b(k)` expanded at the ends of the zone ([`LatticeDispersion::chain_ends`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ChainEnds {
@@ -248,9 +255,11 @@ impl LatticeDispersion {
     /// primitive vector and then only complex products, with `sin φ = 2 sin(φ/2) cos(φ/2)` and
     /// the cancellation-free `sin²(φ/2)` (never `1 − cos φ`). At the zone boundary the half
     /// angle is exactly π/2, so `sin nπ` comes out exactly zero.
-    fn phases(&self, k: &Vec3, out: &mut Vec<(f64, f64)>) {
+    fn phases(&self, k: &Vec3, scratch: &mut Scratch) {
         let width = 2 * self.max_n + 1;
-        let mut table = vec![(1.0, 0.0); self.dim * width];
+        let Scratch { table, phases: out } = scratch;
+        table.clear();
+        table.resize(self.dim * width, (1.0, 0.0));
         for (i, a) in self.primitive.iter().enumerate() {
             let (s, c) = sin_cos_pi(dot(k, a) / std::f64::consts::TAU);
             let row = &mut table[i * width..(i + 1) * width];
@@ -273,24 +282,18 @@ impl LatticeDispersion {
 
     /// `M₁(k)` and `M₂(k)` at the wavevector `k` (units of 1/Δx, Cartesian).
     pub fn modal(&self, k: &Vec3) -> Modal {
-        let mut g = [0.0; 3];
-        let mut h = [[0.0; 3]; 3];
+        self.modal_with(k, &mut Scratch::default())
+    }
+
+    /// [`Self::modal`] with caller-owned scratch space (allocation-free in a loop over k).
+    pub fn modal_with(&self, k: &Vec3, scratch: &mut Scratch) -> Modal {
+        self.phases(k, scratch);
+        let (g, h) = match self.dim {
+            1 => self.accumulate::<1>(&scratch.phases),
+            2 => self.accumulate::<2>(&scratch.phases),
+            _ => self.accumulate::<3>(&scratch.phases),
+        };
         let d = self.dim;
-        let mut ph = Vec::with_capacity(self.half.len());
-        self.phases(k, &mut ph);
-        for (t, &(sn, s2)) in self.half.iter().zip(&ph) {
-            for ((gi, hi), (ti, hti)) in g
-                .iter_mut()
-                .zip(&mut h)
-                .zip(t.grad.iter().zip(&t.hess))
-                .take(d)
-            {
-                *gi += sn * ti;
-                for (hij, tij) in hi.iter_mut().zip(hti).take(d) {
-                    *hij += s2 * tij;
-                }
-            }
-        }
         // The half shell counts each ±R pair once: both sums double.
         let mor = self.mass / self.rho0;
         let mut m1 = [[0.0; 3]; 3];
@@ -302,6 +305,21 @@ impl LatticeDispersion {
             }
         }
         Modal { dim: d, m1, m2 }
+    }
+
+    /// `g = Σ_half sin φ ∇W` and `h = Σ_half sin²(φ/2) ∇∇W` over the leading `D` components.
+    fn accumulate<const D: usize>(&self, phases: &[(f64, f64)]) -> (Vec3, Sym3) {
+        let mut g = [0.0; 3];
+        let mut h = [[0.0; 3]; 3];
+        for (t, &(sn, s2)) in self.half.iter().zip(phases) {
+            for i in 0..D {
+                g[i] += sn * t.grad[i];
+                for j in 0..D {
+                    h[i][j] += s2 * t.hess[i][j];
+                }
+            }
+        }
+        (g, h)
     }
 
     /// Expansions of the chain's `a(k)`, `b(k)` (see [`Self::chain_modal`]) at the ends of the
@@ -344,13 +362,14 @@ impl LatticeDispersion {
     /// `a = (m/ρ0)² (2 Σ_{n≥1} W'(nΔx) sin nk)²` and `b = 8 (m/ρ0) Σ_{n≥1} W''(nΔx) sin²(nk/2)`.
     /// Equal to [`Self::modal`] for d = 1, without the matrix bookkeeping (the map's hot path).
     pub fn chain_modal(&self, k: f64) -> (f64, f64) {
-        let mut ph = Vec::with_capacity(self.half.len());
-        self.phases(&[k, 0.0, 0.0], &mut ph);
-        let (mut g, mut h) = (0.0, 0.0);
-        for (t, &(sn, s2)) in self.half.iter().zip(&ph) {
-            g += sn * t.grad[0];
-            h += s2 * t.hess[0][0];
-        }
+        self.chain_modal_with(k, &mut Scratch::default())
+    }
+
+    /// [`Self::chain_modal`] with caller-owned scratch space.
+    pub fn chain_modal_with(&self, k: f64, scratch: &mut Scratch) -> (f64, f64) {
+        self.phases(&[k, 0.0, 0.0], scratch);
+        let (g, h) = self.accumulate::<1>(&scratch.phases);
+        let (g, h) = (g[0], h[0][0]);
         let mor = self.mass / self.rho0;
         (4.0 * mor * mor * g * g, 8.0 * mor * h)
     }

@@ -4,7 +4,7 @@
 
 use rayon::prelude::*;
 
-use super::dispersion::{LatticeDispersion, StabilityError};
+use super::dispersion::{LatticeDispersion, Scratch, StabilityError};
 use super::eigen::{Branch, growth_rate, min_eigenvalue, min_eigenvalue_2x2};
 use super::ksamples::k_samples;
 use crate::kernel::{Kernel, KernelName};
@@ -53,13 +53,14 @@ fn row(
     spec: &MapSpec,
 ) -> Result<Vec<MapCell>, StabilityError> {
     let disp = LatticeDispersion::new(kernel, lattice, q)?;
+    let mut scratch = Scratch::default();
     let mut best = vec![(f64::INFINITY, [0.0; 3]); spec.stresses.len()];
     if lattice.dim() == 1 {
         if spec.branch != Branch::Transverse {
             let lines: Vec<(f64, f64)> = ks
                 .iter()
                 .map(|k| {
-                    let (a, b) = disp.chain_modal(k[0]);
+                    let (a, b) = disp.chain_modal_with(k[0], &mut scratch);
                     (a, 2.0 * a - b)
                 })
                 .collect();
@@ -72,7 +73,7 @@ fn row(
         // eigenvalue has the closed form of `eigenvalues_small`, vectorised over the stresses.
         let mut lam = vec![0.0; spec.stresses.len()];
         for k in ks {
-            let m = disp.modal(k);
+            let m = disp.modal_with(k, &mut scratch);
             let entry = |i: usize, j: usize| (m.m1[i][j], 2.0 * m.m1[i][j] - m.m2[i][j]);
             let ((a0, a1), (b0, b1), (c0, c1)) = (entry(0, 0), entry(0, 1), entry(1, 1));
             for (l, &s) in lam.iter_mut().zip(&spec.stresses) {
@@ -86,7 +87,7 @@ fn row(
         }
     } else {
         for k in ks {
-            let modal = disp.modal(k);
+            let modal = disp.modal_with(k, &mut scratch);
             for (cell, &s) in best.iter_mut().zip(&spec.stresses) {
                 let d = modal.at_stress(s);
                 if let Some(w2) = min_eigenvalue(&d, lattice.dim(), k, spec.branch)
@@ -122,7 +123,7 @@ fn row(
 pub fn lower_envelope(lines: &[(f64, f64)], stresses: &[f64]) -> Vec<(f64, usize)> {
     let mut order: Vec<usize> = (0..lines.len()).collect();
     // Slopes descending (the envelope's line at s → −∞ first), then intercepts ascending.
-    order.sort_by(|&i, &j| {
+    order.sort_unstable_by(|&i, &j| {
         lines[j]
             .1
             .total_cmp(&lines[i].1)
