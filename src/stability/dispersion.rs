@@ -312,10 +312,15 @@ impl LatticeDispersion {
         let mut g = [0.0; 3];
         let mut h = [[0.0; 3]; 3];
         for (t, &(sn, s2)) in self.half.iter().zip(phases) {
-            for i in 0..D {
-                g[i] += sn * t.grad[i];
-                for j in 0..D {
-                    h[i][j] += s2 * t.hess[i][j];
+            for ((gi, hi), (ti, hti)) in g
+                .iter_mut()
+                .zip(&mut h)
+                .zip(t.grad.iter().zip(&t.hess))
+                .take(D)
+            {
+                *gi += sn * ti;
+                for (hij, tij) in hi.iter_mut().zip(hti).take(D) {
+                    *hij += s2 * tij;
                 }
             }
         }
