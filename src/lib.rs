@@ -6,6 +6,9 @@
 //! - [`kernel`]: the seven SPH kernel families in 1D/2D/3D, exact and fast;
 //! - [`lattice`]: the six lattices (unit volume per particle) and their neighbour shells;
 //! - [`stability`]: dispersion relations D(k), eigen-solves, leapfrog amplification, onset, maps;
+//! - [`scheme`]: the discretised equations (density, equation of state, momentum forms);
+//! - [`solver`]: the explicit particle solver that integrates them;
+//! - [`confirm`]: predicted (analysis) against measured (solver) growth and onset;
 //! - [`plot`]: plotters figures, one function per kind of figure;
 //! - [`io`]: atomic file output;
 //! - [`cli`]: the `sphstab` command line (argument parsing and output; no numerics).
@@ -15,10 +18,13 @@
 //! Cargo features: none yet; the default build needs no Python.
 
 pub mod cli;
+pub mod confirm;
 pub mod fastpoly;
 pub mod io;
 pub mod kernel;
 pub mod lattice;
 pub mod plot;
 pub mod poly;
+pub mod scheme;
+pub mod solver;
 pub mod stability;

@@ -4,6 +4,7 @@
 
 pub mod args;
 pub mod bench;
+pub mod confirm;
 pub mod dispersion;
 pub mod kernel;
 pub mod kernels;
@@ -39,6 +40,8 @@ pub enum Command {
     Onset(onset::Args),
     /// Growth-rate map over kernel × spacing × stress (CSV and heatmap).
     Map(map::Args),
+    /// Confirm a predicted growth rate or onset stress in the particle solver.
+    Confirm(confirm::Args),
     /// Regenerate every figure and report of the toolkit (the main job).
     Reproduce(reproduce::Args),
     /// Time the hot paths (medians, evaluations per second, ratios).
@@ -83,6 +86,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Dispersion(a) => dispersion::run(&a),
         Command::Onset(a) => onset::run(&a),
         Command::Map(a) => map::run(&a),
+        Command::Confirm(a) => confirm::run(&a),
         Command::Reproduce(a) => reproduce::run(&a),
         Command::Bench(a) => bench::run(&a),
     }

@@ -59,6 +59,20 @@ pub fn eigenvalues_2x2(a: f64, b: f64, c: f64) -> (f64, f64) {
     }
 }
 
+/// The unit eigenvector of `[[a, b], [b, c]]` for its eigenvalue `l` (`small`: the smaller
+/// one): `(b, l − a)` and `(l − c, b)` both solve `(A − l)e = 0`; the longer is taken, and a
+/// diagonal matrix gives the coordinate axis of that eigenvalue.
+pub fn eigenvector_2x2(a: f64, b: f64, c: f64, l: f64, small: bool) -> [f64; 2] {
+    let (u, v) = ([b, l - a], [l - c, b]);
+    let (nu, nv) = (u[0].hypot(u[1]), v[0].hypot(v[1]));
+    match (nu.max(nv) > 0.0, nu >= nv) {
+        (false, _) if small == (a <= c) => [1.0, 0.0],
+        (false, _) => [0.0, 1.0],
+        (true, true) => [u[0] / nu, u[1] / nu],
+        (true, false) => [v[0] / nv, v[1] / nv],
+    }
+}
+
 /// The smaller eigenvalue of `[[a, b], [b, c]]` ([`eigenvalues_2x2`]).
 #[inline]
 pub fn min_eigenvalue_2x2(a: f64, b: f64, c: f64) -> f64 {
@@ -100,19 +114,9 @@ pub fn min_eigenvalue(d: &Sym3, dim: usize, k: &Vec3, branch: Branch) -> Option<
         // Closed form: (b, λ − a) and (λ − c, b) both solve (D − λ)e = 0; take the longer.
         let (a, b, c) = (d[0][0], d[0][1], d[1][1]);
         let (small, big) = eigenvalues_2x2(a, b, c);
-        let vector = |l: f64| {
-            let (u, v) = ([b, l - a], [l - c, b]);
-            let (nu, nv) = (u[0].hypot(u[1]), v[0].hypot(v[1]));
-            match (nu.max(nv) > 0.0, nu >= nv) {
-                (false, _) if (l == small) == (a <= c) => [1.0, 0.0],
-                (false, _) => [0.0, 1.0],
-                (true, true) => [u[0] / nu, u[1] / nu],
-                (true, false) => [v[0] / nv, v[1] / nv],
-            }
-        };
-        [small, big]
+        [(small, true), (big, false)]
             .into_iter()
-            .map(|l| (l, along(&vector(l))))
+            .map(|(l, is_small)| (l, along(&eigenvector_2x2(a, b, c, l, is_small))))
             .collect()
     } else {
         let e = nalgebra::Matrix3::from_fn(|i, j| d[i][j]).symmetric_eigen();

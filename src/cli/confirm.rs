@@ -1,0 +1,229 @@
+//! `sphstab confirm`: the analysis' growth rate (and onset) against the solver's.
+
+use serde::Serialize;
+
+use super::args::{
+    Sweep, Wavevector, finite, kernel_name, lattice_name, positive, stress_sweep, wavevector,
+};
+use super::{CliError, to_json};
+use crate::confirm::{BlockAnalysis, ConfirmResult, ConfirmSpec, confirm};
+use crate::kernel::KernelName;
+use crate::lattice::LatticeName;
+use crate::scheme::{DensityForm, MomentumName};
+
+/// Confirm a predicted growth rate (or onset stress) in the particle solver.
+///
+/// Builds a periodic block of the lattice (--cells per axis) at spacing q, seeds it with the
+/// fastest-growing commensurate mode the analysis predicts (or --mode), runs the solver with the
+/// same equations and fits the exponential growth while the mode is far below Δx (from 4× the
+/// seeded 1e-7 Δx to 1e-3 Δx). With --sweep-stress A:B:N, seeds the mode that goes unstable
+/// first at each stress and reports the predicted and the simulated onset stress (the latter
+/// from γ² extrapolated linearly to zero through the two unstable runs nearest the onset).
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Kernel name.
+    #[arg(long, value_parser = kernel_name)]
+    pub kernel: KernelName,
+    /// Lattice: chain, square or sc.
+    #[arg(long, value_parser = lattice_name, default_value = "chain")]
+    pub lattice: LatticeName,
+    /// Spacing q = Δx/h (> 0).
+    #[arg(long, value_parser = positive, allow_hyphen_values = true)]
+    pub spacing: f64,
+    /// Background stress s = σ0/(ρ0c²) (ignored with --sweep-stress).
+    #[arg(long, value_parser = finite, default_value_t = 0.1, allow_hyphen_values = true)]
+    pub stress: f64,
+    /// Cells of the periodic block per axis.
+    #[arg(long, default_value_t = 16, value_parser = clap::value_parser!(u32).range(2..=4096))]
+    pub cells: u32,
+    /// The mode to seed, K1[,K2[,K3]] in units of 1/Δx (commensurate with the block).
+    #[arg(long, value_parser = wavevector, allow_hyphen_values = true)]
+    pub mode: Option<Wavevector>,
+    /// Leapfrog step (default 0.05 / max(γ, ω_max)).
+    #[arg(long, value_parser = positive, allow_hyphen_values = true)]
+    pub dt: Option<f64>,
+    /// Momentum equation.
+    #[arg(long, value_enum, default_value_t = Form::Symmetric)]
+    pub form: Form,
+    /// Density evaluation.
+    #[arg(long, value_enum, default_value_t = Density::Summation)]
+    pub density: Density,
+    /// Scan the stress A:B:N across the predicted onset.
+    #[arg(long, value_parser = stress_sweep, allow_hyphen_values = true)]
+    pub sweep_stress: Option<Sweep>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = super::args::TableFormat::Table)]
+    pub format: super::args::TableFormat,
+}
+
+/// Momentum forms on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Form {
+    /// σ_i/ρ_i² + σ_j/ρ_j².
+    Symmetric,
+    /// (σ_i + σ_j)/(ρ_i ρ_j), the seed's EQ 11.
+    Paper,
+}
+
+/// Density evaluations on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Density {
+    /// Summation.
+    Summation,
+    /// Continuity.
+    Continuity,
+}
+
+#[derive(Debug, Serialize)]
+struct SweepReport {
+    kernel: String,
+    lattice: String,
+    spacing: f64,
+    k: Vec<f64>,
+    predicted_onset: Option<f64>,
+    simulated_onset: Option<f64>,
+    relative_error: Option<f64>,
+    runs: Vec<ConfirmResult>,
+}
+
+fn bad(e: crate::confirm::ConfirmError) -> CliError {
+    CliError::BadInput(e.to_string())
+}
+
+/// Runs `sphstab confirm`.
+pub fn run(a: &Args) -> Result<(), CliError> {
+    let dim = a.lattice.dim();
+    if let Some(m) = &a.mode
+        && m.0.len() != dim
+    {
+        return Err(CliError::BadInput(format!(
+            "--mode has {} components; the {} lattice needs {dim}",
+            m.0.len(),
+            a.lattice
+        )));
+    }
+    let mut spec = ConfirmSpec {
+        kernel: a.kernel,
+        lattice: a.lattice,
+        spacing: a.spacing,
+        cells: a.cells as usize,
+        momentum: match a.form {
+            Form::Symmetric => MomentumName::Symmetric,
+            Form::Paper => MomentumName::Paper,
+        },
+        density: match a.density {
+            Density::Summation => DensityForm::Summation,
+            Density::Continuity => DensityForm::Continuity,
+        },
+        dt: a.dt,
+        mode: a
+            .mode
+            .as_ref()
+            .map(|m| std::array::from_fn(|i| m.0.get(i).copied().unwrap_or(0.0))),
+    };
+    let json = a.format == super::args::TableFormat::Json;
+    let Some(sweep) = a.sweep_stress else {
+        let r = confirm(&spec, a.stress).map_err(bad)?;
+        if json {
+            println!("{}", to_json(&r));
+        } else {
+            println!("{}", row_header());
+            println!("{}", row(&r));
+        }
+        return Ok(());
+    };
+    let an = BlockAnalysis::new(&spec).map_err(bad)?;
+    let unstable = |s: f64| an.fastest(s).1 < 0.0;
+    let (lo, hi) = (sweep.from, sweep.to);
+    // The onset: bisection between a stable and an unstable end of the sweep.
+    let predicted = match (unstable(lo), unstable(hi)) {
+        (a_lo, a_hi) if a_lo != a_hi => {
+            let (mut s, mut u) = if a_lo { (hi, lo) } else { (lo, hi) };
+            for _ in 0..200 {
+                let m = 0.5 * (s + u);
+                if unstable(m) { u = m } else { s = m }
+            }
+            Some(0.5 * (s + u))
+        }
+        _ => None,
+    };
+    // Seed the mode that goes unstable first (fastest just past the onset, or at the far end).
+    let probe = predicted.map_or(hi, |p| {
+        p + 1e-6 * (hi - lo).abs().max(1e-6) * if unstable(hi) { 1.0 } else { -1.0 }
+    });
+    let k = an.fastest(probe).0;
+    spec.mode = Some(k);
+    let runs = sweep
+        .values()
+        .iter()
+        .map(|&s| confirm(&spec, s).map_err(bad))
+        .collect::<Result<Vec<_>, _>>()?;
+    let simulated = simulated_onset(&runs, predicted);
+    let report = SweepReport {
+        kernel: a.kernel.to_string(),
+        lattice: a.lattice.to_string(),
+        spacing: a.spacing,
+        k: k[..dim].to_vec(),
+        predicted_onset: predicted,
+        simulated_onset: simulated,
+        relative_error: predicted
+            .zip(simulated)
+            .map(|(p, s)| (s - p).abs() / p.abs()),
+        runs,
+    };
+    if json {
+        println!("{}", to_json(&report));
+    } else {
+        println!("{}", row_header());
+        for r in &report.runs {
+            println!("{}", row(r));
+        }
+        let f = |x: Option<f64>| x.map_or("none".to_string(), |v| format!("{v:.6}"));
+        println!(
+            "\npredicted onset s = {}, simulated onset s = {} (k = {:?})",
+            f(predicted),
+            f(simulated),
+            report.k
+        );
+    }
+    Ok(())
+}
+
+/// γ² is linear in s near the onset (exactly so on the chain at fixed k): extrapolate it to
+/// zero through the two unstable runs nearest the predicted onset.
+fn simulated_onset(runs: &[ConfirmResult], predicted: Option<f64>) -> Option<f64> {
+    let mut grown: Vec<&ConfirmResult> = runs
+        .iter()
+        .filter(|r| r.measured_growth_rate > 0.0)
+        .collect();
+    let centre = predicted?;
+    grown.sort_by(|a, b| {
+        (a.stress - centre)
+            .abs()
+            .total_cmp(&(b.stress - centre).abs())
+    });
+    let (r1, r2) = (grown.first()?, grown.get(1)?);
+    let (g1, g2) = (
+        r1.measured_growth_rate.powi(2),
+        r2.measured_growth_rate.powi(2),
+    );
+    (g2 != g1).then(|| r1.stress - g1 * (r2.stress - r1.stress) / (g2 - g1))
+}
+
+fn row_header() -> String {
+    "| stress | k | predicted γ | leapfrog γ(Δt) | measured γ | relative error | Δt | steps |\n|---|---|---|---|---|---|---|---|".to_string()
+}
+
+fn row(r: &ConfirmResult) -> String {
+    format!(
+        "| {} | {:?} | {:.8} | {:.8} | {:.8} | {} | {:.5} | {} |",
+        r.stress,
+        r.k,
+        r.predicted_growth_rate,
+        r.predicted_leapfrog_rate,
+        r.measured_growth_rate,
+        r.relative_error.map_or("-".into(), |e| format!("{e:.2e}")),
+        r.dt,
+        r.steps
+    )
+}

@@ -1,0 +1,277 @@
+//! Confirmation: the growth rate and onset stress the analysis predicts, measured in the solver.
+//!
+//! A periodic block of the lattice is seeded with a real standing wave `A0 cos(k·R) e` (k
+//! commensurate with the block, `e` the polarisation of the smallest eigenvalue of D(k)) and,
+//! for a growing mode, the velocity `γ A0 cos(k·R) e`, so that it starts on the growing
+//! eigenmode. The solver runs the same equations (h = 1, c = 1, Δx = q, ρ0 the lattice's
+//! summation density, σ0 = s ρ0 c²) with the leapfrog at a step Δt, and the growth rate is
+//! fitted to the mode's amplitude ([`crate::solver::growth`]) while `4 A0 ≤ A ≤ 1e-3 Δx`.
+//! The leapfrog itself grows the mode at `ln λ / Δt` with `λ = x + √(x² − 1)`,
+//! `x = 1 + γ²Δt²/2`, which differs from γ by `−γ³Δt²/24`: both are reported.
+
+use serde::Serialize;
+
+use crate::kernel::{Kernel, KernelName};
+use crate::lattice::{Lattice, LatticeName, Vec3};
+use crate::scheme::{DensityForm, LinearEos, MomentumName};
+use crate::solver::fluid::{FluidModel, NonFinite, Simulation};
+use crate::solver::growth::fit_growth;
+use crate::solver::lattice_block::{Mode, periodic_block};
+use crate::stability::dispersion::{LatticeDispersion, StabilityError, Sym3};
+use crate::stability::eigen::{eigenvalues_small, eigenvector_2x2, growth_rate};
+
+/// What to confirm.
+#[derive(Clone, Debug)]
+pub struct ConfirmSpec {
+    /// Kernel.
+    pub kernel: KernelName,
+    /// Lattice: chain, square or sc (rectangular primitive cells).
+    pub lattice: LatticeName,
+    /// Spacing q = Δx/h.
+    pub spacing: f64,
+    /// Cells per axis of the periodic block.
+    pub cells: usize,
+    /// Momentum form.
+    pub momentum: MomentumName,
+    /// Density evaluation.
+    pub density: DensityForm,
+    /// Leapfrog step; default `0.05 / max(γ, ω_max)`.
+    pub dt: Option<f64>,
+    /// The mode to seed (units 1/Δx); default the fastest commensurate mode.
+    pub mode: Option<Vec3>,
+}
+
+/// Errors of a confirmation run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ConfirmError {
+    /// The analysis failed (bad spacing, …).
+    #[error(transparent)]
+    Analysis(#[from] StabilityError),
+    /// The simulation stopped on a non-finite value.
+    #[error(transparent)]
+    Solver(#[from] NonFinite),
+    /// A lattice the periodic block cannot be built from.
+    #[error("confirm supports --lattice chain, square or sc (got {0})")]
+    Lattice(String),
+    /// A mode that does not fit the block.
+    #[error(
+        "mode k = {k:?} does not fit a block of {cells} cells (k·N/2π must be an integer on every axis)"
+    )]
+    ModeDoesNotFit { k: Vec3, cells: usize },
+    /// The block is too small for the kernel.
+    #[error(
+        "a block of {cells} cells at spacing {spacing} is shorter than twice the kernel support {support}: use more --cells"
+    )]
+    BlockTooSmall {
+        cells: usize,
+        spacing: f64,
+        support: f64,
+    },
+}
+
+/// Predicted against measured growth of one mode (JSON keys are a contract).
+#[derive(Clone, Debug, Serialize)]
+pub struct ConfirmResult {
+    /// Wavevector (units 1/Δx).
+    pub k: Vec<f64>,
+    /// Stress s.
+    pub stress: f64,
+    /// The semi-discrete growth rate of the analysis (units c/h).
+    pub predicted_growth_rate: f64,
+    /// The growth rate of the leapfrog at this Δt, `ln λ/Δt`.
+    pub predicted_leapfrog_rate: f64,
+    /// Fitted in the simulation (0 if the mode did not grow).
+    pub measured_growth_rate: f64,
+    /// `|measured − predicted| / predicted` (null for a stable mode).
+    pub relative_error: Option<f64>,
+    /// Step used.
+    pub dt: f64,
+    /// Steps run.
+    pub steps: u64,
+    /// Particles.
+    pub particles: usize,
+    /// Fit window `[t_start, t_end]` (null if no fit).
+    pub window: Option<[f64; 2]>,
+}
+
+/// Commensurate wavevectors of a block of `n` cells: `2π m/n` per axis, without k = 0.
+fn commensurate(dim: usize, n: usize) -> Vec<Vec3> {
+    let tau = std::f64::consts::TAU;
+    let total = n.pow(dim as u32);
+    (1..total)
+        .map(|mut idx| {
+            let mut k = [0.0; 3];
+            for c in k.iter_mut().take(dim) {
+                *c = tau * (idx % n) as f64 / n as f64;
+                idx /= n;
+            }
+            k
+        })
+        .collect()
+}
+
+/// Smallest eigenvalue of D and its unit polarisation.
+fn softest(d: &Sym3, dim: usize) -> (f64, Vec3) {
+    match dim {
+        1 => (d[0][0], [1.0, 0.0, 0.0]),
+        2 => {
+            let l = eigenvalues_small(d, 2)[0];
+            let e = eigenvector_2x2(d[0][0], d[0][1], d[1][1], l, true);
+            (l, [e[0], e[1], 0.0])
+        }
+        _ => {
+            let eig = nalgebra::Matrix3::from_fn(|i, j| d[i][j]).symmetric_eigen();
+            let c = eig.eigenvalues.imin();
+            let e = eig.eigenvectors.column(c);
+            (eig.eigenvalues[c], [e[0], e[1], e[2]])
+        }
+    }
+}
+
+/// The analysis of a block: lattice sums, and the fastest commensurate mode at stress s.
+pub struct BlockAnalysis {
+    disp: LatticeDispersion,
+    ks: Vec<Vec3>,
+    dim: usize,
+}
+
+impl BlockAnalysis {
+    /// Sums for the spec's kernel, lattice, spacing and block.
+    pub fn new(spec: &ConfirmSpec) -> Result<Self, ConfirmError> {
+        if !matches!(
+            spec.lattice,
+            LatticeName::Chain | LatticeName::Square | LatticeName::Sc
+        ) {
+            return Err(ConfirmError::Lattice(spec.lattice.to_string()));
+        }
+        let dim = spec.lattice.dim();
+        let kernel = Kernel::new(spec.kernel, dim).expect("dimension 1..=3");
+        if (spec.cells as f64) * spec.spacing <= 2.0 * kernel.support() {
+            return Err(ConfirmError::BlockTooSmall {
+                cells: spec.cells,
+                spacing: spec.spacing,
+                support: kernel.support(),
+            });
+        }
+        let disp = LatticeDispersion::new(&kernel, &Lattice::new(spec.lattice), spec.spacing)?;
+        Ok(BlockAnalysis {
+            disp,
+            ks: commensurate(dim, spec.cells),
+            dim,
+        })
+    }
+
+    /// `(ω²_min, polarisation)` at k and stress s.
+    pub fn mode_at(&self, k: &Vec3, s: f64) -> (f64, Vec3) {
+        softest(&self.disp.modal(k).at_stress(s), self.dim)
+    }
+
+    /// The commensurate mode with the smallest ω² at stress s: `(k, ω², e)`.
+    pub fn fastest(&self, s: f64) -> (Vec3, f64, Vec3) {
+        self.ks
+            .iter()
+            .map(|k| {
+                let (w2, e) = self.mode_at(k, s);
+                (*k, w2, e)
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .expect("a block has modes")
+    }
+
+    /// The largest ω over the commensurate modes at stress s (for the step size).
+    pub fn omega_max(&self, s: f64) -> f64 {
+        self.ks
+            .iter()
+            .map(|k| eigenvalues_small(&self.disp.modal(k).at_stress(s), self.dim))
+            .map(|e| e[..self.dim].iter().copied().fold(0.0, f64::max))
+            .fold(0.0, f64::max)
+            .sqrt()
+    }
+
+    /// The equilibrium density ρ0.
+    pub fn rho0(&self) -> f64 {
+        self.disp.rho0()
+    }
+}
+
+/// Seeded amplitude, in units of Δx.
+const SEED: f64 = 1e-7;
+/// Largest amplitude in the fit window, in units of Δx.
+const LINEAR_LIMIT: f64 = 1e-3;
+
+/// Runs one confirmation at stress `s`.
+pub fn confirm(spec: &ConfirmSpec, s: f64) -> Result<ConfirmResult, ConfirmError> {
+    let an = BlockAnalysis::new(spec)?;
+    let (k, w2, e) = match spec.mode {
+        Some(k) => {
+            let (w2, e) = an.mode_at(&k, s);
+            (k, w2, e)
+        }
+        None => an.fastest(s),
+    };
+    let dim = spec.lattice.dim();
+    let q = spec.spacing;
+    let gamma = growth_rate(w2);
+    let dt = spec
+        .dt
+        .unwrap_or_else(|| 0.05 / gamma.max(an.omega_max(s)).max(1e-12));
+    let mut block = periodic_block(spec.lattice, [spec.cells; 3], q);
+    let mode = Mode { k, e, dx: q };
+    if !mode.fits(&block.domain) {
+        return Err(ConfirmError::ModeDoesNotFit {
+            k,
+            cells: spec.cells,
+        });
+    }
+    let a0 = SEED * q;
+    mode.seed(&mut block, a0, gamma);
+    let rho0 = an.rho0();
+    let kernel = Kernel::new(spec.kernel, dim).expect("dimension 1..=3");
+    for r in block.particles.rho.iter_mut() {
+        *r = rho0;
+    }
+    let model = FluidModel {
+        kernel,
+        h: 1.0,
+        eos: LinearEos {
+            c: 1.0,
+            rho0,
+            sigma0: s * rho0,
+        },
+        density: spec.density,
+        momentum: spec.momentum,
+    };
+    let sites = block.sites.clone();
+    let mut sim = Simulation::new(block.particles, block.domain, model)?;
+    // Grow e^{ln(1e4)} ≈ e^9.2 for a growing mode; a stable one runs ten of its periods.
+    let t_end = if gamma > 0.0 {
+        14.0 / gamma
+    } else {
+        10.0 * std::f64::consts::TAU / an.omega_max(s).max(1e-6)
+    };
+    let mut history = vec![(0.0, mode.amplitude(&sim.particles, &sim.domain, &sites))];
+    while sim.time < t_end {
+        sim.step(dt)?;
+        let a = mode.amplitude(&sim.particles, &sim.domain, &sites);
+        history.push((sim.time, a));
+        if a.abs() > 10.0 * LINEAR_LIMIT * q {
+            break;
+        }
+    }
+    let fit = fit_growth(&history, a0, LINEAR_LIMIT * q);
+    let measured = fit.map_or(0.0, |f| f.rate.max(0.0));
+    let x = 1.0 + 0.5 * gamma * gamma * dt * dt;
+    let leapfrog = (x + (x * x - 1.0).sqrt()).ln() / dt;
+    Ok(ConfirmResult {
+        k: k[..dim].to_vec(),
+        stress: s,
+        predicted_growth_rate: gamma,
+        predicted_leapfrog_rate: leapfrog,
+        measured_growth_rate: measured,
+        relative_error: (gamma > 0.0).then(|| (measured - gamma).abs() / gamma),
+        dt,
+        steps: sim.step,
+        particles: sim.particles.len(),
+        window: fit.map(|f| [f.t_start, f.t_end]),
+    })
+}

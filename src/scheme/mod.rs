@@ -1,0 +1,94 @@
+//! The discretised equations, defined once: the fluid pair terms that the explicit solver
+//! integrates and that the stability analysis linearises (DESIGN.md, "Conventions").
+//!
+//! Units h-free: the functions take separations in the solver's length unit and a kernel
+//! evaluated with the scene's smoothing length.
+//! - summation density `ρ_i = Σ_j m_j W(|x_i − x_j|, h)` (self term included);
+//! - continuity density `dρ_i/dt = Σ_j m_j (v_i − v_j)·∇_i W_ij`;
+//! - linear equation of state `σ = σ0 − c²(ρ − ρ0)` (σ positive in tension);
+//! - momentum, symmetric: `a_i = Σ_j m_j (σ_i/ρ_i² + σ_j/ρ_j²) ∇_i W_ij`;
+//!   the seed's EQ 11: `a_i = Σ_j m_j (σ_i + σ_j)/(ρ_i ρ_j) ∇_i W_ij`.
+//!
+//! The momentum form is a type parameter ([`MomentumForm`]), so the pair loop is monomorphised
+//! for the form a scene names and carries no branch for the other.
+
+use serde::{Deserialize, Serialize};
+
+/// How the density is obtained.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DensityForm {
+    /// `ρ_i = Σ_j m_j W_ij`.
+    Summation,
+    /// `dρ_i/dt = Σ_j m_j (v_i − v_j)·∇_i W_ij`, integrated.
+    Continuity,
+}
+
+/// The momentum equation's pair factor `F_ij`, with `a_i = Σ_j m_j F_ij ∇_i W_ij`.
+pub trait MomentumForm: Copy + Send + Sync {
+    /// `F_ij` from the two particles' stress and density.
+    fn pair_factor(sigma_i: f64, rho_i: f64, sigma_j: f64, rho_j: f64) -> f64;
+}
+
+/// `F_ij = σ_i/ρ_i² + σ_j/ρ_j²` (conserves momentum and, with summation density, energy).
+#[derive(Clone, Copy, Debug)]
+pub struct Symmetric;
+
+impl MomentumForm for Symmetric {
+    #[inline]
+    fn pair_factor(sigma_i: f64, rho_i: f64, sigma_j: f64, rho_j: f64) -> f64 {
+        sigma_i / (rho_i * rho_i) + sigma_j / (rho_j * rho_j)
+    }
+}
+
+/// `F_ij = (σ_i + σ_j)/(ρ_i ρ_j)` (the seed's EQ 11; conserves momentum).
+#[derive(Clone, Copy, Debug)]
+pub struct Paper;
+
+impl MomentumForm for Paper {
+    #[inline]
+    fn pair_factor(sigma_i: f64, rho_i: f64, sigma_j: f64, rho_j: f64) -> f64 {
+        (sigma_i + sigma_j) / (rho_i * rho_j)
+    }
+}
+
+/// Named momentum forms (scene files, CLI).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MomentumName {
+    /// [`Symmetric`].
+    Symmetric,
+    /// [`Paper`].
+    Paper,
+}
+
+/// The linear fluid equation of state `σ = σ0 − c²(ρ − ρ0)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinearEos {
+    /// Sound speed c.
+    pub c: f64,
+    /// Reference density ρ0.
+    pub rho0: f64,
+    /// Background stress σ0 (positive in tension).
+    pub sigma0: f64,
+}
+
+impl LinearEos {
+    /// `σ(ρ)`.
+    #[inline]
+    pub fn stress(&self, rho: f64) -> f64 {
+        self.sigma0 - self.c * self.c * (rho - self.rho0)
+    }
+
+    /// Specific internal energy `e(ρ) = ∫_{ρ0}^{ρ} p/ρ'² dρ'` with `p = −σ`, in the
+    /// cancellation-free form `(p0 − c²ρ0)(ρ − ρ0)/(ρ ρ0) + c² ln1p((ρ − ρ0)/ρ0)`, so that
+    /// `de/dt = (p/ρ²) dρ/dt` and `Σ ½m|v|² + Σ m e(ρ)` is conserved by the symmetric form with
+    /// summation density.
+    #[inline]
+    pub fn internal_energy(&self, rho: f64) -> f64 {
+        let p0 = -self.sigma0;
+        let c2 = self.c * self.c;
+        let d = rho - self.rho0;
+        (p0 - c2 * self.rho0) * d / (rho * self.rho0) + c2 * (d / self.rho0).ln_1p()
+    }
+}

@@ -1,0 +1,158 @@
+//! Cell-list neighbour search with periodic and open axes, rebuilt every step.
+//!
+//! Particles are binned into cells of side ≥ the search radius; each particle's neighbours are
+//! found in its own and the adjacent cells (all cells of an axis that has fewer than three).
+//! The list is in particle order and, within a particle, in cell order and particle index, so
+//! it is the same whatever the number of threads.
+
+use rayon::prelude::*;
+
+use super::particles::{Domain, Particles};
+use crate::lattice::Vec3;
+
+/// One neighbour `j` of a particle `i`: the separation `x_i − x_j` (minimum image) and its length.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Neighbour {
+    /// Index of the neighbour.
+    pub j: u32,
+    /// `x_i − x_j`.
+    pub dx: Vec3,
+    /// `|x_i − x_j|`.
+    pub r: f64,
+}
+
+/// Every particle's neighbours within the search radius (excluding itself), compressed rows.
+#[derive(Clone, Debug, Default)]
+pub struct NeighbourList {
+    offsets: Vec<usize>,
+    pairs: Vec<Neighbour>,
+}
+
+impl NeighbourList {
+    /// The neighbours of particle `i`.
+    #[inline]
+    pub fn of(&self, i: usize) -> &[Neighbour] {
+        &self.pairs[self.offsets[i]..self.offsets[i + 1]]
+    }
+
+    /// Total number of (ordered) pairs.
+    pub fn pairs(&self) -> usize {
+        self.pairs.len()
+    }
+
+    /// The smallest pair distance, if any pair exists.
+    pub fn min_distance(&self) -> Option<(f64, usize, usize)> {
+        (0..self.offsets.len() - 1)
+            .flat_map(|i| self.of(i).iter().map(move |n| (n.r, i, n.j as usize)))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+    }
+
+    /// Builds the list for `radius` (periodic axes need `radius < length/2`).
+    pub fn build(p: &Particles, domain: &Domain, radius: f64) -> Self {
+        let dim = domain.dim;
+        // Grid: periodic axes span the box; open axes span the particles' bounding box.
+        let mut lo = [0.0; 3];
+        let mut ncell = [1usize; 3];
+        let mut side = [1.0; 3];
+        for a in 0..dim {
+            let (min, max) = if domain.periodic[a] {
+                (0.0, domain.length[a])
+            } else {
+                p.x.iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| {
+                        (l.min(x[a]), h.max(x[a]))
+                    })
+            };
+            let extent = (max - min).max(radius);
+            ncell[a] = ((extent / radius).floor() as usize).clamp(1, 1 << 20);
+            side[a] = extent / ncell[a] as f64;
+            lo[a] = min;
+        }
+        let cell_of = |x: &Vec3| -> [usize; 3] {
+            std::array::from_fn(|a| {
+                if a >= dim {
+                    return 0;
+                }
+                let c = ((x[a] - lo[a]) / side[a]).floor();
+                (c.max(0.0) as usize).min(ncell[a] - 1)
+            })
+        };
+        let flat = |c: [usize; 3]| (c[2] * ncell[1] + c[1]) * ncell[0] + c[0];
+        let total = ncell[0] * ncell[1] * ncell[2];
+        let mut head = vec![0usize; total + 1];
+        let cells: Vec<usize> = p.x.iter().map(|x| flat(cell_of(x))).collect();
+        for &c in &cells {
+            head[c + 1] += 1;
+        }
+        for c in 0..total {
+            head[c + 1] += head[c];
+        }
+        let mut fill = head.clone();
+        let mut members = vec![0u32; p.len()];
+        for (i, &c) in cells.iter().enumerate() {
+            members[fill[c]] = i as u32;
+            fill[c] += 1;
+        }
+        // Offsets to visit on each axis: −1, 0, +1 (wrapped or clipped), or every cell.
+        let axis_cells = |a: usize, c: usize| -> Vec<usize> {
+            if a >= dim {
+                return vec![0];
+            }
+            let n = ncell[a];
+            if n < 3 {
+                return (0..n).collect();
+            }
+            let mut v = Vec::with_capacity(3);
+            for d in [-1i64, 0, 1] {
+                let k = c as i64 + d;
+                if domain.periodic[a] {
+                    v.push(k.rem_euclid(n as i64) as usize);
+                } else if (0..n as i64).contains(&k) {
+                    v.push(k as usize);
+                }
+            }
+            v.sort_unstable();
+            v.dedup();
+            v
+        };
+        let r2 = radius * radius;
+        let rows: Vec<Vec<Neighbour>> = (0..p.len())
+            .into_par_iter()
+            .map(|i| {
+                let c = cell_of(&p.x[i]);
+                let mut out = Vec::new();
+                for cz in axis_cells(2, c[2]) {
+                    for cy in axis_cells(1, c[1]) {
+                        for cx in axis_cells(0, c[0]) {
+                            let cell = flat([cx, cy, cz]);
+                            for &j in &members[head[cell]..head[cell + 1]] {
+                                if j as usize == i {
+                                    continue;
+                                }
+                                let dx = domain.separation(&p.x[i], &p.x[j as usize]);
+                                let d2 = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
+                                if d2 < r2 {
+                                    out.push(Neighbour {
+                                        j,
+                                        dx,
+                                        r: d2.sqrt(),
+                                    });
+                                }
+                            }
+                        }
+                    }
+                }
+                out
+            })
+            .collect();
+        let mut offsets = Vec::with_capacity(p.len() + 1);
+        offsets.push(0);
+        for r in &rows {
+            offsets.push(offsets.last().expect("non-empty") + r.len());
+        }
+        NeighbourList {
+            offsets,
+            pairs: rows.into_iter().flatten().collect(),
+        }
+    }
+}

@@ -1,0 +1,78 @@
+//! Particles and the periodic or open box they live in.
+
+use crate::lattice::Vec3;
+
+/// The particles' state, as structure of arrays (components past the dimension are zero).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Particles {
+    /// Dimension (1, 2 or 3).
+    pub dim: usize,
+    /// Positions.
+    pub x: Vec<Vec3>,
+    /// Velocities.
+    pub v: Vec<Vec3>,
+    /// Masses.
+    pub m: Vec<f64>,
+    /// Densities.
+    pub rho: Vec<f64>,
+    /// Isotropic stress σ (positive in tension).
+    pub sigma: Vec<f64>,
+}
+
+impl Particles {
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// True when there are no particles.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+}
+
+/// The simulation box: `[0, length_a)` on every axis, each axis periodic or open.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Domain {
+    /// Dimension.
+    pub dim: usize,
+    /// Box lengths (periodic axes) or extents used for the cell grid (open axes).
+    pub length: Vec3,
+    /// Periodicity per axis.
+    pub periodic: [bool; 3],
+}
+
+impl Domain {
+    /// The separation `x_i − x_j` with the minimum-image convention on periodic axes.
+    #[inline]
+    pub fn separation(&self, xi: &Vec3, xj: &Vec3) -> Vec3 {
+        let mut d = [0.0; 3];
+        for a in 0..self.dim {
+            let mut s = xi[a] - xj[a];
+            if self.periodic[a] {
+                let l = self.length[a];
+                s -= l * (s / l).round();
+            }
+            d[a] = s;
+        }
+        d
+    }
+
+    /// Wraps a position into the box on periodic axes.
+    #[inline]
+    pub fn wrap(&self, x: &mut Vec3) {
+        for ((xa, &l), &periodic) in x
+            .iter_mut()
+            .zip(&self.length)
+            .zip(&self.periodic)
+            .take(self.dim)
+        {
+            if periodic {
+                *xa -= l * (*xa / l).floor();
+                if *xa >= l {
+                    *xa -= l;
+                }
+            }
+        }
+    }
+}
