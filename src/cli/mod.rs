@@ -11,6 +11,7 @@ pub mod kernels;
 pub mod map;
 pub mod onset;
 pub mod reproduce;
+pub mod simulate;
 
 use clap::{Parser, Subcommand};
 
@@ -40,6 +41,8 @@ pub enum Command {
     Onset(onset::Args),
     /// Growth-rate map over kernel × spacing × stress (CSV and heatmap).
     Map(map::Args),
+    /// Run a scene file with the particle solver (diagnostics, VTK snapshots).
+    Simulate(simulate::Args),
     /// Confirm a predicted growth rate or onset stress in the particle solver.
     Confirm(confirm::Args),
     /// Regenerate every figure and report of the toolkit (the main job).
@@ -57,6 +60,9 @@ pub enum CliError {
     /// Output could not be produced: exit code 1.
     #[error(transparent)]
     Output(#[from] crate::io::OutputError),
+    /// A run failed (e.g. a non-finite state): exit code 1.
+    #[error("{0}")]
+    Failed(String),
     /// A figure could not be drawn: exit code 1.
     #[error(transparent)]
     Plot(#[from] crate::plot::PlotError),
@@ -86,6 +92,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Dispersion(a) => dispersion::run(&a),
         Command::Onset(a) => onset::run(&a),
         Command::Map(a) => map::run(&a),
+        Command::Simulate(a) => simulate::run(&a),
         Command::Confirm(a) => confirm::run(&a),
         Command::Reproduce(a) => reproduce::run(&a),
         Command::Bench(a) => bench::run(&a),

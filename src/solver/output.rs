@@ -1,0 +1,222 @@
+//! Solver output: diagnostics rows (streamed, flushed after every row so that a stopped run
+//! leaves a complete file), VTK snapshots (`.vtu`, one per snapshot, written atomically with
+//! vtkio) and the ParaView time series (`.pvd`, rewritten atomically after every snapshot).
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use vtkio::model::{
+    Attribute, Attributes, ByteOrder, CellType, Cells, DataArray, DataSet, ElementType, Piece,
+    UnstructuredGridPiece, Version, VertexNumbers, Vtk,
+};
+
+use super::particles::Particles;
+use crate::io::{OutputError, write_atomic};
+use crate::lattice::Vec3;
+
+/// One diagnostics row.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Diagnostics {
+    /// Time.
+    pub time: f64,
+    /// Step.
+    pub step: u64,
+    /// Kinetic energy.
+    pub kinetic: f64,
+    /// Internal energy.
+    pub internal: f64,
+    /// Linear momentum.
+    pub momentum: Vec3,
+    /// Angular momentum about the origin.
+    pub angular: Vec3,
+    /// The seeded mode's amplitude (if a mode was seeded).
+    pub mode_amplitude: Option<f64>,
+    /// Smallest pair distance (if any pair interacts).
+    pub min_pair_distance: Option<f64>,
+}
+
+/// The streamed `diagnostics.csv`.
+pub struct DiagnosticsCsv {
+    file: BufWriter<File>,
+    path: PathBuf,
+    dim: usize,
+}
+
+fn err(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
+    move |source| OutputError {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+impl DiagnosticsCsv {
+    /// Creates the file and writes the header:
+    /// `time,step,kinetic,internal,total,momentum_x[,momentum_y[,momentum_z]],`
+    /// `angular_z (2D) | angular_x,angular_y,angular_z (3D),mode_amplitude,min_pair_distance`.
+    pub fn create(path: &Path, dim: usize) -> Result<Self, OutputError> {
+        let mut file = BufWriter::new(File::create(path).map_err(err(path))?);
+        let axes = ["x", "y", "z"];
+        let mut head = String::from("time,step,kinetic,internal,total");
+        for a in &axes[..dim] {
+            head += &format!(",momentum_{a}");
+        }
+        match dim {
+            2 => head += ",angular_z",
+            3 => head += ",angular_x,angular_y,angular_z",
+            _ => {}
+        }
+        head += ",mode_amplitude,min_pair_distance\n";
+        file.write_all(head.as_bytes()).map_err(err(path))?;
+        Ok(DiagnosticsCsv {
+            file,
+            path: path.to_path_buf(),
+            dim,
+        })
+    }
+
+    /// Appends one row and flushes it (numbers in Rust's shortest round-trip form, with an
+    /// exponent outside [1e-4, 1e15)).
+    pub fn write(&mut self, d: &Diagnostics) -> Result<(), OutputError> {
+        let opt = |x: Option<f64>| x.map_or(String::new(), num);
+        let mut row = format!(
+            "{},{},{},{},{}",
+            num(d.time),
+            d.step,
+            num(d.kinetic),
+            num(d.internal),
+            num(d.kinetic + d.internal)
+        );
+        for m in &d.momentum[..self.dim] {
+            row += &format!(",{}", num(*m));
+        }
+        match self.dim {
+            2 => row += &format!(",{}", num(d.angular[2])),
+            3 => {
+                row += &format!(
+                    ",{},{},{}",
+                    num(d.angular[0]),
+                    num(d.angular[1]),
+                    num(d.angular[2])
+                )
+            }
+            _ => {}
+        }
+        row += &format!(",{},{}\n", opt(d.mode_amplitude), opt(d.min_pair_distance));
+        self.file
+            .write_all(row.as_bytes())
+            .map_err(err(&self.path))?;
+        self.file.flush().map_err(err(&self.path))
+    }
+}
+
+/// A number for CSV: shortest round-trip digits, with an exponent when very small or large.
+pub fn num(x: f64) -> String {
+    let a = x.abs();
+    if x == 0.0 || (1e-4..1e15).contains(&a) {
+        x.to_string()
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// The VTK unstructured grid of the particles (one vertex cell per particle) with velocity,
+/// density, stress and mass as point data.
+fn particles_vtk(p: &Particles) -> Vtk {
+    let n = p.len();
+    let points: Vec<f64> = p.x.iter().flat_map(|x| x.iter().copied()).collect();
+    let velocity: Vec<f64> = p.v.iter().flat_map(|v| v.iter().copied()).collect();
+    let scalar = |name: &str, data: Vec<f64>| {
+        Attribute::DataArray(DataArray {
+            name: name.to_string(),
+            elem: ElementType::Scalars {
+                num_comp: 1,
+                lookup_table: None,
+            },
+            data: data.into(),
+        })
+    };
+    Vtk {
+        version: Version { major: 1, minor: 0 },
+        title: "sphstab particles".to_string(),
+        byte_order: ByteOrder::LittleEndian,
+        file_path: None,
+        data: DataSet::UnstructuredGrid {
+            meta: None,
+            pieces: vec![Piece::Inline(Box::new(UnstructuredGridPiece {
+                points: points.into(),
+                cells: Cells {
+                    cell_verts: VertexNumbers::XML {
+                        connectivity: (0..n as u64).collect(),
+                        offsets: (1..=n as u64).collect(),
+                    },
+                    types: vec![CellType::Vertex; n],
+                },
+                data: Attributes {
+                    point: vec![
+                        Attribute::DataArray(DataArray {
+                            name: "velocity".to_string(),
+                            elem: ElementType::Vectors,
+                            data: velocity.into(),
+                        }),
+                        scalar("density", p.rho.clone()),
+                        scalar("stress", p.sigma.clone()),
+                        scalar("mass", p.m.clone()),
+                    ],
+                    cell: vec![],
+                },
+            }))],
+        },
+    }
+}
+
+/// The `.vtu` snapshots of a run and their `.pvd` index.
+pub struct Snapshots {
+    dir: PathBuf,
+    entries: Vec<(f64, String)>,
+}
+
+/// A snapshot that could not be encoded.
+#[derive(Debug, thiserror::Error)]
+pub enum SnapshotError {
+    /// vtkio failed to encode.
+    #[error("cannot encode the VTK snapshot {path}: {message}")]
+    Encode { path: PathBuf, message: String },
+    /// The file could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+}
+
+impl Snapshots {
+    /// Snapshots under `dir`.
+    pub fn new(dir: &Path) -> Self {
+        Snapshots {
+            dir: dir.to_path_buf(),
+            entries: Vec::new(),
+        }
+    }
+
+    /// Writes `snapshot_STEP.vtu` and rewrites `snapshots.pvd`.
+    pub fn write(&mut self, p: &Particles, time: f64, step: u64) -> Result<(), SnapshotError> {
+        let name = format!("snapshot_{step:08}.vtu");
+        let path = self.dir.join(&name);
+        let mut bytes = Vec::new();
+        particles_vtk(p)
+            .write_xml(&mut bytes)
+            .map_err(|e| SnapshotError::Encode {
+                path: path.clone(),
+                message: e.to_string(),
+            })?;
+        write_atomic(&path, &bytes)?;
+        self.entries.push((time, name));
+        let mut pvd = String::from(
+            "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n",
+        );
+        for (t, f) in &self.entries {
+            pvd += &format!("    <DataSet timestep=\"{t}\" part=\"0\" file=\"{f}\"/>\n");
+        }
+        pvd += "  </Collection>\n</VTKFile>\n";
+        write_atomic(&self.dir.join("snapshots.pvd"), pvd.as_bytes())?;
+        Ok(())
+    }
+}
