@@ -11,6 +11,7 @@ use toml::Spanned;
 
 use super::fluid::{FluidModel, NonFinite, Simulation};
 use super::lattice_block::{Mode, periodic_block};
+use super::output::num;
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{Lattice, LatticeName};
 use crate::scheme::{DensityForm, LinearEos, MomentumName};
@@ -218,7 +219,7 @@ impl Scene {
             } else {
                 Err(at(
                     v.span(),
-                    format!("{key} = {x} is out of range (expected {range})"),
+                    format!("{key} = {} is out of range (expected {range})", num(x)),
                 ))
             }
         };

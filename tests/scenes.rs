@@ -1,0 +1,261 @@
+//! Scene files and `sphstab simulate`: malformed scenes are refused with exit code 2 and one
+//! line naming file:line and the key; a good scene writes complete, readable outputs.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn sphstab(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sphstab"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("scenes");
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+/// A valid chain scene; cases below replace one line of it.
+const GOOD: &str = r#"kernel = "cubic-spline"
+
+[lattice]
+name = "chain"
+cells = [16]
+spacing = 1.0
+
+[material]
+stress = 0.1
+
+[initial]
+mode = [3.141592653589793]
+amplitude = 1e-7
+grow = true
+
+[time]
+dt = 0.02
+end = 2.0
+
+[output]
+diagnostics_every = 5
+snapshot_every = 50
+"#;
+
+fn replace(line: &str, with: &str) -> String {
+    assert!(GOOD.contains(line), "{line} not in the template");
+    GOOD.replacen(line, with, 1)
+}
+
+#[test]
+fn malformed_scenes_are_refused_naming_file_line_and_key() {
+    // (scene text, expected line, fragment naming the key or problem)
+    let cases: Vec<(String, usize, &str)> = vec![
+        (format!("{GOOD}\nfoo = 1\n"), 24, "unknown field `foo`"),
+        (
+            replace("spacing = 1.0", "spacing = \"one\""),
+            6,
+            "invalid type",
+        ),
+        (replace("dt = 0.02", "dt = -1.0"), 17, "time.dt = -1"),
+        (replace("dt = 0.02", "dt = nan"), 17, "time.dt = NaN"),
+        (replace("dt = 0.02", "dt = inf"), 17, "time.dt = inf"),
+        (replace("end = 2.0", "end = 1e12"), 18, "time.end / time.dt"),
+        (
+            replace("kernel = \"cubic-spline\"", "kernel = \"cubic\""),
+            1,
+            "kernel: unknown kernel 'cubic'",
+        ),
+        (
+            replace("name = \"chain\"", "name = \"tri\""),
+            4,
+            "lattice.name: unknown lattice 'tri'",
+        ),
+        (
+            replace("cells = [16]", "cells = [16, 16]"),
+            5,
+            "lattice.cells",
+        ),
+        (replace("cells = [16]", "cells = [0]"), 5, "1..=100000"),
+        (
+            replace("cells = [16]", "cells = [3]"),
+            5,
+            "twice the kernel support",
+        ),
+        (
+            replace("spacing = 1.0", "spacing = 1e300"),
+            6,
+            "lattice.spacing = 1e300",
+        ),
+        (
+            replace("stress = 0.1", "stress = 1000.0"),
+            9,
+            "material.stress = 1000",
+        ),
+        (
+            replace("mode = [3.141592653589793]", "mode = [1.0]"),
+            12,
+            "does not fit",
+        ),
+        (
+            replace("mode = [3.141592653589793]", "mode = [3.14, 0.0]"),
+            12,
+            "initial.mode",
+        ),
+        (
+            replace("amplitude = 1e-7", "amplitude = 0.7"),
+            13,
+            "initial.amplitude = 0.7",
+        ),
+        (replace("grow = true", "grow = 1"), 14, "invalid type"),
+        (
+            replace("diagnostics_every = 5", "diagnostics_every = 0"),
+            21,
+            "output.diagnostics_every = 0",
+        ),
+        (
+            replace("[time]", "[effects]\ndensity = \"magic\"\n\n[time]"),
+            17,
+            "unknown variant `magic`",
+        ),
+        (replace("kernel = \"cubic-spline\"", "kernel = "), 1, ""),
+        (
+            GOOD.replace("[time]\ndt = 0.02\nend = 2.0\n", ""),
+            1,
+            "missing field `time`",
+        ),
+        (String::new(), 1, "missing field"),
+    ];
+    for (n, (text, line, fragment)) in cases.iter().enumerate() {
+        let path = tmp(&format!("bad_{n}.toml"));
+        std::fs::write(&path, text).unwrap();
+        let out = tmp(&format!("bad_{n}_out"));
+        let _ = std::fs::remove_dir_all(&out);
+        let o = sphstab(&[
+            "simulate",
+            path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "case {n}: {err}");
+        let lines: Vec<&str> = err.lines().collect();
+        assert_eq!(lines.len(), 1, "case {n}: {err}");
+        let at = format!("bad_{n}.toml:{line}");
+        // Parse errors of broken TOML report the line the parser stopped at.
+        if !fragment.is_empty() || *line > 0 {
+            assert!(lines[0].contains(&at), "case {n}: {err:?} lacks {at}");
+        }
+        assert!(
+            lines[0].contains(fragment),
+            "case {n}: {err:?} lacks {fragment}"
+        );
+        assert!(!err.contains("panicked"), "case {n}");
+        assert!(
+            !out.exists(),
+            "case {n}: output written for a refused scene"
+        );
+    }
+}
+
+#[test]
+fn non_utf8_scenes_are_refused() {
+    let path = tmp("binary.toml");
+    std::fs::write(&path, b"kernel = \"cubic\xff\"\n").unwrap();
+    let o = sphstab(&[
+        "simulate",
+        path.to_str().unwrap(),
+        "--out",
+        tmp("binary_out").to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("not UTF-8"), "{err}");
+}
+
+#[test]
+fn too_many_particles_are_refused_before_allocation() {
+    let text = GOOD
+        .replace("name = \"chain\"", "name = \"square\"")
+        .replace("cells = [16]", "cells = [2000, 2000]")
+        .replace("mode = [3.141592653589793]\n", "");
+    let path = tmp("huge.toml");
+    std::fs::write(&path, text).unwrap();
+    let o = sphstab(&[
+        "simulate",
+        path.to_str().unwrap(),
+        "--out",
+        tmp("huge_out").to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("4000000 particles; the limit is 2000000"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_scene_writes_diagnostics_snapshots_and_a_summary() {
+    let path = tmp("good.toml");
+    std::fs::write(&path, GOOD).unwrap();
+    let out = tmp("good_out");
+    let _ = std::fs::remove_dir_all(&out);
+    let o = sphstab(&[
+        "simulate",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // 100 steps, a row every 5 plus the initial one.
+    let csv = std::fs::read_to_string(out.join("diagnostics.csv")).unwrap();
+    let mut rows = csv.lines();
+    assert_eq!(
+        rows.next(),
+        Some("time,step,kinetic,internal,total,momentum_x,mode_amplitude,min_pair_distance")
+    );
+    let rows: Vec<Vec<f64>> = rows
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 21);
+    // The seeded amplitude 1e-7 Δx, growing at γ = √0.8 (q = 1: nearest neighbours only).
+    assert!((rows[0][6] - 1e-7).abs() < 1e-15, "{:?}", rows[0]);
+    let grown = rows[20][6] / rows[0][6];
+    let expected = (0.8f64.sqrt() * 2.0).exp();
+    // Leapfrog at γΔt = 0.018 and the start-up of the seeded eigenmode: within 1 %.
+    assert!(
+        (grown / expected - 1.0).abs() < 1e-2,
+        "grew {grown}, expected {expected}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["status"], "ok");
+    assert_eq!(summary["particles"], 16);
+    assert_eq!(summary["steps"], 100);
+    // Symmetric SPH: the momentum drift is round-off (pair forces cancel exactly).
+    assert!(
+        summary["momentum_drift"].as_f64().unwrap() < 1e-12,
+        "{summary}"
+    );
+    // Snapshots at steps 0, 50, 100, listed in the ParaView series and readable by a VTK parser.
+    let pvd = std::fs::read_to_string(out.join("snapshots.pvd")).unwrap();
+    for step in [0, 50, 100] {
+        let name = format!("snapshot_{step:08}.vtu");
+        assert!(pvd.contains(&name), "{pvd}");
+        let vtk = vtkio::Vtk::import(out.join(&name)).expect("a readable .vtu");
+        let vtkio::model::DataSet::UnstructuredGrid { pieces, .. } = vtk.data else {
+            panic!("not an unstructured grid");
+        };
+        let vtkio::model::Piece::Inline(piece) = &pieces[0] else {
+            panic!("inline piece")
+        };
+        assert_eq!(piece.num_points(), 16);
+    }
+    let leftovers: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .filter_map(Result::ok)
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+}
