@@ -5,7 +5,7 @@
 //! for a growing mode, the velocity `γ A0 cos(k·R) e`, so that it starts on the growing
 //! eigenmode. The solver runs the same equations (h = 1, c = 1, Δx = q, ρ0 the lattice's
 //! summation density, σ0 = s ρ0 c²) with the leapfrog at a step Δt, and the growth rate is
-//! fitted to the mode's amplitude ([`crate::solver::growth`]) while `4 A0 ≤ A ≤ 1e-3 Δx`.
+//! fitted to the mode's amplitude ([`crate::solver::growth`]) while `4 A0 ≤ A ≤ 1e-4 Δx`.
 //! The leapfrog itself grows the mode at `ln λ / Δt` with `λ = x + √(x² − 1)`,
 //! `x = 1 + γ²Δt²/2`, which differs from γ by `−γ³Δt²/24`: both are reported.
 
@@ -194,10 +194,14 @@ impl BlockAnalysis {
     }
 }
 
+/// Most steps one confirmation run may take: a mode growing too slowly to leave the seed
+/// within this many steps is reported as not measured (measured rate 0).
+pub const MAX_CONFIRM_STEPS: u64 = 50_000;
+
 /// Seeded amplitude, in units of Δx.
-const SEED: f64 = 1e-7;
+const SEED: f64 = 1e-8;
 /// Largest amplitude in the fit window, in units of Δx.
-const LINEAR_LIMIT: f64 = 1e-3;
+const LINEAR_LIMIT: f64 = 1e-4;
 
 /// Runs one confirmation at stress `s`.
 pub fn confirm(spec: &ConfirmSpec, s: f64) -> Result<ConfirmResult, ConfirmError> {
@@ -250,7 +254,7 @@ pub fn confirm(spec: &ConfirmSpec, s: f64) -> Result<ConfirmResult, ConfirmError
         10.0 * std::f64::consts::TAU / an.omega_max(s).max(1e-6)
     };
     let mut history = vec![(0.0, mode.amplitude(&sim.particles, &sim.domain, &sites))];
-    while sim.time < t_end {
+    while sim.time < t_end && sim.step < MAX_CONFIRM_STEPS {
         sim.step(dt)?;
         let a = mode.amplitude(&sim.particles, &sim.domain, &sites);
         history.push((sim.time, a));
@@ -273,5 +277,80 @@ pub fn confirm(spec: &ConfirmSpec, s: f64) -> Result<ConfirmResult, ConfirmError
         steps: sim.step,
         particles: sim.particles.len(),
         window: fit.map(|f| [f.t_start, f.t_end]),
+    })
+}
+
+/// A stress sweep across the onset at a fixed mode.
+#[derive(Clone, Debug)]
+pub struct SweepResult {
+    /// The seeded mode: the commensurate mode that goes unstable first.
+    pub k: Vec3,
+    /// The analysis' onset stress (bisection on the fastest commensurate mode's ω²).
+    pub predicted_onset: Option<f64>,
+    /// The solver's onset: γ² extrapolated linearly to zero through the two unstable runs
+    /// nearest the predicted onset (γ² is linear in s on the chain at a fixed k).
+    pub simulated_onset: Option<f64>,
+    /// Every run.
+    pub runs: Vec<ConfirmResult>,
+}
+
+impl SweepResult {
+    /// `|simulated − predicted| / |predicted|`.
+    pub fn relative_error(&self) -> Option<f64> {
+        self.predicted_onset
+            .zip(self.simulated_onset)
+            .map(|(p, s)| (s - p).abs() / p.abs())
+    }
+}
+
+/// Runs the sweep over `stresses` (ascending): the predicted onset between its ends, the mode
+/// unstable first, one confirmation per stress at that mode, and the simulated onset.
+pub fn sweep_stress(spec: &ConfirmSpec, stresses: &[f64]) -> Result<SweepResult, ConfirmError> {
+    let an = BlockAnalysis::new(spec)?;
+    let unstable = |s: f64| an.fastest(s).1 < 0.0;
+    let (lo, hi) = (stresses[0], stresses[stresses.len() - 1]);
+    let predicted = if unstable(lo) != unstable(hi) {
+        let (mut st, mut un) = if unstable(lo) { (hi, lo) } else { (lo, hi) };
+        for _ in 0..200 {
+            let m = 0.5 * (st + un);
+            if unstable(m) { un = m } else { st = m }
+        }
+        Some(0.5 * (st + un))
+    } else {
+        None
+    };
+    let toward = if unstable(hi) { 1.0 } else { -1.0 };
+    let probe = predicted.map_or(hi, |p| p + toward * 1e-6 * (hi - lo).abs().max(1e-6));
+    let k = an.fastest(probe).0;
+    let fixed = ConfirmSpec {
+        mode: Some(k),
+        ..spec.clone()
+    };
+    let runs = stresses
+        .iter()
+        .map(|&s| confirm(&fixed, s))
+        .collect::<Result<Vec<_>, _>>()?;
+    let simulated = predicted.and_then(|centre| {
+        let mut grown: Vec<&ConfirmResult> = runs
+            .iter()
+            .filter(|r| r.measured_growth_rate > 0.0)
+            .collect();
+        grown.sort_by(|a, b| {
+            (a.stress - centre)
+                .abs()
+                .total_cmp(&(b.stress - centre).abs())
+        });
+        let (r1, r2) = (grown.first()?, grown.get(1)?);
+        let (g1, g2) = (
+            r1.measured_growth_rate.powi(2),
+            r2.measured_growth_rate.powi(2),
+        );
+        (g2 != g1).then(|| r1.stress - g1 * (r2.stress - r1.stress) / (g2 - g1))
+    });
+    Ok(SweepResult {
+        k,
+        predicted_onset: predicted,
+        simulated_onset: simulated,
+        runs,
     })
 }

@@ -6,7 +6,7 @@ use super::args::{
     Sweep, Wavevector, finite, kernel_name, lattice_name, positive, stress_sweep, wavevector,
 };
 use super::{CliError, to_json};
-use crate::confirm::{BlockAnalysis, ConfirmResult, ConfirmSpec, confirm};
+use crate::confirm::{ConfirmResult, ConfirmSpec, confirm, sweep_stress};
 use crate::kernel::KernelName;
 use crate::lattice::LatticeName;
 use crate::scheme::{DensityForm, MomentumName};
@@ -16,7 +16,7 @@ use crate::scheme::{DensityForm, MomentumName};
 /// Builds a periodic block of the lattice (--cells per axis) at spacing q, seeds it with the
 /// fastest-growing commensurate mode the analysis predicts (or --mode), runs the solver with the
 /// same equations and fits the exponential growth while the mode is far below Δx (from 4× the
-/// seeded 1e-7 Δx to 1e-3 Δx). With --sweep-stress A:B:N, seeds the mode that goes unstable
+/// seeded 1e-8 Δx to 1e-4 Δx). With --sweep-stress A:B:N, seeds the mode that goes unstable
 /// first at each stress and reports the predicted and the simulated onset stress (the latter
 /// from γ² extrapolated linearly to zero through the two unstable runs nearest the onset).
 #[derive(Debug, clap::Args)]
@@ -102,7 +102,7 @@ pub fn run(a: &Args) -> Result<(), CliError> {
             a.lattice
         )));
     }
-    let mut spec = ConfirmSpec {
+    let spec = ConfirmSpec {
         kernel: a.kernel,
         lattice: a.lattice,
         spacing: a.spacing,
@@ -132,45 +132,18 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         }
         return Ok(());
     };
-    let an = BlockAnalysis::new(&spec).map_err(bad)?;
-    let unstable = |s: f64| an.fastest(s).1 < 0.0;
-    let (lo, hi) = (sweep.from, sweep.to);
-    // The onset: bisection between a stable and an unstable end of the sweep.
-    let predicted = match (unstable(lo), unstable(hi)) {
-        (a_lo, a_hi) if a_lo != a_hi => {
-            let (mut s, mut u) = if a_lo { (hi, lo) } else { (lo, hi) };
-            for _ in 0..200 {
-                let m = 0.5 * (s + u);
-                if unstable(m) { u = m } else { s = m }
-            }
-            Some(0.5 * (s + u))
-        }
-        _ => None,
-    };
-    // Seed the mode that goes unstable first (fastest just past the onset, or at the far end).
-    let probe = predicted.map_or(hi, |p| {
-        p + 1e-6 * (hi - lo).abs().max(1e-6) * if unstable(hi) { 1.0 } else { -1.0 }
-    });
-    let k = an.fastest(probe).0;
-    spec.mode = Some(k);
-    let runs = sweep
-        .values()
-        .iter()
-        .map(|&s| confirm(&spec, s).map_err(bad))
-        .collect::<Result<Vec<_>, _>>()?;
-    let simulated = simulated_onset(&runs, predicted);
+    let sw = sweep_stress(&spec, &sweep.values()).map_err(bad)?;
     let report = SweepReport {
         kernel: a.kernel.to_string(),
         lattice: a.lattice.to_string(),
         spacing: a.spacing,
-        k: k[..dim].to_vec(),
-        predicted_onset: predicted,
-        simulated_onset: simulated,
-        relative_error: predicted
-            .zip(simulated)
-            .map(|(p, s)| (s - p).abs() / p.abs()),
-        runs,
+        k: sw.k[..dim].to_vec(),
+        predicted_onset: sw.predicted_onset,
+        simulated_onset: sw.simulated_onset,
+        relative_error: sw.relative_error(),
+        runs: sw.runs,
     };
+    let (predicted, simulated) = (report.predicted_onset, report.simulated_onset);
     if json {
         println!("{}", to_json(&report));
     } else {
@@ -187,27 +160,6 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         );
     }
     Ok(())
-}
-
-/// γ² is linear in s near the onset (exactly so on the chain at fixed k): extrapolate it to
-/// zero through the two unstable runs nearest the predicted onset.
-fn simulated_onset(runs: &[ConfirmResult], predicted: Option<f64>) -> Option<f64> {
-    let mut grown: Vec<&ConfirmResult> = runs
-        .iter()
-        .filter(|r| r.measured_growth_rate > 0.0)
-        .collect();
-    let centre = predicted?;
-    grown.sort_by(|a, b| {
-        (a.stress - centre)
-            .abs()
-            .total_cmp(&(b.stress - centre).abs())
-    });
-    let (r1, r2) = (grown.first()?, grown.get(1)?);
-    let (g1, g2) = (
-        r1.measured_growth_rate.powi(2),
-        r2.measured_growth_rate.powi(2),
-    );
-    (g2 != g1).then(|| r1.stress - g1 * (r2.stress - r1.stress) / (g2 - g1))
 }
 
 fn row_header() -> String {

@@ -1,0 +1,156 @@
+//! Confirmation figure: predicted growth rate against stress (lines, the analysis at the seeded
+//! mode) and the rates measured in the solver (dots), one panel per stress sweep, with the
+//! predicted and simulated onset stresses.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::{Figure, PlotError, draw_err, font};
+
+/// One sweep: title, predicted curve, measured points, predicted and simulated onset.
+pub struct SweepPanel {
+    /// Panel title.
+    pub title: String,
+    /// `(s, γ_predicted)` on a fine grid.
+    pub predicted: Vec<(f64, f64)>,
+    /// `(s, γ_measured)` of the runs.
+    pub measured: Vec<(f64, f64)>,
+    /// Predicted onset stress.
+    pub predicted_onset: Option<f64>,
+    /// Simulated onset stress.
+    pub simulated_onset: Option<f64>,
+}
+
+/// The figure of several sweeps.
+pub struct ConfirmFigure<'a> {
+    panels: &'a [SweepPanel],
+}
+
+impl<'a> ConfirmFigure<'a> {
+    /// The figure.
+    pub fn new(panels: &'a [SweepPanel]) -> Self {
+        ConfirmFigure { panels }
+    }
+}
+
+impl Figure for ConfirmFigure<'_> {
+    fn name(&self) -> &str {
+        "confirmation"
+    }
+
+    fn size(&self) -> (u32, u32) {
+        (600 * self.panels.len().max(1) as u32, 480)
+    }
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        s: f64,
+    ) -> Result<(), PlotError> {
+        let e = draw_err(self.name());
+        root.fill(&WHITE).map_err(&e)?;
+        let root = root
+            .titled(
+                "growth rate: analysis (line) against the particle solver (dots)",
+                font(16.0, s),
+            )
+            .map_err(&e)?;
+        let areas = root.split_evenly((1, self.panels.len().max(1)));
+        for (p, area) in self.panels.iter().zip(&areas) {
+            let (x0, x1) = p
+                .predicted
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), q| {
+                    (a.min(q.0), b.max(q.0))
+                });
+            let ymax = p
+                .predicted
+                .iter()
+                .chain(&p.measured)
+                .map(|q| q.1)
+                .fold(1e-6, f64::max)
+                * 1.1;
+            let mut chart = ChartBuilder::on(area)
+                .caption(&p.title, font(14.0, s))
+                .margin((10.0 * s) as i32)
+                .x_label_area_size((40.0 * s) as i32)
+                .y_label_area_size((60.0 * s) as i32)
+                .build_cartesian_2d(x0..x1, 0.0..ymax)
+                .map_err(&e)?;
+            chart
+                .configure_mesh()
+                .x_desc("stress s = σ0/(ρ0c²)")
+                .y_desc("growth rate γ [c/h]")
+                .x_label_formatter(&|v| format!("{v:.3}"))
+                .y_label_formatter(&|v| format!("{v:.3}"))
+                .label_style(font(12.0, s))
+                .axis_desc_style(font(13.0, s))
+                .light_line_style(WHITE.mix(0.0))
+                .draw()
+                .map_err(&e)?;
+            let blue = RGBColor(0, 114, 178);
+            let red = RGBColor(213, 94, 0);
+            chart
+                .draw_series(LineSeries::new(
+                    p.predicted.clone(),
+                    blue.stroke_width((2.0 * s) as u32),
+                ))
+                .map_err(&e)?
+                .label("analysis, seeded mode")
+                .legend(move |(x, y)| {
+                    PathElement::new(
+                        vec![(x, y), (x + (20.0 * s) as i32, y)],
+                        blue.stroke_width((2.0 * s) as u32),
+                    )
+                });
+            chart
+                .draw_series(
+                    p.measured
+                        .iter()
+                        .map(|&q| Circle::new(q, (5.0 * s) as i32, red.filled())),
+                )
+                .map_err(&e)?
+                .label("solver, fitted")
+                .legend(move |(x, y)| {
+                    Circle::new((x + (10.0 * s) as i32, y), (5.0 * s) as i32, red.filled())
+                });
+            for (onset, style, label) in [
+                (
+                    p.predicted_onset,
+                    blue.stroke_width(s as u32),
+                    "predicted onset",
+                ),
+                (
+                    p.simulated_onset,
+                    red.stroke_width(s as u32),
+                    "simulated onset",
+                ),
+            ] {
+                if let Some(o) = onset {
+                    chart
+                        .draw_series(DashedLineSeries::new(
+                            [(o, 0.0), (o, ymax)],
+                            (6.0 * s) as u32,
+                            (4.0 * s) as u32,
+                            style,
+                        ))
+                        .map_err(&e)?
+                        .label(format!("{label} s = {o:.5}"))
+                        .legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + (20.0 * s) as i32, y)], style)
+                        });
+                }
+            }
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperLeft)
+                .label_font(font(11.0, s))
+                .legend_area_size((26.0 * s) as i32)
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK.mix(0.5))
+                .draw()
+                .map_err(&e)?;
+        }
+        Ok(())
+    }
+}
