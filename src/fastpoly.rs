@@ -82,9 +82,14 @@ impl FastPiecewise {
         if x.is_nan() {
             return f64::NAN;
         }
-        let Some(i) = self.breaks.windows(2).position(|w| x >= w[0] && x < w[1]) else {
+        let n = self.pieces.len();
+        if n == 0 || x < self.breaks[0] || x >= self.breaks[n] {
             return 0.0;
-        };
+        }
+        let mut i = 0;
+        while x >= self.breaks[i + 1] {
+            i += 1;
+        }
         let [left, right] = &self.pieces[i];
         if x - left.x0 <= right.x0 - x {
             left.eval(x)

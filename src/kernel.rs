@@ -360,6 +360,20 @@ impl Kernel {
         }
     }
 
+    /// `W(r, h)` alone (one evaluation; [`Self::radial`] gives all three).
+    #[inline]
+    pub fn w_at(&self, r: f64, h: f64) -> f64 {
+        let q = r / h;
+        self.fast[0].eval(q) * self.envelope(q) / h.powi(self.dim as i32)
+    }
+
+    /// `dW/dr (r, h)` alone.
+    #[inline]
+    pub fn dw_at(&self, r: f64, h: f64) -> f64 {
+        let q = r / h;
+        self.fast[1].eval(q) * self.envelope(q) / (h.powi(self.dim as i32) * h)
+    }
+
     /// `∇W(r)` for the separation vector `r = x_i − x_j`: `W'(|r|) r/|r|` (zero at `r = 0`).
     pub fn gradient<const D: usize>(&self, r: &SVector<f64, D>, h: f64) -> SVector<f64, D> {
         debug_assert_eq!(D, self.dim, "vector dimension differs from the kernel's");

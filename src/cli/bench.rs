@@ -23,6 +23,19 @@ pub struct Args {
     /// What to time.
     #[arg(value_enum)]
     pub target: Target,
+    /// Solver scene (bench solver): fluid (a 100 × 100 periodic square lattice, cubic spline,
+    /// h = 1.3 Δx, summation density). The rings scene needs the elastic solid, not built yet.
+    #[arg(long, value_enum, default_value_t = SolverScene::Fluid)]
+    pub scene: SolverScene,
+    /// Steps (bench solver).
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    pub steps: u64,
+    /// Threads (bench solver); default: every core.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=256))]
+    pub threads: Option<u32>,
+    /// Output format (bench solver).
+    #[arg(long, value_enum, default_value_t = super::args::TableFormat::Table)]
+    pub format: super::args::TableFormat,
     /// Repetitions (the median is reported).
     #[arg(long, default_value_t = 7, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub repeat: u32,
@@ -36,6 +49,84 @@ pub struct Args {
 pub enum Target {
     /// The chain and square growth-rate maps.
     Map,
+    /// The particle solver's right-hand side (particle-evaluations per second).
+    Solver,
+}
+
+/// Solver benchmark scenes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SolverScene {
+    /// 100 × 100 periodic square lattice of fluid.
+    Fluid,
+}
+
+/// The solver benchmark's report (JSON keys are a contract).
+#[derive(Debug, serde::Serialize)]
+struct SolverReport {
+    scene: &'static str,
+    threads: usize,
+    particles: usize,
+    steps: u64,
+    evaluations_per_step: u64,
+    seconds: f64,
+    particle_evaluations_per_second: f64,
+}
+
+/// The fluid benchmark scene: 100 × 100 square lattice, cubic spline, h = 1.3 Δx, summation
+/// density, symmetric form, s = −0.05, jitter 0.01 Δx so that positions change every step.
+pub fn fluid_bench_scene() -> crate::solver::scene::Scene {
+    let text = r#"kernel = "cubic-spline"
+[lattice]
+name = "square"
+cells = [100, 100]
+spacing = 0.7692307692307692
+[material]
+stress = -0.05
+[initial]
+jitter = 0.01
+[time]
+dt = 0.02
+end = 20.0
+"#;
+    crate::solver::scene::Scene::parse(text, "fluid benchmark").expect("a valid scene")
+}
+
+fn bench_solver(a: &Args) -> Result<(), CliError> {
+    let threads = a
+        .threads
+        .map_or_else(rayon::current_num_threads, |t| t as usize);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| CliError::Failed(e.to_string()))?;
+    let scene = fluid_bench_scene();
+    let (particles, seconds) = pool.install(|| -> Result<(usize, f64), CliError> {
+        let mut run = scene.start().map_err(|e| CliError::Failed(e.to_string()))?;
+        let t = Instant::now();
+        for _ in 0..a.steps {
+            run.sim
+                .step(scene.dt)
+                .map_err(|e| CliError::Failed(e.to_string()))?;
+        }
+        Ok((run.sim.particles.len(), t.elapsed().as_secs_f64()))
+    })?;
+    let r = SolverReport {
+        scene: "fluid",
+        threads,
+        particles,
+        steps: a.steps,
+        evaluations_per_step: 1,
+        seconds,
+        particle_evaluations_per_second: particles as f64 * a.steps as f64 / seconds,
+    };
+    match a.format {
+        super::args::TableFormat::Json => println!("{}", super::to_json(&r)),
+        super::args::TableFormat::Table => println!(
+            "fluid: {} particles × {} steps (1 right-hand side per step) on {} thread(s): {:.3} s, {:.3e} particle-evaluations/s",
+            r.particles, r.steps, r.threads, r.seconds, r.particle_evaluations_per_second
+        ),
+    }
+    Ok(())
 }
 
 /// The issue's reference maps, by name.
@@ -76,6 +167,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 pub fn run(a: &Args) -> Result<(), CliError> {
     match a.target {
         Target::Map => bench_map(a),
+        Target::Solver => bench_solver(a),
     }
 }
 

@@ -39,10 +39,10 @@ pub struct NonFinite {
     pub quantity: &'static str,
 }
 
-/// `ρ_i = m_i W(0) + Σ_j m_j W(r_ij)`.
+/// `ρ_i = m_i W(0) + Σ_j m_j W(r_ij)` (kernel values from [`NeighbourList::build_for`]).
 pub fn summation_density(p: &Particles, nl: &NeighbourList, model: &FluidModel) -> Vec<f64> {
     let (k, h) = (&model.kernel, model.h);
-    let w0 = k.radial(0.0, h).w;
+    let w0 = k.w_at(0.0, h);
     (0..p.len())
         .into_par_iter()
         .map(|i| {
@@ -53,29 +53,22 @@ pub fn summation_density(p: &Particles, nl: &NeighbourList, model: &FluidModel) 
         .collect()
 }
 
-/// `dρ_i/dt = Σ_j m_j (v_i − v_j)·∇_i W_ij`.
-pub fn continuity_rate(p: &Particles, nl: &NeighbourList, model: &FluidModel) -> Vec<f64> {
-    let (k, h) = (&model.kernel, model.h);
+/// `dρ_i/dt = Σ_j m_j (v_i − v_j)·∇_i W_ij` (kernel factors from [`NeighbourList::build_for`]).
+pub fn continuity_rate(p: &Particles, nl: &NeighbourList) -> Vec<f64> {
     (0..p.len())
         .into_par_iter()
         .map(|i| {
             nl.of(i).iter().fold(0.0, |acc, n| {
                 let j = n.j as usize;
-                let f = k.radial(n.r, h).dw / n.r;
                 let dv: f64 = (0..3).map(|a| (p.v[i][a] - p.v[j][a]) * n.dx[a]).sum();
-                acc + p.m[j] * f * dv
+                acc + p.m[j] * n.dwr * dv
             })
         })
         .collect()
 }
 
 /// `a_i = Σ_j m_j F_ij ∇_i W_ij` for the momentum form `F`.
-fn acceleration_with<F: MomentumForm>(
-    p: &Particles,
-    nl: &NeighbourList,
-    model: &FluidModel,
-) -> Vec<Vec3> {
-    let (k, h) = (&model.kernel, model.h);
+fn acceleration_with<F: MomentumForm>(p: &Particles, nl: &NeighbourList) -> Vec<Vec3> {
     (0..p.len())
         .into_par_iter()
         .map(|i| {
@@ -83,7 +76,7 @@ fn acceleration_with<F: MomentumForm>(
             for n in nl.of(i) {
                 let j = n.j as usize;
                 let f = F::pair_factor(p.sigma[i], p.rho[i], p.sigma[j], p.rho[j]);
-                let s = p.m[j] * f * k.radial(n.r, h).dw / n.r;
+                let s = p.m[j] * f * n.dwr;
                 for (ac, d) in a.iter_mut().zip(&n.dx) {
                     *ac += s * d;
                 }
@@ -96,8 +89,8 @@ fn acceleration_with<F: MomentumForm>(
 /// The acceleration of every particle under the model's momentum form.
 pub fn acceleration(p: &Particles, nl: &NeighbourList, model: &FluidModel) -> Vec<Vec3> {
     match model.momentum {
-        MomentumName::Symmetric => acceleration_with::<Symmetric>(p, nl, model),
-        MomentumName::Paper => acceleration_with::<Paper>(p, nl, model),
+        MomentumName::Symmetric => acceleration_with::<Symmetric>(p, nl),
+        MomentumName::Paper => acceleration_with::<Paper>(p, nl),
     }
 }
 
@@ -171,7 +164,7 @@ impl Simulation {
             }
         }
         if self.model.density == DensityForm::Continuity {
-            let rate = continuity_rate(p, &self.neighbours, &self.model);
+            let rate = continuity_rate(p, &self.neighbours);
             for (r, d) in p.rho.iter_mut().zip(rate) {
                 *r += dt * d;
             }

@@ -8,6 +8,7 @@
 use rayon::prelude::*;
 
 use super::particles::{Domain, Particles};
+use crate::kernel::Kernel;
 use crate::lattice::Vec3;
 
 /// One neighbour `j` of a particle `i`: the separation `x_i − x_j` (minimum image) and its length.
@@ -19,6 +20,10 @@ pub struct Neighbour {
     pub dx: Vec3,
     /// `|x_i − x_j|`.
     pub r: f64,
+    /// `W(r, h)` (filled by [`NeighbourList::build_for`]; zero after [`NeighbourList::build`]).
+    pub w: f64,
+    /// `W'(r, h)/r`, the factor of `∇_i W_ij = (W'/r)(x_i − x_j)` (same).
+    pub dwr: f64,
 }
 
 /// Every particle's neighbours within the search radius (excluding itself), compressed rows.
@@ -45,6 +50,17 @@ impl NeighbourList {
         (0..self.offsets.len() - 1)
             .flat_map(|i| self.of(i).iter().map(move |n| (n.r, i, n.j as usize)))
             .min_by(|a, b| a.0.total_cmp(&b.0))
+    }
+
+    /// Builds the list within the kernel's support `R h` and stores `W` and `W'/r` of every pair,
+    /// so that the density and momentum passes evaluate the kernel once per pair and step.
+    pub fn build_for(p: &Particles, domain: &Domain, kernel: &Kernel, h: f64) -> Self {
+        let mut nl = NeighbourList::build(p, domain, kernel.support() * h);
+        nl.pairs.par_iter_mut().for_each(|n| {
+            n.w = kernel.w_at(n.r, h);
+            n.dwr = kernel.dw_at(n.r, h) / n.r;
+        });
+        nl
     }
 
     /// Builds the list for `radius` (periodic axes need `radius < length/2`).
@@ -93,37 +109,48 @@ impl NeighbourList {
             members[fill[c]] = i as u32;
             fill[c] += 1;
         }
-        // Offsets to visit on each axis: −1, 0, +1 (wrapped or clipped), or every cell.
-        let axis_cells = |a: usize, c: usize| -> Vec<usize> {
+        // Cells to visit on each axis: c − 1, c, c + 1 (wrapped or clipped), or every cell of
+        // an axis with fewer than three; at most three, in ascending order, no repeats.
+        let axis_cells = |a: usize, c: usize| -> ([usize; 3], usize) {
+            let mut v = [0usize; 3];
             if a >= dim {
-                return vec![0];
+                return (v, 1);
             }
             let n = ncell[a];
             if n < 3 {
-                return (0..n).collect();
+                for (i, x) in v.iter_mut().enumerate().take(n) {
+                    *x = i;
+                }
+                return (v, n);
             }
-            let mut v = Vec::with_capacity(3);
+            let mut len = 0;
             for d in [-1i64, 0, 1] {
                 let k = c as i64 + d;
-                if domain.periodic[a] {
-                    v.push(k.rem_euclid(n as i64) as usize);
-                } else if (0..n as i64).contains(&k) {
-                    v.push(k as usize);
+                let cell = if domain.periodic[a] {
+                    Some(k.rem_euclid(n as i64) as usize)
+                } else {
+                    (0..n as i64).contains(&k).then_some(k as usize)
+                };
+                if let Some(cell) = cell {
+                    v[len] = cell;
+                    len += 1;
                 }
             }
-            v.sort_unstable();
-            v.dedup();
-            v
+            v[..len].sort_unstable();
+            (v, len)
         };
         let r2 = radius * radius;
         let rows: Vec<Vec<Neighbour>> = (0..p.len())
             .into_par_iter()
             .map(|i| {
                 let c = cell_of(&p.x[i]);
-                let mut out = Vec::new();
-                for cz in axis_cells(2, c[2]) {
-                    for cy in axis_cells(1, c[1]) {
-                        for cx in axis_cells(0, c[0]) {
+                let mut out = Vec::with_capacity(32);
+                let (zs, nz) = axis_cells(2, c[2]);
+                let (ys, ny) = axis_cells(1, c[1]);
+                let (xs, nx) = axis_cells(0, c[0]);
+                for &cz in &zs[..nz] {
+                    for &cy in &ys[..ny] {
+                        for &cx in &xs[..nx] {
                             let cell = flat([cx, cy, cz]);
                             for &j in &members[head[cell]..head[cell + 1]] {
                                 if j as usize == i {
@@ -136,6 +163,8 @@ impl NeighbourList {
                                         j,
                                         dx,
                                         r: d2.sqrt(),
+                                        w: 0.0,
+                                        dwr: 0.0,
                                     });
                                 }
                             }

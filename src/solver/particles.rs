@@ -43,7 +43,9 @@ pub struct Domain {
 }
 
 impl Domain {
-    /// The separation `x_i − x_j` with the minimum-image convention on periodic axes.
+    /// The separation `x_i − x_j` with the minimum-image convention on periodic axes, for
+    /// positions inside the box (so `|x_i − x_j| < L`): one image shift when beyond `L/2`.
+    /// Exactly antisymmetric in i and j (the tests of momentum conservation rely on it).
     #[inline]
     pub fn separation(&self, xi: &Vec3, xj: &Vec3) -> Vec3 {
         let mut d = [0.0; 3];
@@ -51,7 +53,11 @@ impl Domain {
             let mut s = xi[a] - xj[a];
             if self.periodic[a] {
                 let l = self.length[a];
-                s -= l * (s / l).round();
+                if s > 0.5 * l {
+                    s -= l;
+                } else if s < -0.5 * l {
+                    s += l;
+                }
             }
             d[a] = s;
         }
