@@ -134,10 +134,11 @@ impl Simulation {
     }
 
     fn search(&self) -> NeighbourList {
-        NeighbourList::build(
+        NeighbourList::build_for(
             &self.particles,
             &self.domain,
-            self.model.kernel.support() * self.model.h,
+            &self.model.kernel,
+            self.model.h,
         )
     }
 
