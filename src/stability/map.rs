@@ -201,16 +201,7 @@ pub fn mode_evaluations(spec: &MapSpec) -> usize {
 #[cfg(test)]
 mod tests {
     use super::lower_envelope;
-
-    /// A deterministic pseudo-random sequence in [−1, 1) (splitmix64), so the test needs no
-    /// dependency and always sees the same lines.
-    fn uniform(state: &mut u64) -> f64 {
-        *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = *state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
+    use crate::solver::scene::uniform;
 
     #[test]
     fn lower_envelope_equals_the_brute_force_minimum() {
