@@ -164,12 +164,11 @@ impl Simulation {
                 v[c] += half * a[c];
             }
         }
-        if self.model.density == DensityForm::Continuity {
-            let rate = continuity_rate(p, &self.neighbours);
-            for (r, d) in p.rho.iter_mut().zip(rate) {
-                *r += dt * d;
-            }
-        }
+        // Continuity density drifts with the positions: the trapezoid of its rate at the start
+        // and the end of the drift (both at the half-step velocities) keeps the step second
+        // order, as the positions' drift is.
+        let rate_start = (self.model.density == DensityForm::Continuity)
+            .then(|| continuity_rate(p, &self.neighbours));
         for (x, v) in p.x.iter_mut().zip(&p.v) {
             for c in 0..3 {
                 x[c] += dt * v[c];
@@ -177,8 +176,17 @@ impl Simulation {
             self.domain.wrap(x);
         }
         self.neighbours = self.search();
-        if self.model.density == DensityForm::Summation {
-            self.particles.rho = summation_density(&self.particles, &self.neighbours, &self.model);
+        match rate_start {
+            Some(start) => {
+                let end = continuity_rate(&self.particles, &self.neighbours);
+                for ((r, a), b) in self.particles.rho.iter_mut().zip(start).zip(end) {
+                    *r += half * (a + b);
+                }
+            }
+            None => {
+                self.particles.rho =
+                    summation_density(&self.particles, &self.neighbours, &self.model);
+            }
         }
         self.update_forces();
         for (v, a) in self.particles.v.iter_mut().zip(&self.accel) {
