@@ -5,6 +5,7 @@ use serde::Serialize;
 use super::args::{
     Sweep, Wavevector, finite, kernel_name, lattice_name, positive, stress_sweep, wavevector,
 };
+use super::dispersion::{Density, Form};
 use super::{CliError, to_json};
 use crate::confirm::{ConfirmResult, ConfirmSpec, confirm, sweep_stress};
 use crate::kernel::KernelName;
@@ -54,24 +55,6 @@ pub struct Args {
     /// Output format.
     #[arg(long, value_enum, default_value_t = super::args::TableFormat::Table)]
     pub format: super::args::TableFormat,
-}
-
-/// Momentum forms on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum Form {
-    /// σ_i/ρ_i² + σ_j/ρ_j².
-    Symmetric,
-    /// (σ_i + σ_j)/(ρ_i ρ_j), the seed's EQ 11.
-    Paper,
-}
-
-/// Density evaluations on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum Density {
-    /// Summation.
-    Summation,
-    /// Continuity.
-    Continuity,
 }
 
 #[derive(Debug, Serialize)]

@@ -5,7 +5,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{Figure, PlotError, draw_err, font};
+use super::{Figure, PlotError, draw_err, draw_legend, font};
 
 /// One sweep: title, predicted curve, measured points, predicted and simulated onset.
 pub struct SweepPanel {
@@ -141,15 +141,13 @@ impl Figure for ConfirmFigure<'_> {
                         });
                 }
             }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperLeft)
-                .label_font(font(11.0, s))
-                .legend_area_size((26.0 * s) as i32)
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK.mix(0.5))
-                .draw()
-                .map_err(&e)?;
+            draw_legend(
+                &mut chart,
+                SeriesLabelPosition::UpperLeft,
+                11.0,
+                s,
+                self.name(),
+            )?;
         }
         Ok(())
     }

@@ -6,7 +6,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{Figure, PlotError, draw_err, font, kernel_colour, tick};
+use super::{Figure, PlotError, draw_err, draw_legend, font, kernel_colour, tick};
 use crate::kernel::{Kernel, KernelName};
 
 /// W, W', W'' and |A_IJ| of every kernel in one dimension.
@@ -140,16 +140,13 @@ impl KernelFigure {
             }
         }
         if legend {
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .label_font(font(15.0, s))
-                .legend_area_size((34.0 * s) as i32)
-                .background_style(WHITE.mix(0.9))
-                .border_style(BLACK.mix(0.5))
-                .margin((10.0 * s) as i32)
-                .draw()
-                .map_err(&e)?;
+            draw_legend(
+                &mut chart,
+                SeriesLabelPosition::UpperRight,
+                15.0,
+                s,
+                self.name(),
+            )?;
         }
         Ok(())
     }

@@ -5,7 +5,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{Figure, PlotError, draw_err, font, tick};
+use super::{Figure, PlotError, draw_err, draw_legend, font, tick};
 use crate::kernel::{Kernel, KernelName};
 use crate::stability::map::{MapCell, MapSpec};
 
@@ -237,15 +237,13 @@ impl MapFigure<'_> {
             }
         }
         if legend {
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .label_font(font(11.0, s))
-                .legend_area_size((26.0 * s) as i32)
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK.mix(0.5))
-                .draw()
-                .map_err(&e)?;
+            draw_legend(
+                &mut chart,
+                SeriesLabelPosition::UpperRight,
+                11.0,
+                s,
+                self.name(),
+            )?;
         }
         Ok(())
     }

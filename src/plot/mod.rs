@@ -108,6 +108,33 @@ pub fn kernel_colour(k: KernelName) -> RGBColor {
     }
 }
 
+/// The chart type of every figure: f64 on both axes.
+pub type Chart<'a, DB> = ChartContext<
+    'a,
+    DB,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// Draws the series labels of `chart` in the figures' common style (font `size` points,
+/// translucent white box) at `position`.
+pub fn draw_legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    position: SeriesLabelPosition,
+    size: f64,
+    s: f64,
+    figure: &str,
+) -> Result<(), PlotError> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .label_font(font(size, s))
+        .legend_area_size(((size + 15.0) * s) as i32)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.5))
+        .draw()
+        .map_err(draw_err(figure))
+}
+
 /// A tick label with one decimal and no negative zero.
 pub fn tick(v: f64) -> String {
     let s = format!("{v:.1}");

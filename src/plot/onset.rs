@@ -4,7 +4,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{Figure, PlotError, draw_err, font, kernel_colour, tick};
+use super::{Figure, PlotError, draw_err, draw_legend, font, kernel_colour, tick};
 use crate::kernel::KernelName;
 use crate::stability::onset::CriticalStress;
 
@@ -124,15 +124,13 @@ impl Figure for OnsetFigure<'_> {
                 }
             }
             if n == 0 {
-                chart
-                    .configure_series_labels()
-                    .position(SeriesLabelPosition::UpperRight)
-                    .label_font(font(11.0, s))
-                    .legend_area_size((26.0 * s) as i32)
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(BLACK.mix(0.5))
-                    .draw()
-                    .map_err(&e)?;
+                draw_legend(
+                    &mut chart,
+                    SeriesLabelPosition::UpperRight,
+                    11.0,
+                    s,
+                    self.name(),
+                )?;
             }
         }
         Ok(())
