@@ -140,48 +140,61 @@ impl NeighbourList {
             (v, len)
         };
         let r2 = radius * radius;
-        let rows: Vec<Vec<Neighbour>> = (0..p.len())
-            .into_par_iter()
-            .map(|i| {
-                let c = cell_of(&p.x[i]);
-                let mut out = Vec::with_capacity(32);
-                let (zs, nz) = axis_cells(2, c[2]);
-                let (ys, ny) = axis_cells(1, c[1]);
-                let (xs, nx) = axis_cells(0, c[0]);
-                for &cz in &zs[..nz] {
-                    for &cy in &ys[..ny] {
-                        for &cx in &xs[..nx] {
-                            let cell = flat([cx, cy, cz]);
-                            for &j in &members[head[cell]..head[cell + 1]] {
-                                if j as usize == i {
-                                    continue;
-                                }
-                                let dx = domain.separation(&p.x[i], &p.x[j as usize]);
-                                let d2 = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
-                                if d2 < r2 {
-                                    out.push(Neighbour {
-                                        j,
-                                        dx,
-                                        r: d2.sqrt(),
-                                        w: 0.0,
-                                        dwr: 0.0,
-                                    });
-                                }
+        let neighbours_of = |i: usize, out: &mut Vec<Neighbour>| {
+            let c = cell_of(&p.x[i]);
+            let (zs, nz) = axis_cells(2, c[2]);
+            let (ys, ny) = axis_cells(1, c[1]);
+            let (xs, nx) = axis_cells(0, c[0]);
+            for &cz in &zs[..nz] {
+                for &cy in &ys[..ny] {
+                    for &cx in &xs[..nx] {
+                        let cell = flat([cx, cy, cz]);
+                        for &j in &members[head[cell]..head[cell + 1]] {
+                            if j as usize == i {
+                                continue;
+                            }
+                            let dx = domain.separation(&p.x[i], &p.x[j as usize]);
+                            let d2 = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
+                            if d2 < r2 {
+                                out.push(Neighbour {
+                                    j,
+                                    dx,
+                                    r: d2.sqrt(),
+                                    w: 0.0,
+                                    dwr: 0.0,
+                                });
                             }
                         }
                     }
                 }
-                out
+            }
+        };
+        // Chunks of particles in parallel, one buffer per chunk (not per particle), joined in
+        // particle order.
+        const CHUNK: usize = 512;
+        let chunks: Vec<(Vec<Neighbour>, Vec<usize>)> = (0..p.len().div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let range = c * CHUNK..((c + 1) * CHUNK).min(p.len());
+                let mut pairs = Vec::with_capacity(range.len() * 24);
+                let mut counts = Vec::with_capacity(range.len());
+                for i in range {
+                    let before = pairs.len();
+                    neighbours_of(i, &mut pairs);
+                    counts.push(pairs.len() - before);
+                }
+                (pairs, counts)
             })
             .collect();
         let mut offsets = Vec::with_capacity(p.len() + 1);
         offsets.push(0);
-        for r in &rows {
-            offsets.push(offsets.last().expect("non-empty") + r.len());
+        let mut pairs = Vec::with_capacity(chunks.iter().map(|c| c.0.len()).sum());
+        for (chunk, counts) in chunks {
+            for n in counts {
+                offsets.push(offsets.last().expect("non-empty") + n);
+            }
+            pairs.extend(chunk);
         }
-        NeighbourList {
-            offsets,
-            pairs: rows.into_iter().flatten().collect(),
-        }
+        NeighbourList { offsets, pairs }
     }
 }
