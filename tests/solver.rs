@@ -23,7 +23,7 @@ use proptest::prelude::*;
 use sphstab::confirm::{ConfirmError, ConfirmResult, ConfirmSpec, confirm};
 use sphstab::kernel::{Kernel, KernelName};
 use sphstab::lattice::{Lattice, LatticeName, Vec3};
-use sphstab::scheme::{DensityForm, LinearEos, MomentumName};
+use sphstab::scheme::{ArtificialViscosity, DensityForm, LinearEos, MomentumName};
 use sphstab::solver::fluid::{self, FluidModel, NonFinite, Simulation};
 use sphstab::solver::lattice_block::{Mode, periodic_block};
 use sphstab::solver::neighbours::NeighbourList;
@@ -178,6 +178,7 @@ fn model(
         },
         density,
         momentum,
+        viscosity: None,
     }
 }
 
@@ -1539,4 +1540,83 @@ fn mode_fits_only_commensurate_wavevectors_and_confirm_refuses_the_others() {
         }
         other => panic!("expected ModeDoesNotFit, got {other:?}"),
     }
+}
+
+/// Monaghan's Π for one approaching pair, by hand: `Π = (−α c μ + β μ²)/ρ̄` with
+/// `μ = h v·x/(r² + 0.01h²)`, and zero for a receding pair.
+#[test]
+fn artificial_viscosity_acts_only_on_approaching_pairs_with_monaghans_pi() {
+    let av = ArtificialViscosity {
+        alpha: 1.0,
+        beta: 2.0,
+    };
+    let (dx, dv) = ([0.8, 0.0, 0.0], [-0.3, 0.0, 0.0]);
+    let mu: f64 = 1.0 * (0.8 * -0.3) / (0.64 + 0.01);
+    let expected = (-1.0 * 1.0 * mu + 2.0 * mu * mu) / 1.1;
+    let got = av.pi(&dx, 0.64, &dv, 1.1, 1.0, 1.0);
+    // The same four operations in another order: a few ulps.
+    assert!(
+        (got - expected).abs() <= 4.0 * f64::EPSILON * expected.abs(),
+        "{got} vs {expected}"
+    );
+    assert!(expected > 0.0);
+    assert_eq!(
+        av.pi(&dx, 0.64, &[0.3, 0.0, 0.0], 1.1, 1.0, 1.0),
+        0.0,
+        "receding pairs"
+    );
+}
+
+/// With viscosity named, momentum is still conserved to round-off (Π_ij is symmetric, ∇W
+/// antisymmetric), and the mechanical energy E = kinetic + internal falls below that of the same
+/// run without viscosity (dE/dt = −½ Σ m_i m_j Π_ij v_ij·∇_i W_ij ≤ 0 in continuous time).
+#[test]
+fn artificial_viscosity_conserves_momentum_and_removes_mechanical_energy() {
+    let (q, s) = (1.0, -0.05);
+    let kern = kernel(KernelName::CubicSpline, 2);
+    let rho0 = lattice_rho0(&kern, 2, q);
+    let run = |viscosity: Option<ArtificialViscosity>| {
+        let mut rng = Rng(11);
+        let (p, dom) = jittered_square(10, q, 0.05, 0.05, true, rho0, &mut rng);
+        let m = FluidModel {
+            viscosity,
+            ..model(
+                kern.clone(),
+                rho0,
+                s,
+                DensityForm::Summation,
+                MomentumName::Symmetric,
+            )
+        };
+        let mut sim = Simulation::new(p, dom, m).expect("finite");
+        let scale: f64 = sim
+            .particles
+            .v
+            .iter()
+            .zip(&sim.particles.m)
+            .map(|(v, m)| m * (v[0] * v[0] + v[1] * v[1]).sqrt())
+            .sum();
+        let (p0, e0) = (sim.momentum(), sim.kinetic_energy() + sim.internal_energy());
+        for _ in 0..300 {
+            sim.step(0.02).expect("finite");
+        }
+        let p1 = sim.momentum();
+        let drift = ((p1[0] - p0[0]).powi(2) + (p1[1] - p0[1]).powi(2)).sqrt() / scale;
+        (drift, e0, sim.kinetic_energy() + sim.internal_energy())
+    };
+    let (drift_av, e0, e_av) = run(Some(ArtificialViscosity {
+        alpha: 1.0,
+        beta: 2.0,
+    }));
+    let (_, e0_plain, e_plain) = run(None);
+    assert_eq!(e0, e0_plain, "same initial state");
+    // 300 steps of sums of exactly cancelling pair terms: a few hundred ulps of Σ m|v|.
+    assert!(drift_av < 1e-13, "momentum drift {drift_av:e}");
+    // Without viscosity the leapfrog keeps E within a small bounded error; with it E must fall
+    // by much more than that error.
+    let plain_err = (e_plain - e0).abs();
+    assert!(
+        e_av < e0 - 10.0 * plain_err,
+        "E: {e0} → {e_av} (without viscosity {e_plain})"
+    );
 }

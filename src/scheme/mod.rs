@@ -92,3 +92,31 @@ impl LinearEos {
         (p0 - c2 * self.rho0) * d / (rho * self.rho0) + c2 * (d / self.rho0).ln_1p()
     }
 }
+
+/// Monaghan's artificial viscosity (Monaghan 1992, Annu. Rev. Astron. Astrophys. 30, eq. 4.1):
+/// `a_i −= Σ_j m_j Π_ij ∇_i W_ij` with, for approaching pairs (`v_ij·x_ij < 0`),
+/// `Π_ij = (−α c μ_ij + β μ_ij²)/ρ̄_ij`, `μ_ij = h v_ij·x_ij/(r_ij² + 0.01 h²)`,
+/// `ρ̄_ij = (ρ_i + ρ_j)/2`, and `Π_ij = 0` otherwise. Symmetric in i and j, so momentum stays
+/// conserved; it only removes mechanical energy.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArtificialViscosity {
+    /// Linear (bulk) coefficient α.
+    pub alpha: f64,
+    /// Quadratic (von Neumann–Richtmyer) coefficient β.
+    pub beta: f64,
+}
+
+impl ArtificialViscosity {
+    /// `Π_ij` for a pair with separation `dx = x_i − x_j`, `|dx|² = r2`, relative velocity
+    /// `dv = v_i − v_j`, mean density `rho_bar`, sound speed `c` and smoothing length `h`.
+    #[inline]
+    pub fn pi(&self, dx: &[f64; 3], r2: f64, dv: &[f64; 3], rho_bar: f64, c: f64, h: f64) -> f64 {
+        let vr = dx[0] * dv[0] + dx[1] * dv[1] + dx[2] * dv[2];
+        if vr >= 0.0 {
+            return 0.0;
+        }
+        let mu = h * vr / (r2 + 0.01 * h * h);
+        (-self.alpha * c * mu + self.beta * mu * mu) / rho_bar
+    }
+}

@@ -8,7 +8,9 @@ use super::neighbours::NeighbourList;
 use super::particles::{Domain, Particles};
 use crate::kernel::Kernel;
 use crate::lattice::Vec3;
-use crate::scheme::{DensityForm, LinearEos, MomentumForm, MomentumName, Paper, Symmetric};
+use crate::scheme::{
+    ArtificialViscosity, DensityForm, LinearEos, MomentumForm, MomentumName, Paper, Symmetric,
+};
 
 /// A fluid discretisation: kernel and smoothing length, equation of state, effects.
 #[derive(Clone, Debug)]
@@ -23,6 +25,8 @@ pub struct FluidModel {
     pub density: DensityForm,
     /// Momentum equation.
     pub momentum: MomentumName,
+    /// Artificial viscosity, if the scene names it (a separate pass; none otherwise).
+    pub viscosity: Option<ArtificialViscosity>,
 }
 
 /// A state that stopped being finite.
@@ -86,12 +90,49 @@ fn acceleration_with<F: MomentumForm>(p: &Particles, nl: &NeighbourList) -> Vec<
         .collect()
 }
 
-/// The acceleration of every particle under the model's momentum form.
+/// The acceleration of every particle under the model's momentum form, plus the artificial
+/// viscosity pass when the model names one.
 pub fn acceleration(p: &Particles, nl: &NeighbourList, model: &FluidModel) -> Vec<Vec3> {
-    match model.momentum {
+    let mut a = match model.momentum {
         MomentumName::Symmetric => acceleration_with::<Symmetric>(p, nl),
         MomentumName::Paper => acceleration_with::<Paper>(p, nl),
+    };
+    if let Some(av) = &model.viscosity {
+        let dv = viscous_acceleration(p, nl, av, model.eos.c, model.h);
+        for (ai, di) in a.iter_mut().zip(dv) {
+            for c in 0..3 {
+                ai[c] += di[c];
+            }
+        }
     }
+    a
+}
+
+/// `−Σ_j m_j Π_ij ∇_i W_ij` ([`ArtificialViscosity`]).
+pub fn viscous_acceleration(
+    p: &Particles,
+    nl: &NeighbourList,
+    av: &ArtificialViscosity,
+    c: f64,
+    h: f64,
+) -> Vec<Vec3> {
+    (0..p.len())
+        .into_par_iter()
+        .map(|i| {
+            let mut a = [0.0; 3];
+            for n in nl.of(i) {
+                let j = n.j as usize;
+                let dv = std::array::from_fn(|k| p.v[i][k] - p.v[j][k]);
+                let rho_bar = 0.5 * (p.rho[i] + p.rho[j]);
+                let pi = av.pi(&n.dx, n.r * n.r, &dv, rho_bar, c, h);
+                let s = -p.m[j] * pi * n.dwr;
+                for (ac, d) in a.iter_mut().zip(&n.dx) {
+                    *ac += s * d;
+                }
+            }
+            a
+        })
+        .collect()
 }
 
 /// A running fluid simulation.

@@ -14,7 +14,7 @@ use super::lattice_block::{Mode, periodic_block};
 use super::output::num;
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{Lattice, LatticeName};
-use crate::scheme::{DensityForm, LinearEos, MomentumName};
+use crate::scheme::{ArtificialViscosity, DensityForm, LinearEos, MomentumName};
 use crate::stability::dispersion::LatticeDispersion;
 use crate::stability::eigen::{eigenvalues_small, eigenvector_2x2, growth_rate};
 
@@ -69,6 +69,14 @@ struct InitialSection {
 struct EffectsSection {
     density: Option<DensityForm>,
     momentum: Option<MomentumName>,
+    viscosity: Option<ViscositySection>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ViscositySection {
+    alpha: Spanned<f64>,
+    beta: Spanned<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -126,6 +134,8 @@ pub struct Scene {
     pub density: DensityForm,
     /// Momentum form.
     pub momentum: MomentumName,
+    /// Artificial viscosity, if named.
+    pub viscosity: Option<ArtificialViscosity>,
     /// Step Δt (units h/c).
     pub dt: f64,
     /// End time.
@@ -319,6 +329,23 @@ impl Scene {
                 Some(std::array::from_fn(|a| k.get(a).copied().unwrap_or(0.0)))
             }
         };
+        let viscosity = match &raw.effects.viscosity {
+            None => None,
+            Some(v) => Some(ArtificialViscosity {
+                alpha: number(
+                    &v.alpha,
+                    "effects.viscosity.alpha",
+                    |x| (0.0..=10.0).contains(&x),
+                    "a number in [0, 10]",
+                )?,
+                beta: number(
+                    &v.beta,
+                    "effects.viscosity.beta",
+                    |x| (0.0..=10.0).contains(&x),
+                    "a number in [0, 10]",
+                )?,
+            }),
+        };
         let scene = Scene {
             kernel,
             lattice,
@@ -333,6 +360,7 @@ impl Scene {
             seed: raw.initial.seed.unwrap_or(1),
             density: raw.effects.density.unwrap_or(DensityForm::Summation),
             momentum: raw.effects.momentum.unwrap_or(MomentumName::Symmetric),
+            viscosity,
             dt,
             end,
             diagnostics_every,
@@ -440,6 +468,7 @@ impl Scene {
             },
             density: self.density,
             momentum: self.momentum,
+            viscosity: self.viscosity,
         };
         Ok(Running {
             sim: Simulation::new(block.particles, block.domain, model)?,
