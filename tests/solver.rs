@@ -1551,8 +1551,9 @@ fn artificial_viscosity_acts_only_on_approaching_pairs_with_monaghans_pi() {
         beta: 2.0,
     };
     let (dx, dv) = ([0.8, 0.0, 0.0], [-0.3, 0.0, 0.0]);
-    let mu: f64 = 1.0 * (0.8 * -0.3) / (0.64 + 0.01);
-    let expected = (-1.0 * 1.0 * mu + 2.0 * mu * mu) / 1.1;
+    // α = 1, β = 2, c = 1, h = 1, ρ̄ = 1.1.
+    let mu: f64 = (0.8 * -0.3) / (0.64 + 0.01);
+    let expected = (-mu + 2.0 * mu * mu) / 1.1;
     let got = av.pi(&dx, 0.64, &dv, 1.1, 1.0, 1.0);
     // The same four operations in another order: a few ulps.
     assert!(
