@@ -245,6 +245,8 @@ pub fn confirm(spec: &ConfirmSpec, s: f64) -> Result<ConfirmResult, ConfirmError
         density: spec.density,
         momentum: spec.momentum,
         viscosity: None,
+        xsph: None,
+        body_force: None,
     };
     let sites = block.sites.clone();
     let mut sim = Simulation::new(block.particles, block.domain, model)?;

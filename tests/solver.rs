@@ -179,6 +179,8 @@ fn model(
         density,
         momentum,
         viscosity: None,
+        xsph: None,
+        body_force: None,
     }
 }
 
@@ -1619,5 +1621,154 @@ fn artificial_viscosity_conserves_momentum_and_removes_mechanical_energy() {
     assert!(
         e_av < e0 - 10.0 * plain_err,
         "E: {e0} → {e_av} (without viscosity {e_plain})"
+    );
+}
+
+/// A uniform body force on a lattice at rest and without stress: no pair force arises (the
+/// lattice moves rigidly), so every velocity is exactly `g t` (the leapfrog integrates a constant
+/// acceleration exactly) and the total momentum is `M g t`, to round-off.
+#[test]
+fn a_body_force_accelerates_the_whole_body_uniformly() {
+    let q = 0.9;
+    let kern = kernel(KernelName::WendlandC2, 2);
+    let rho0 = lattice_rho0(&kern, 2, q);
+    let block = sphstab::solver::lattice_block::periodic_block(LatticeName::Square, [8, 8, 1], q);
+    let g = [0.01, -0.02, 0.0];
+    let m = FluidModel {
+        body_force: Some(g),
+        ..model(
+            kern,
+            rho0,
+            0.0,
+            DensityForm::Summation,
+            MomentumName::Symmetric,
+        )
+    };
+    let mut sim = Simulation::new(block.particles, block.domain, m).expect("finite");
+    let (dt, steps) = (0.05, 100);
+    for _ in 0..steps {
+        sim.step(dt).expect("finite");
+    }
+    let t = dt * steps as f64;
+    let mass: f64 = sim.particles.m.iter().sum();
+    // Pair forces of a perfect lattice cancel to round-off (~1e-16 per step of the O(1) sums).
+    for v in &sim.particles.v {
+        for c in 0..2 {
+            assert!(
+                (v[c] - g[c] * t).abs() < 1e-12,
+                "v = {v:?}, g t = {:?}",
+                [g[0] * t, g[1] * t]
+            );
+        }
+    }
+    let p = sim.momentum();
+    for c in 0..2 {
+        assert!((p[c] - mass * g[c] * t).abs() < 1e-12 * mass, "P = {p:?}");
+    }
+}
+
+/// XSPH changes nothing in a uniform flow (every `v_j − v_i` vanishes), and its
+/// mass-weighted correction sums to zero in any flow (antisymmetric pair terms), so the centre
+/// of mass still drifts with the momentum.
+#[test]
+fn xsph_leaves_a_uniform_flow_unchanged_and_keeps_the_centre_of_mass_drift() {
+    let q = 1.0;
+    let kern = kernel(KernelName::CubicSpline, 2);
+    let rho0 = lattice_rho0(&kern, 2, q);
+    let run = |xsph: Option<f64>| {
+        let mut block =
+            sphstab::solver::lattice_block::periodic_block(LatticeName::Square, [8, 8, 1], q);
+        for v in &mut block.particles.v {
+            *v = [0.03, 0.01, 0.0];
+        }
+        let m = FluidModel {
+            xsph,
+            ..model(
+                kern.clone(),
+                rho0,
+                -0.05,
+                DensityForm::Summation,
+                MomentumName::Symmetric,
+            )
+        };
+        let mut sim = Simulation::new(block.particles, block.domain, m).expect("finite");
+        for _ in 0..50 {
+            sim.step(0.05).expect("finite");
+        }
+        sim.particles.x
+    };
+    // The lattice's pair forces cancel only to round-off (positions wrap), so the flow stays
+    // uniform to ~1e-16 and the XSPH correction is of that size: positions agree to 1e-12.
+    let (with, without) = (run(Some(0.5)), run(None));
+    let worst = with
+        .iter()
+        .zip(&without)
+        .flat_map(|(a, b)| (0..2).map(move |c| (a[c] - b[c]).abs()))
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-12, "uniform flow moved differently by {worst:e}");
+    // A random flow: Σ_i m_i δv_i = 0 to round-off, while the corrections themselves are not zero.
+    let mut rng = Rng(3);
+    let (mut p, dom) = jittered_square(10, q, 0.05, 0.05, true, rho0, &mut rng);
+    let nl = sphstab::solver::neighbours::NeighbourList::build_for(&p, &dom, &kern, 1.0);
+    p.rho = fluid::summation_density(
+        &p,
+        &nl,
+        &model(
+            kern.clone(),
+            rho0,
+            0.0,
+            DensityForm::Summation,
+            MomentumName::Symmetric,
+        ),
+    );
+    let corr = fluid::xsph_correction(&p, &nl, 0.5);
+    let mut total = [0.0; 3];
+    let mut size = 0.0;
+    for (c, m) in corr.iter().zip(&p.m) {
+        for k in 0..3 {
+            total[k] += m * c[k];
+            size += (m * c[k]).abs();
+        }
+    }
+    assert!(size > 1e-4, "the corrections are not trivially zero");
+    // And the drift uses them: one step moves each particle by Δt·δv_i more than without XSPH.
+    let one_step = |xsph: Option<f64>| {
+        let m = FluidModel {
+            xsph,
+            ..model(
+                kern.clone(),
+                rho0,
+                0.0,
+                DensityForm::Summation,
+                MomentumName::Symmetric,
+            )
+        };
+        let mut sim = Simulation::new(p.clone(), dom.clone(), m.clone()).expect("finite");
+        // The drift uses the half-step velocities v + ½Δt a.
+        let a = fluid::acceleration(&sim.particles, sim.neighbours(), &m);
+        let mut half = sim.particles.clone();
+        for (v, ai) in half.v.iter_mut().zip(&a) {
+            for k in 0..3 {
+                v[k] += 0.005 * ai[k];
+            }
+        }
+        let c = fluid::xsph_correction(&half, sim.neighbours(), 0.5);
+        sim.step(0.01).expect("finite");
+        (sim.particles.x, c)
+    };
+    let ((xa, corr_start), (xb, _)) = (one_step(Some(0.5)), one_step(None));
+    for ((a, b), c) in xa.iter().zip(&xb).zip(&corr_start) {
+        for k in 0..2 {
+            // Both runs share the first kick; the difference is Δt·δv(v½) up to the round-off
+            // of positions of size ~10 (1e-14).
+            let d = dom.separation(a, b)[k];
+            let want = 0.01 * c[k];
+            assert!((d - want).abs() <= 1e-13, "{d} vs {want}");
+        }
+    }
+    // Sums of exactly cancelling pairs: a few ulps of the summed magnitudes.
+    assert!(
+        total.iter().all(|t| t.abs() < 1e-14 * size),
+        "{total:?} of {size}"
     );
 }

@@ -27,6 +27,10 @@ pub struct FluidModel {
     pub momentum: MomentumName,
     /// Artificial viscosity, if the scene names it (a separate pass; none otherwise).
     pub viscosity: Option<ArtificialViscosity>,
+    /// XSPH velocity smoothing ε of the drift (Monaghan 1989), if named.
+    pub xsph: Option<f64>,
+    /// A uniform body force per unit mass, if named.
+    pub body_force: Option<Vec3>,
 }
 
 /// A state that stopped being finite.
@@ -105,7 +109,35 @@ pub fn acceleration(p: &Particles, nl: &NeighbourList, model: &FluidModel) -> Ve
             }
         }
     }
+    if let Some(g) = model.body_force {
+        for ai in &mut a {
+            for c in 0..3 {
+                ai[c] += g[c];
+            }
+        }
+    }
     a
+}
+
+/// The XSPH drift correction `ε Σ_j (m_j/ρ̄_ij)(v_j − v_i) W_ij`, `ρ̄_ij = (ρ_i + ρ_j)/2`
+/// (Monaghan 1989, J. Comput. Phys. 82): particles drift with the locally averaged velocity.
+/// Antisymmetric pair terms weighted by `m_i`: `Σ_i m_i` of it vanishes, so the centre of mass
+/// drifts with the total momentum as without it.
+pub fn xsph_correction(p: &Particles, nl: &NeighbourList, eps: f64) -> Vec<Vec3> {
+    (0..p.len())
+        .into_par_iter()
+        .map(|i| {
+            let mut d = [0.0; 3];
+            for n in nl.of(i) {
+                let j = n.j as usize;
+                let f = eps * p.m[j] / (0.5 * (p.rho[i] + p.rho[j])) * n.w;
+                for (c, dc) in d.iter_mut().enumerate() {
+                    *dc += f * (p.v[j][c] - p.v[i][c]);
+                }
+            }
+            d
+        })
+        .collect()
 }
 
 /// `−Σ_j m_j Π_ij ∇_i W_ij` ([`ArtificialViscosity`]).
@@ -210,9 +242,18 @@ impl Simulation {
         // order, as the positions' drift is.
         let rate_start = (self.model.density == DensityForm::Continuity)
             .then(|| continuity_rate(p, &self.neighbours));
-        for (x, v) in p.x.iter_mut().zip(&p.v) {
+        let correction = self
+            .model
+            .xsph
+            .map(|eps| xsph_correction(p, &self.neighbours, eps));
+        for (i, (x, v)) in p.x.iter_mut().zip(&p.v).enumerate() {
             for c in 0..3 {
                 x[c] += dt * v[c];
+            }
+            if let Some(corr) = &correction {
+                for c in 0..3 {
+                    x[c] += dt * corr[i][c];
+                }
             }
             self.domain.wrap(x);
         }

@@ -70,6 +70,8 @@ struct EffectsSection {
     density: Option<DensityForm>,
     momentum: Option<MomentumName>,
     viscosity: Option<ViscositySection>,
+    xsph: Option<Spanned<f64>>,
+    body_force: Option<Spanned<Vec<f64>>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -136,6 +138,10 @@ pub struct Scene {
     pub momentum: MomentumName,
     /// Artificial viscosity, if named.
     pub viscosity: Option<ArtificialViscosity>,
+    /// XSPH ε, if named.
+    pub xsph: Option<f64>,
+    /// Body force per unit mass (units c²/h), if named.
+    pub body_force: Option<[f64; 3]>,
     /// Step Δt (units h/c).
     pub dt: f64,
     /// End time.
@@ -346,6 +352,30 @@ impl Scene {
                 )?,
             }),
         };
+        let xsph = match &raw.effects.xsph {
+            None => None,
+            Some(v) => Some(number(
+                v,
+                "effects.xsph",
+                |x| (0.0..=1.0).contains(&x),
+                "a number in [0, 1]",
+            )?),
+        };
+        let body_force = match &raw.effects.body_force {
+            None => None,
+            Some(g) => {
+                let v = g.get_ref();
+                if v.len() != dim || !v.iter().all(|x| x.is_finite() && x.abs() <= 1e6) {
+                    return Err(at(
+                        g.span(),
+                        format!(
+                            "effects.body_force = {v:?}: expected {dim} finite numbers in [-1e6, 1e6] (units c²/h)"
+                        ),
+                    ));
+                }
+                Some(std::array::from_fn(|a| v.get(a).copied().unwrap_or(0.0)))
+            }
+        };
         let scene = Scene {
             kernel,
             lattice,
@@ -361,6 +391,8 @@ impl Scene {
             density: raw.effects.density.unwrap_or(DensityForm::Summation),
             momentum: raw.effects.momentum.unwrap_or(MomentumName::Symmetric),
             viscosity,
+            xsph,
+            body_force,
             dt,
             end,
             diagnostics_every,
@@ -469,6 +501,8 @@ impl Scene {
             density: self.density,
             momentum: self.momentum,
             viscosity: self.viscosity,
+            xsph: self.xsph,
+            body_force: self.body_force,
         };
         Ok(Running {
             sim: Simulation::new(block.particles, block.domain, model)?,
