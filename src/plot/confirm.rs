@@ -5,7 +5,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{Figure, PlotError, draw_err, draw_legend, font};
+use super::{Axes, Figure, PlotError, draw_err, draw_legend, font, line_chart, three};
 
 /// One sweep: title, predicted curve, measured points, predicted and simulated onset.
 pub struct SweepPanel {
@@ -70,24 +70,16 @@ impl Figure for ConfirmFigure<'_> {
                 .map(|q| q.1)
                 .fold(1e-6, f64::max)
                 * 1.1;
-            let mut chart = ChartBuilder::on(area)
-                .caption(&p.title, font(14.0, s))
-                .margin((10.0 * s) as i32)
-                .x_label_area_size((40.0 * s) as i32)
-                .y_label_area_size((60.0 * s) as i32)
-                .build_cartesian_2d(x0..x1, 0.0..ymax)
-                .map_err(&e)?;
-            chart
-                .configure_mesh()
-                .x_desc("stress s = σ0/(ρ0c²)")
-                .y_desc("growth rate γ [c/h]")
-                .x_label_formatter(&|v| format!("{v:.3}"))
-                .y_label_formatter(&|v| format!("{v:.3}"))
-                .label_style(font(12.0, s))
-                .axis_desc_style(font(13.0, s))
-                .light_line_style(WHITE.mix(0.0))
-                .draw()
-                .map_err(&e)?;
+            let axes = Axes {
+                x: x0..x1,
+                y: 0.0..ymax,
+                x_desc: "stress s = σ0/(ρ0c²)",
+                y_desc: "growth rate γ [c/h]",
+                x_fmt: &three,
+                y_fmt: &three,
+                text: 12.0,
+            };
+            let mut chart = line_chart(area, &p.title, 14.0, &axes, s, self.name())?;
             let blue = RGBColor(0, 114, 178);
             let red = RGBColor(213, 94, 0);
             chart

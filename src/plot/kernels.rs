@@ -6,7 +6,9 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{Figure, PlotError, draw_err, draw_legend, font, kernel_colour, tick};
+use super::{
+    Axes, Figure, PlotError, draw_err, draw_legend, font, kernel_colour, line_chart, plain, tick1,
+};
 use crate::kernel::{Kernel, KernelName};
 
 /// W, W', W'' and |A_IJ| of every kernel in one dimension.
@@ -101,23 +103,16 @@ impl KernelFigure {
         let lo = values.iter().copied().fold(0.0_f64, f64::min);
         let hi = values.iter().copied().fold(0.0_f64, f64::max);
         let pad = 0.06 * (hi - lo);
-        let mut chart = ChartBuilder::on(area)
-            .caption(panel.title, font(20.0, s))
-            .margin((12.0 * s) as i32)
-            .x_label_area_size((46.0 * s) as i32)
-            .y_label_area_size((70.0 * s) as i32)
-            .build_cartesian_2d(0.0..Q_MAX, (lo - pad)..(hi + pad))
-            .map_err(&e)?;
-        chart
-            .configure_mesh()
-            .x_desc("q = r/h")
-            .y_desc(panel.y_label)
-            .y_label_formatter(&|v| tick(*v))
-            .label_style(font(14.0, s))
-            .axis_desc_style(font(16.0, s))
-            .light_line_style(WHITE.mix(0.0))
-            .draw()
-            .map_err(&e)?;
+        let axes = Axes {
+            x: 0.0..Q_MAX,
+            y: (lo - pad)..(hi + pad),
+            x_desc: "q = r/h",
+            y_desc: panel.y_label,
+            x_fmt: &plain,
+            y_fmt: &tick1,
+            text: 15.0,
+        };
+        let mut chart = line_chart(area, panel.title, 20.0, &axes, s, self.name())?;
         chart
             .draw_series(LineSeries::new(
                 [(0.0, 0.0), (Q_MAX, 0.0)],
@@ -158,25 +153,23 @@ impl KernelFigure {
         s: f64,
     ) -> Result<(), PlotError> {
         let e = draw_err(self.name());
-        let mut chart = ChartBuilder::on(area)
-            .caption(
-                "(d) pair interaction |A_IJ| = V_I V_J |∇W| (scaled to max 1), 1D",
-                font(20.0, s),
-            )
-            .margin((12.0 * s) as i32)
-            .x_label_area_size((46.0 * s) as i32)
-            .y_label_area_size((70.0 * s) as i32)
-            .build_cartesian_2d(0.0..Q_MAX, 0.0..1.12)
-            .map_err(&e)?;
-        chart
-            .configure_mesh()
-            .x_desc("separation r/h")
-            .y_desc("|A_IJ| / max |A_IJ|")
-            .label_style(font(14.0, s))
-            .axis_desc_style(font(16.0, s))
-            .light_line_style(WHITE.mix(0.0))
-            .draw()
-            .map_err(&e)?;
+        let axes = Axes {
+            x: 0.0..Q_MAX,
+            y: 0.0..1.12,
+            x_desc: "separation r/h",
+            y_desc: "|A_IJ| / max |A_IJ|",
+            x_fmt: &plain,
+            y_fmt: &tick1,
+            text: 15.0,
+        };
+        let mut chart = line_chart(
+            area,
+            "(d) pair interaction |A_IJ| = V_I V_J |∇W| (scaled to max 1), 1D",
+            20.0,
+            &axes,
+            s,
+            self.name(),
+        )?;
         for k in &self.kernels {
             let c = kernel_colour(k.name());
             let q_star = k.q_max_gradient().value();

@@ -115,6 +115,66 @@ pub type Chart<'a, DB> = ChartContext<
     Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
 >;
 
+/// The axes of a line chart: ranges, descriptions, tick formatters and the tick font size.
+pub struct Axes<'a> {
+    /// x range.
+    pub x: std::ops::Range<f64>,
+    /// y range.
+    pub y: std::ops::Range<f64>,
+    /// x description.
+    pub x_desc: &'a str,
+    /// y description.
+    pub y_desc: &'a str,
+    /// x tick labels.
+    pub x_fmt: &'a dyn Fn(&f64) -> String,
+    /// y tick labels.
+    pub y_fmt: &'a dyn Fn(&f64) -> String,
+    /// Tick font size (nominal points; descriptions are one point larger).
+    pub text: f64,
+}
+
+/// A line chart on `area` in the figures' common layout: caption, margins and label areas
+/// sized from the fonts, no minor grid lines.
+pub fn line_chart<'a, DB: DrawingBackend + 'a>(
+    area: &'a DrawingArea<DB, Shift>,
+    caption: &str,
+    caption_size: f64,
+    axes: &Axes<'_>,
+    s: f64,
+    figure: &str,
+) -> Result<Chart<'a, DB>, PlotError> {
+    let e = draw_err(figure);
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, font(caption_size, s))
+        .margin((10.0 * s) as i32)
+        .x_label_area_size((3.3 * axes.text * s) as i32)
+        .y_label_area_size((4.6 * axes.text * s) as i32)
+        .build_cartesian_2d(axes.x.clone(), axes.y.clone())
+        .map_err(&e)?;
+    chart
+        .configure_mesh()
+        .x_desc(axes.x_desc)
+        .y_desc(axes.y_desc)
+        .x_label_formatter(axes.x_fmt)
+        .y_label_formatter(axes.y_fmt)
+        .label_style(font(axes.text, s))
+        .axis_desc_style(font(axes.text + 1.0, s))
+        .light_line_style(WHITE.mix(0.0))
+        .draw()
+        .map_err(&e)?;
+    Ok(chart)
+}
+
+/// Plain tick labels (plotters' default form).
+pub fn plain(v: &f64) -> String {
+    format!("{v}")
+}
+
+/// Tick labels with three decimals.
+pub fn three(v: &f64) -> String {
+    format!("{v:.3}")
+}
+
 /// Draws the series labels of `chart` in the figures' common style (font `size` points,
 /// translucent white box) at `position`.
 pub fn draw_legend<'a, DB: DrawingBackend + 'a>(
@@ -133,6 +193,11 @@ pub fn draw_legend<'a, DB: DrawingBackend + 'a>(
         .border_style(BLACK.mix(0.5))
         .draw()
         .map_err(draw_err(figure))
+}
+
+/// A tick label with one decimal and no negative zero.
+pub fn tick1(v: &f64) -> String {
+    tick(*v)
 }
 
 /// A tick label with one decimal and no negative zero.

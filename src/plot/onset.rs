@@ -4,7 +4,10 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{Figure, PlotError, draw_err, draw_legend, font, kernel_colour, tick};
+use super::{
+    Axes, Figure, PlotError, draw_err, draw_legend, font, kernel_colour, line_chart, plain, three,
+    tick1,
+};
 use crate::kernel::KernelName;
 use crate::stability::onset::CriticalStress;
 
@@ -77,29 +80,17 @@ impl Figure for OnsetFigure<'_> {
             ),
         ];
         for (n, ((title, lo, hi, get), area)) in sides.iter().zip(&panels).enumerate() {
-            let mut chart = ChartBuilder::on(area)
-                .caption(*title, font(15.0, s))
-                .margin((10.0 * s) as i32)
-                .x_label_area_size((40.0 * s) as i32)
-                .y_label_area_size((52.0 * s) as i32)
-                .build_cartesian_2d(q_min..q_max, *lo..*hi)
-                .map_err(&e)?;
-            chart
-                .configure_mesh()
-                .x_desc("spacing q = Δx/h")
-                .y_desc("critical stress s = σ0/(ρ0c²)")
-                .y_label_formatter(&|v| {
-                    if *hi - *lo < 0.5 {
-                        format!("{v:.3}")
-                    } else {
-                        tick(*v)
-                    }
-                })
-                .label_style(font(12.0, s))
-                .axis_desc_style(font(13.0, s))
-                .light_line_style(WHITE.mix(0.0))
-                .draw()
-                .map_err(&e)?;
+            let y_fmt: &dyn Fn(&f64) -> String = if *hi - *lo < 0.5 { &three } else { &tick1 };
+            let axes = Axes {
+                x: q_min..q_max,
+                y: *lo..*hi,
+                x_desc: "spacing q = Δx/h",
+                y_desc: "critical stress s = σ0/(ρ0c²)",
+                x_fmt: &plain,
+                y_fmt,
+                text: 12.0,
+            };
+            let mut chart = line_chart(area, title, 15.0, &axes, s, self.name())?;
             for (kernel, curve) in self.curves {
                 let c = kernel_colour(*kernel);
                 let style = c.stroke_width((2.0 * s) as u32);

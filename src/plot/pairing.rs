@@ -4,7 +4,9 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{Figure, PlotError, draw_err, draw_legend, font, kernel_colour, tick};
+use super::{
+    Axes, Figure, PlotError, draw_err, draw_legend, font, kernel_colour, line_chart, plain, tick1,
+};
 use crate::kernel::KernelName;
 use crate::stability::pairing::{LATTICES, PairingPoint};
 
@@ -56,23 +58,16 @@ impl Figure for PairingFigure<'_> {
             .fold(0.1, f64::max)
             * 1.08;
         for (n, (lattice, area)) in LATTICES.iter().zip(&panels).enumerate() {
-            let mut chart = ChartBuilder::on(area)
-                .caption(lattice.as_str(), font(16.0, s))
-                .margin((10.0 * s) as i32)
-                .x_label_area_size((40.0 * s) as i32)
-                .y_label_area_size((52.0 * s) as i32)
-                .build_cartesian_2d(x0..x1, 0.0..ymax)
-                .map_err(&e)?;
-            chart
-                .configure_mesh()
-                .x_desc("neighbour number h/Δx")
-                .y_desc("γ [c/h]")
-                .y_label_formatter(&|v| tick(*v))
-                .label_style(font(12.0, s))
-                .axis_desc_style(font(13.0, s))
-                .light_line_style(WHITE.mix(0.0))
-                .draw()
-                .map_err(&e)?;
+            let axes = Axes {
+                x: x0..x1,
+                y: 0.0..ymax,
+                x_desc: "neighbour number h/Δx",
+                y_desc: "γ [c/h]",
+                x_fmt: &plain,
+                y_fmt: &tick1,
+                text: 12.0,
+            };
+            let mut chart = line_chart(area, lattice.as_str(), 16.0, &axes, s, self.name())?;
             for k in KernelName::ALL {
                 let pts: Vec<(f64, f64)> = self
                     .points
