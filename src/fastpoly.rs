@@ -10,6 +10,7 @@
 //! roots, where no evaluation of a rounded input can be accurate in relative terms.
 
 use crate::poly::{Piecewise, Poly, Rational, to_f64};
+use crate::scheme::Real;
 
 /// Largest number of coefficients of one piece (degree 15); the kernels need at most 12.
 pub const MAX_COEFFS: usize = 16;
@@ -48,6 +49,17 @@ impl Expansion {
             .iter()
             .rev()
             .fold(0.0, |acc, &c| acc * t + c)
+    }
+
+    /// [`Self::eval`] in any [`Real`] (the same operations in the same order, so at f64 the
+    /// same bits).
+    #[inline(always)]
+    fn eval_real<T: Real>(&self, x: T) -> T {
+        let t = x - self.x0;
+        self.c[..self.n]
+            .iter()
+            .rev()
+            .fold(T::zero(), |acc, &c| acc * t + c)
     }
 
     /// Horner over the first `N ≥ n` coefficients, a loop the compiler unrolls. The extra
@@ -147,6 +159,30 @@ impl FastPiecewise {
             left.eval(x)
         } else {
             right.eval(x)
+        }
+    }
+
+    /// [`Self::eval`] in any [`Real`]: the piece is located by the real part, so a dual
+    /// number carries the derivative of the piece its value lies in (at a breakpoint, the
+    /// right-hand piece, as [`Self::eval`]).
+    pub fn eval_real<T: Real>(&self, x: T) -> T {
+        let xr = x.re();
+        if xr.is_nan() {
+            return T::from(f64::NAN);
+        }
+        let n = self.pieces.len();
+        if n == 0 || xr < self.breaks[0] || xr >= self.breaks[n] {
+            return T::zero();
+        }
+        let mut i = 0;
+        while xr >= self.breaks[i + 1] {
+            i += 1;
+        }
+        let [left, right] = &self.pieces[i];
+        if xr - left.x0 <= right.x0 - xr {
+            left.eval_real(x)
+        } else {
+            right.eval_real(x)
         }
     }
 }

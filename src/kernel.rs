@@ -32,6 +32,7 @@ use num_traits::{One, Zero};
 
 use crate::fastpoly::FastPiecewise;
 use crate::poly::{Piecewise, Poly, Rational, RealPoint, int, rat, to_f64};
+use crate::scheme::Real;
 
 /// The kernel families of DESIGN.md, by their CLI names.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -398,6 +399,21 @@ impl Kernel {
             w_scale: 1.0 / hd,
             dw_scale: 1.0 / (hd * h),
         }
+    }
+
+    /// `W(r, h)` and `dW/dr (r, h)` in any [`Real`] (a dual `r` carries their derivatives
+    /// along `r`'s): the same pieces and operations as the f64 path.
+    #[inline]
+    pub fn w_dw_real<T: Real>(&self, r: T, h: f64) -> (T, T) {
+        let hd = h.powi(self.dim as i32);
+        let q = r * (1.0 / h);
+        let (mut w, mut dw) = (self.fast[0].eval_real(q), self.fast[1].eval_real(q));
+        if self.is_gaussian() {
+            let e = (-q * q).exp();
+            w *= e;
+            dw *= e;
+        }
+        (w * (1.0 / hd), dw * (1.0 / (hd * h)))
     }
 
     /// `dW/dr (r, h)` alone.

@@ -10,7 +10,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::Mat3;
+use super::{Mat3, Real};
 use crate::kernel::Kernel;
 
 /// The artificial-stress parameters.
@@ -27,11 +27,11 @@ pub struct ArtificialStress {
 impl ArtificialStress {
     /// `R` for an isotropic stress σ at density ρ.
     #[inline]
-    pub fn isotropic(&self, sigma: f64, rho: f64) -> f64 {
+    pub fn isotropic<T: Real>(&self, sigma: T, rho: T) -> T {
         if sigma > 0.0 {
-            -self.epsilon * sigma / (rho * rho)
+            -sigma * self.epsilon / (rho * rho)
         } else {
-            0.0
+            T::zero()
         }
     }
 
@@ -90,9 +90,9 @@ impl ArtificialStress {
 
     /// `f^n` with `f = W(r)/W(Δp)`, given `W(r)` and `1/W(Δp)`.
     #[inline]
-    pub fn pair_factor(&self, w: f64, inv_w_dp: f64) -> f64 {
+    pub fn pair_factor<T: Real>(&self, w: T, inv_w_dp: f64) -> T {
         // Square and multiply inline (powi with a run-time exponent is a library call).
-        let (mut base, mut e, mut f) = (w * inv_w_dp, self.n, 1.0);
+        let (mut base, mut e, mut f) = (w * inv_w_dp, self.n, T::one());
         while e > 0 {
             if e & 1 == 1 {
                 f *= base;

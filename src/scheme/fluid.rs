@@ -13,6 +13,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::Real;
+
 /// How the density is obtained.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -26,7 +28,7 @@ pub enum DensityForm {
 /// The momentum equation's pair factor `F_ij`, with `a_i = Σ_j m_j F_ij ∇_i W_ij`.
 pub trait MomentumForm: Copy + Send + Sync {
     /// `F_ij` from the two particles' stress and density.
-    fn pair_factor(sigma_i: f64, rho_i: f64, sigma_j: f64, rho_j: f64) -> f64;
+    fn pair_factor<T: Real>(sigma_i: T, rho_i: T, sigma_j: T, rho_j: T) -> T;
 }
 
 /// `F_ij = σ_i/ρ_i² + σ_j/ρ_j²` (conserves momentum and, with summation density, energy).
@@ -35,7 +37,7 @@ pub struct Symmetric;
 
 impl MomentumForm for Symmetric {
     #[inline]
-    fn pair_factor(sigma_i: f64, rho_i: f64, sigma_j: f64, rho_j: f64) -> f64 {
+    fn pair_factor<T: Real>(sigma_i: T, rho_i: T, sigma_j: T, rho_j: T) -> T {
         sigma_i / (rho_i * rho_i) + sigma_j / (rho_j * rho_j)
     }
 }
@@ -46,7 +48,7 @@ pub struct Paper;
 
 impl MomentumForm for Paper {
     #[inline]
-    fn pair_factor(sigma_i: f64, rho_i: f64, sigma_j: f64, rho_j: f64) -> f64 {
+    fn pair_factor<T: Real>(sigma_i: T, rho_i: T, sigma_j: T, rho_j: T) -> T {
         (sigma_i + sigma_j) / (rho_i * rho_j)
     }
 }
@@ -75,8 +77,8 @@ pub struct LinearEos {
 impl LinearEos {
     /// `σ(ρ)`.
     #[inline]
-    pub fn stress(&self, rho: f64) -> f64 {
-        self.sigma0 - self.c * self.c * (rho - self.rho0)
+    pub fn stress<T: Real>(&self, rho: T) -> T {
+        -(rho - self.rho0) * (self.c * self.c) + self.sigma0
     }
 
     /// Specific internal energy `e(ρ) = ∫_{ρ0}^{ρ} p/ρ'² dρ'` with `p = −σ`, in the

@@ -7,11 +7,21 @@
 //! - [`elastic`]: Hooke's law with the Jaumann stress rate and the SPH velocity gradient
 //!   (Gray, Monaghan & Swift 2001);
 //! - [`artificial_stress`]: Monaghan's (2000) artificial stress against the tensile
-//!   instability, in principal axes as in Gray, Monaghan & Swift (2001).
+//!   instability, in principal axes as in Gray, Monaghan & Swift (2001);
+//! - [`shape`]: the shape-function schemes (SPH, corrected SPH, MLS, symmetrised MLS) and
+//!   [`potential`] the pair potentials (Lennard-Jones, gravity), as pair forces in
+//!   [`forces`]; [`mls`] builds the moving-least-squares shape functions.
+//!
+//! The scalar terms are generic over [`Real`] (f64, or a dual number): the solver runs them at
+//! f64 and the linearisation (`stability::linearised`) differentiates the same code exactly.
 
 pub mod artificial_stress;
 pub mod elastic;
 pub mod fluid;
+pub mod forces;
+pub mod mls;
+pub mod potential;
+pub mod shape;
 
 pub use artificial_stress::ArtificialStress;
 pub use elastic::Elastic;
@@ -21,3 +31,9 @@ pub use fluid::{
 
 /// A 3 × 3 tensor (row-major); components past the dimension are zero.
 pub type Mat3 = [[f64; 3]; 3];
+
+/// A real scalar the discretised equations can be evaluated in: f64, or a forward-mode dual
+/// number (`num_dual::Dual64`) carrying one exact directional derivative along.
+pub trait Real: num_dual::DualNum<Primitive = f64> + Copy + Send + Sync {}
+
+impl<T: num_dual::DualNum<Primitive = f64> + Copy + Send + Sync> Real for T {}

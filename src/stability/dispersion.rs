@@ -142,6 +142,10 @@ pub enum StabilityError {
     /// faer's eigen-solver did not converge.
     #[error("the eigen-solver did not converge")]
     NoConvergence,
+    /// A shape function could not be built (singular moment or correction matrix), or a
+    /// scheme was combined with an effect it does not take.
+    #[error(transparent)]
+    Shape(#[from] crate::scheme::shape::ShapeError),
 }
 
 impl From<faer::linalg::evd::EvdError> for StabilityError {

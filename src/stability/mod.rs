@@ -5,6 +5,7 @@ pub mod dispersion;
 pub mod eigen;
 pub mod ksamples;
 pub mod leapfrog;
+pub mod linearised;
 pub mod map;
 pub mod onset;
 pub mod pairing;

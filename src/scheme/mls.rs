@@ -1,0 +1,257 @@
+//! Moving-least-squares shape functions with a linear basis, their gradients, and the kernel
+//! gradient correction, in any [`Real`] (so the linearisation differentiates them exactly).
+//!
+//! # MLS (Belytschko, Krongauz, Organ, Fleming & Krysl 1996, eqs. 2.1–2.12)
+//!
+//! About the point x, with the shifted and scaled basis `p(y) = [1, y/h]` of the offsets
+//! `y_J = x_J − x` and the weights `w_J = V_J W(|x − x_J|)`:
+//!
+//! ```text
+//! M(x) = Σ_J w_J p_J p_Jᵀ,    c = M⁻¹ e₀,    φ_J(x) = cᵀ p_J w_J,
+//! ∂_a φ_J = (∂_a c)ᵀ p_J w_J − c_{a+1} w_J / h + cᵀ p_J V_J ∂_a W_J,
+//! ∂_a c = −M⁻¹ (∂_a M) c,
+//! (∂_a M) c = Σ_K [V_K ∂_a W_K p_K (p_K·c) − w_K (e_{a+1} (p_K·c) + p_K c_{a+1}) / h],
+//! ```
+//!
+//! `∂_a W_J = ∂W(x − x_J)/∂x_a`. The shape functions reproduce every linear field exactly,
+//! `Σ_J φ_J f(x_J) = f(x)`, hence `Σ_J φ_J = 1` and `Σ_J ∇φ_J = 0`. The basis is scaled by h
+//! so that M is O(1) whatever the length unit; M is singular when the neighbours are too few
+//! or collinear, reported as [`ShapeError::Singular`] (the smallest pivot of Gaussian
+//! elimination with partial pivoting below 1e-10 of the largest entry; a well-posed
+//! neighbourhood has pivots of order one).
+//!
+//! # Kernel gradient correction (Randles & Libersky 1996; Bonet & Lok 1999)
+//!
+//! `G_I = Σ_J V_J ∇_I W_IJ ⊗ (x_J − x_I)`, `B_I = G_I⁻¹`: then `Σ_J V_J (f_J − f_I) B_I ∇_I W_IJ`
+//! is exact for linear f.
+
+use super::Real;
+use super::shape::ShapeError;
+
+/// Relative pivot below which a moment or correction matrix is reported singular.
+pub const SINGULAR_PIVOT: f64 = 1e-10;
+
+/// One neighbour as the MLS sees it from the evaluation point x.
+#[derive(Clone, Copy, Debug)]
+pub struct Sample<T> {
+    /// `y = x_J − x`.
+    pub offset: [T; 3],
+    /// `V_J`.
+    pub volume: T,
+    /// `W(|x − x_J|)`.
+    pub w: T,
+    /// `∇_x W(x − x_J)`.
+    pub grad_w: [T; 3],
+}
+
+/// An LU factorisation with partial pivoting of an `n × n` matrix, `n ≤ 4`.
+#[derive(Clone, Copy, Debug)]
+pub struct SmallLu<T> {
+    lu: [[T; 4]; 4],
+    perm: [usize; 4],
+    n: usize,
+}
+
+impl<T: Real> SmallLu<T> {
+    /// Factors the leading `n × n` block of `a`; `Err(pivot)` (the smallest pivot relative to
+    /// the largest entry) when it is below [`SINGULAR_PIVOT`].
+    pub fn new(mut a: [[T; 4]; 4], n: usize) -> Result<Self, f64> {
+        let scale = (0..n)
+            .flat_map(|i| (0..n).map(move |j| (i, j)))
+            .map(|(i, j)| a[i][j].re().abs())
+            .fold(0.0, f64::max);
+        let mut perm = [0, 1, 2, 3];
+        for k in 0..n {
+            let p = (k..n)
+                .max_by(|&x, &y| a[x][k].re().abs().total_cmp(&a[y][k].re().abs()))
+                .unwrap_or(k);
+            a.swap(k, p);
+            perm.swap(k, p);
+            let pivot = a[k][k].re().abs() / scale;
+            if !(pivot >= SINGULAR_PIVOT) {
+                return Err(if pivot.is_nan() { 0.0 } else { pivot });
+            }
+            for i in k + 1..n {
+                let f = a[i][k] / a[k][k];
+                a[i][k] = f;
+                for j in k + 1..n {
+                    let akj = a[k][j];
+                    a[i][j] -= f * akj;
+                }
+            }
+        }
+        Ok(SmallLu { lu: a, perm, n })
+    }
+
+    /// `A⁻¹ b`.
+    pub fn solve(&self, b: &[T; 4]) -> [T; 4] {
+        let n = self.n;
+        let mut x = [T::zero(); 4];
+        for i in 0..n {
+            let mut s = b[self.perm[i]];
+            for j in 0..i {
+                s -= self.lu[i][j] * x[j];
+            }
+            x[i] = s;
+        }
+        for i in (0..n).rev() {
+            let mut s = x[i];
+            for j in i + 1..n {
+                s -= self.lu[i][j] * x[j];
+            }
+            x[i] = s / self.lu[i][i];
+        }
+        x
+    }
+}
+
+fn basis<T: Real>(dim: usize, offset: &[T; 3], inv_h: f64) -> [T; 4] {
+    let mut p = [T::zero(); 4];
+    p[0] = T::one();
+    for a in 0..dim {
+        p[a + 1] = offset[a] * inv_h;
+    }
+    p
+}
+
+fn dot4<T: Real>(a: &[T; 4], b: &[T; 4], n: usize) -> T {
+    (0..n).fold(T::zero(), |s, i| s + a[i] * b[i])
+}
+
+/// The gradients `∇φ_J(x)` of the linear MLS shape functions at x for every sample
+/// (`samples` includes the particle at x itself if it is one, with zero offset and gradient),
+/// in dimension `dim` with smoothing length `h`. `particle` names x in the error.
+pub fn mls_gradients<T: Real>(
+    dim: usize,
+    h: f64,
+    samples: &[Sample<T>],
+    particle: usize,
+) -> Result<Vec<[T; 3]>, ShapeError> {
+    let n = dim + 1;
+    let inv_h = 1.0 / h;
+    let p: Vec<[T; 4]> = samples
+        .iter()
+        .map(|s| basis(dim, &s.offset, inv_h))
+        .collect();
+    let weight: Vec<T> = samples.iter().map(|s| s.volume * s.w).collect();
+    let mut m = [[T::zero(); 4]; 4];
+    for (pk, &wk) in p.iter().zip(&weight) {
+        for i in 0..n {
+            for j in 0..n {
+                m[i][j] += wk * pk[i] * pk[j];
+            }
+        }
+    }
+    let lu = SmallLu::new(m, n).map_err(|pivot| ShapeError::Singular {
+        matrix: "MLS moment matrix",
+        particle,
+        neighbours: samples.len().saturating_sub(1),
+        pivot,
+    })?;
+    let mut e0 = [T::zero(); 4];
+    e0[0] = T::one();
+    let c = lu.solve(&e0);
+    let pc: Vec<T> = p.iter().map(|pk| dot4(pk, &c, n)).collect();
+    // (∂_a M) c for each axis a, then ∂_a c = −M⁻¹ (∂_a M) c.
+    let mut dc = [[T::zero(); 4]; 3];
+    for a in 0..dim {
+        let mut v = [T::zero(); 4];
+        for ((s, pk), (&wk, &pck)) in samples.iter().zip(&p).zip(weight.iter().zip(&pc)) {
+            let g = s.volume * s.grad_w[a] * pck;
+            for i in 0..n {
+                v[i] += g * pk[i];
+            }
+            v[a + 1] -= wk * pck * inv_h;
+            for i in 0..n {
+                v[i] -= wk * pk[i] * c[a + 1] * inv_h;
+            }
+        }
+        let s = lu.solve(&v);
+        for i in 0..n {
+            dc[a][i] = -s[i];
+        }
+    }
+    Ok(samples
+        .iter()
+        .zip(&p)
+        .zip(weight.iter().zip(&pc))
+        .map(|((s, pk), (&wk, &pck))| {
+            let mut g = [T::zero(); 3];
+            for a in 0..dim {
+                g[a] =
+                    dot4(&dc[a], pk, n) * wk - c[a + 1] * wk * inv_h + pck * s.volume * s.grad_w[a];
+            }
+            g
+        })
+        .collect())
+}
+
+/// The MLS shape-function values `φ_J(x)` (for fits of a field, the seed's Figure 3).
+pub fn mls_values<T: Real>(
+    dim: usize,
+    h: f64,
+    samples: &[Sample<T>],
+    particle: usize,
+) -> Result<Vec<T>, ShapeError> {
+    let n = dim + 1;
+    let inv_h = 1.0 / h;
+    let p: Vec<[T; 4]> = samples
+        .iter()
+        .map(|s| basis(dim, &s.offset, inv_h))
+        .collect();
+    let mut m = [[T::zero(); 4]; 4];
+    for (pk, s) in p.iter().zip(samples) {
+        let wk = s.volume * s.w;
+        for i in 0..n {
+            for j in 0..n {
+                m[i][j] += wk * pk[i] * pk[j];
+            }
+        }
+    }
+    let lu = SmallLu::new(m, n).map_err(|pivot| ShapeError::Singular {
+        matrix: "MLS moment matrix",
+        particle,
+        neighbours: samples.len(),
+        pivot,
+    })?;
+    let mut e0 = [T::zero(); 4];
+    e0[0] = T::one();
+    let c = lu.solve(&e0);
+    Ok(p.iter()
+        .zip(samples)
+        .map(|(pk, s)| dot4(pk, &c, n) * s.volume * s.w)
+        .collect())
+}
+
+/// The correction `B_I = G_I⁻¹`, `G_I = Σ_J V_J ∇_I W_IJ ⊗ (x_J − x_I)`, from the samples about
+/// `x_I` (row-major, leading `dim × dim` block).
+pub fn gradient_correction<T: Real>(
+    dim: usize,
+    samples: &[Sample<T>],
+    particle: usize,
+) -> Result<[[T; 3]; 3], ShapeError> {
+    let mut g = [[T::zero(); 4]; 4];
+    for s in samples {
+        for a in 0..dim {
+            for b in 0..dim {
+                g[a][b] += s.volume * s.grad_w[a] * s.offset[b];
+            }
+        }
+    }
+    let lu = SmallLu::new(g, dim).map_err(|pivot| ShapeError::Singular {
+        matrix: "gradient-correction matrix",
+        particle,
+        neighbours: samples.len(),
+        pivot,
+    })?;
+    let mut b = [[T::zero(); 3]; 3];
+    for col in 0..dim {
+        let mut e = [T::zero(); 4];
+        e[col] = T::one();
+        let x = lu.solve(&e);
+        for row in 0..dim {
+            b[row][col] = x[row];
+        }
+    }
+    Ok(b)
+}
