@@ -13,10 +13,11 @@ use serde::Serialize;
 
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{Lattice, LatticeName, Vec3};
+use crate::scheme::shape::ShapeScheme;
 use crate::scheme::{DensityForm, Elastic, LinearEos, MomentumName};
 use crate::solver::growth::fit_growth;
 use crate::solver::lattice_block::{Mode, periodic_block};
-use crate::solver::model::{Model, NonFinite};
+use crate::solver::model::{Model, StepError};
 use crate::solver::simulation::{Simulation, seed_integrated_fields};
 use crate::stability::dispersion::{LatticeDispersion, StabilityError, Sym3};
 use crate::stability::eigen::{eigenvalues_small, eigenvector_2x2, growth_rate};
@@ -54,7 +55,7 @@ pub enum ConfirmError {
     Analysis(#[from] StabilityError),
     /// The simulation stopped on a non-finite value.
     #[error(transparent)]
-    Solver(#[from] NonFinite),
+    Solver(#[from] StepError),
     /// A lattice the periodic block cannot be built from.
     #[error("confirm supports --lattice chain, square or sc (got {0})")]
     Lattice(String),
@@ -266,6 +267,8 @@ pub fn confirm(spec: &ConfirmSpec, s: f64) -> Result<ConfirmResult, ConfirmError
         artificial_stress: None,
         xsph: None,
         body_force: None,
+        scheme: ShapeScheme::Sph,
+        potential: None,
     };
     seed_integrated_fields(&mut block.particles, &block.domain, &model);
     let sites = block.sites.clone();

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use crate::solver::model::NonFinite;
+use crate::solver::model::StepError;
 use crate::solver::scene::{Scene, SceneError, Step};
 
 /// The clumping criterion, in units of Δx.
@@ -51,7 +51,7 @@ pub enum RingsError {
     Scene(#[from] SceneError),
     /// The simulation stopped.
     #[error(transparent)]
-    Solver(#[from] NonFinite),
+    Solver(#[from] StepError),
 }
 
 /// Runs the scene in `dir/file` (coarsened if `coarse`) to its end, keeping `frames + 1`

@@ -23,9 +23,10 @@ use proptest::prelude::*;
 use sphstab::confirm::{ConfirmError, ConfirmResult, ConfirmSpec, confirm};
 use sphstab::kernel::{Kernel, KernelName};
 use sphstab::lattice::{Lattice, LatticeName, Vec3};
+use sphstab::scheme::shape::ShapeScheme;
 use sphstab::scheme::{ArtificialViscosity, DensityForm, LinearEos, MomentumName};
 use sphstab::solver::lattice_block::{Mode, periodic_block};
-use sphstab::solver::model::{EffectCounts, Model, NonFinite};
+use sphstab::solver::model::{EffectCounts, Model, NonFinite, StepError};
 use sphstab::solver::neighbours::{NeighbourList, VerletList};
 use sphstab::solver::particles::{Domain, Particles};
 use sphstab::solver::rhs as fluid;
@@ -179,6 +180,8 @@ fn model(kern: Kernel, rho0: f64, s: f64, density: DensityForm, momentum: Moment
         artificial_stress: None,
         xsph: None,
         body_force: None,
+        scheme: ShapeScheme::Sph,
+        potential: None,
     }
 }
 
@@ -422,7 +425,8 @@ fn momentum_drift(periodic: bool, form: MomentumName, density: DensityForm, seed
             sim.neighbours(),
             &sim.model,
             &mut EffectCounts::default(),
-        ),
+        )
+        .expect("sph has no shape error"),
         &scale,
     );
     let control = one_sided_acceleration(p, &sim.domain, &sim.model);
@@ -1231,7 +1235,9 @@ fn a_nan_velocity_stops_the_run_with_an_error_naming_step_particle_and_quantity(
             sim.step(dt).expect("finite");
         }
         sim.particles.v[7][1] = f64::NAN;
-        let err = sim.step(dt).expect_err("a NaN must stop the run");
+        let StepError::NonFinite(err) = sim.step(dt).expect_err("a NaN must stop the run") else {
+            panic!("a NaN must stop the run as non-finite");
+        };
         eprintln!("{density:?}: {err}");
         let (particle, quantity) =
             own_first_non_finite(&sim.particles).expect("the stopped state is non-finite");
@@ -1268,7 +1274,10 @@ fn a_nan_in_the_initial_state_is_refused_at_step_zero() {
         DensityForm::Summation,
         MomentumName::Symmetric,
     );
-    let err: NonFinite = Simulation::new(p, dom, m).expect_err("NaN must be refused");
+    let StepError::NonFinite(err) = Simulation::new(p, dom, m).expect_err("NaN must be refused")
+    else {
+        panic!("NaN must be refused as non-finite");
+    };
     assert_eq!(
         err,
         NonFinite {
@@ -1437,7 +1446,8 @@ fn check_named_forms(density: DensityForm) {
             sim0.neighbours(),
             &sim0.model,
             &mut EffectCounts::default(),
-        );
+        )
+        .expect("sph has no shape error");
         let (a_own, scale) = brute_acceleration(&start, &start.rho, &dom, &m, form);
         let (a_other, _) = brute_acceleration(&start, &start.rho, &dom, &m, other);
         let rel = |x: &[Vec3], y: &[Vec3]| {
@@ -1733,6 +1743,8 @@ fn a_body_force_accelerates_the_whole_body_uniformly() {
     let g = [0.01, -0.02, 0.0];
     let m = Model {
         body_force: Some(g),
+        scheme: ShapeScheme::Sph,
+        potential: None,
         ..model(
             kern,
             rho0,
@@ -1847,7 +1859,8 @@ fn xsph_leaves_a_uniform_flow_unchanged_and_keeps_the_centre_of_mass_drift() {
             sim.neighbours(),
             &m,
             &mut EffectCounts::default(),
-        );
+        )
+        .expect("sph has no shape error");
         let mut half = sim.particles.clone();
         for (v, ai) in half.v.iter_mut().zip(&a) {
             for k in 0..3 {

@@ -114,7 +114,7 @@ pub struct Continuum {
 #[derive(Clone, Debug)]
 pub enum Interaction {
     /// A continuum stress through kernels or shape functions.
-    Continuum(Continuum),
+    Continuum(Box<Continuum>),
     /// A pair potential.
     Potential(Potential),
 }

@@ -25,6 +25,9 @@
 //! `G_I = Σ_J V_J ∇_I W_IJ ⊗ (x_J − x_I)`, `B_I = G_I⁻¹`: then `Σ_J V_J (f_J − f_I) B_I ∇_I W_IJ`
 //! is exact for linear f.
 
+// Index loops over matrix entries mirror the formulas (M_ij, LU elimination).
+#![allow(clippy::needless_range_loop)]
+
 use super::Real;
 use super::shape::ShapeError;
 
@@ -68,7 +71,7 @@ impl<T: Real> SmallLu<T> {
             a.swap(k, p);
             perm.swap(k, p);
             let pivot = a[k][k].re().abs() / scale;
-            if !(pivot >= SINGULAR_PIVOT) {
+            if pivot.is_nan() || pivot < SINGULAR_PIVOT {
                 return Err(if pivot.is_nan() { 0.0 } else { pivot });
             }
             for i in k + 1..n {

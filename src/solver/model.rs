@@ -3,6 +3,9 @@
 
 use crate::kernel::Kernel;
 use crate::lattice::Vec3;
+use crate::scheme::forces::{Continuum, Interaction};
+use crate::scheme::potential::Potential;
+use crate::scheme::shape::{ShapeError, ShapeScheme};
 use crate::scheme::{
     ArtificialStress, ArtificialViscosity, DensityForm, Elastic, LinearEos, MomentumName,
 };
@@ -30,9 +33,79 @@ pub struct Model {
     pub xsph: Option<f64>,
     /// A uniform body force per unit mass, if named.
     pub body_force: Option<Vec3>,
+    /// The shape-function scheme of the momentum equation (`sph` runs the solver's own SPH
+    /// loops; the others the generic pair forces of [`crate::scheme::forces`]).
+    pub scheme: ShapeScheme,
+    /// A pair potential instead of a continuum stress, if named (the kernel then only sets
+    /// the neighbour radius `κh`, which must cover the cut-off).
+    pub potential: Option<Potential>,
 }
 
 impl Model {
+    /// True when the accelerations come from the generic pair forces (a scheme other than
+    /// `sph`, or a pair potential).
+    pub fn generic_forces(&self) -> bool {
+        self.scheme != ShapeScheme::Sph || self.potential.is_some()
+    }
+
+    /// The interaction the generic pair forces evaluate.
+    pub fn interaction(&self) -> Interaction {
+        match self.potential {
+            Some(p) => Interaction::Potential(p),
+            None => Interaction::Continuum(Box::new(Continuum {
+                kernel: self.kernel.clone(),
+                h: self.h,
+                eos: self.eos,
+                momentum: self.momentum,
+                scheme: self.scheme,
+                artificial_stress: self.artificial_stress,
+            })),
+        }
+    }
+
+    /// Refuses the combinations the generic pair forces do not implement: a solid, artificial
+    /// viscosity, artificial stress with MLS, or a potential whose cut-off the neighbour radius
+    /// does not cover.
+    pub fn check_scheme(&self) -> Result<(), ShapeError> {
+        if !self.generic_forces() {
+            return Ok(());
+        }
+        let what = match self.potential {
+            Some(_) => "a pair potential".to_string(),
+            None => format!("scheme {}", self.scheme),
+        };
+        if self.elastic.is_some() {
+            return Err(ShapeError::Unsupported(format!(
+                "{what} runs on fluids only (the elastic solid needs scheme sph)"
+            )));
+        }
+        if self.viscosity.is_some() {
+            return Err(ShapeError::Unsupported(format!(
+                "{what} takes no artificial viscosity (only scheme sph does)"
+            )));
+        }
+        if let Some(p) = self.potential {
+            let radius = self.kernel.support() * self.h;
+            if radius < p.cutoff {
+                return Err(ShapeError::Unsupported(format!(
+                    "the neighbour radius {radius} is below the potential's cut-off {} \
+                     (raise h to at least {})",
+                    p.cutoff,
+                    p.cutoff / self.kernel.support()
+                )));
+            }
+        }
+        if self.artificial_stress.is_some()
+            && matches!(self.scheme, ShapeScheme::Mls | ShapeScheme::SymmetrisedMls)
+        {
+            return Err(ShapeError::Unsupported(format!(
+                "artificial stress applies to schemes sph and corrected, not {}",
+                self.scheme
+            )));
+        }
+        Ok(())
+    }
+
     /// The sound speed in the artificial viscosity: the equation of state's c (for a solid the
     /// bulk sound speed, as in Gray, Monaghan & Swift), the bar speed `sqrt(E/ρ0)` in 1D.
     pub fn sound_speed(&self) -> f64 {
@@ -71,6 +144,22 @@ pub struct EffectCounts {
     pub xsph: u64,
     /// Body-force additions.
     pub body_force: u64,
+}
+
+/// Why a simulation stopped.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StepError {
+    /// A non-finite state.
+    #[error(transparent)]
+    NonFinite(#[from] NonFinite),
+    /// A shape function that could not be built, or an unsupported combination.
+    #[error("at step {step}: {source}")]
+    Shape {
+        /// The step.
+        step: u64,
+        /// The cause.
+        source: ShapeError,
+    },
 }
 
 /// A state that stopped being finite.

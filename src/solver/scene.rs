@@ -12,12 +12,13 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::lattice_block::{Block, Mode, periodic_block};
-use super::model::{Model, NonFinite};
+use super::model::{Model, StepError};
 use super::output::num;
 use super::particles::Domain;
 use super::simulation::{Simulation, seed_integrated_fields};
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{Lattice, LatticeName, Vec3};
+use crate::scheme::shape::ShapeScheme;
 use crate::scheme::{
     ArtificialStress, ArtificialViscosity, DensityForm, Elastic, LinearEos, MomentumName,
 };
@@ -105,6 +106,7 @@ struct InitialSection {
 struct EffectsSection {
     density: Option<DensityForm>,
     momentum: Option<Spanned<MomentumName>>,
+    scheme: Option<Spanned<ShapeScheme>>,
     viscosity: Option<ViscositySection>,
     artificial_stress: Option<ArtificialStressSection>,
     xsph: Option<Spanned<f64>>,
@@ -267,6 +269,8 @@ pub struct Scene {
     pub density_form: DensityForm,
     /// Momentum form.
     pub momentum: MomentumName,
+    /// Shape-function scheme.
+    pub scheme: ShapeScheme,
     /// Artificial viscosity, if named.
     pub viscosity: Option<ArtificialViscosity>,
     /// Artificial stress (ε, n), if named.
@@ -605,6 +609,29 @@ impl Scene {
                 *m.get_ref()
             }
         };
+        let scheme = match &fx.scheme {
+            None => ShapeScheme::Sph,
+            Some(v) => {
+                let sch = *v.get_ref();
+                let clash = if sch == ShapeScheme::Sph {
+                    None
+                } else if matches!(material, Material::Solid(_)) {
+                    Some("a solid takes scheme sph only")
+                } else if viscosity.is_some() {
+                    Some("effects.viscosity needs scheme sph")
+                } else if artificial_stress.is_some()
+                    && matches!(sch, ShapeScheme::Mls | ShapeScheme::SymmetrisedMls)
+                {
+                    Some("effects.artificial_stress needs scheme sph or corrected")
+                } else {
+                    None
+                };
+                if let Some(why) = clash {
+                    return Err(ck.at(v.span(), format!("effects.scheme = \"{sch}\": {why}")));
+                }
+                sch
+            }
+        };
         let scene = Scene {
             kernel,
             lattice,
@@ -622,6 +649,7 @@ impl Scene {
             velocity,
             density_form: fx.density.unwrap_or(DensityForm::Summation),
             momentum,
+            scheme,
             viscosity,
             artificial_stress,
             xsph,
@@ -1103,6 +1131,8 @@ impl Scene {
             }),
             xsph: self.xsph,
             body_force: self.body_force,
+            scheme: self.scheme,
+            potential: None,
         };
         let c = model.sound_speed();
         model.eos.sigma0 = self.stress * rho0 * c * c;
@@ -1110,7 +1140,7 @@ impl Scene {
     }
 
     /// Builds the particles, seeds the mode or jitter, and starts the simulation.
-    pub fn start(&self) -> Result<Running, NonFinite> {
+    pub fn start(&self) -> Result<Running, StepError> {
         let dim = self.dim();
         let mut probe = None;
         let (mut particles, domain, rho0) = match &self.geometry {

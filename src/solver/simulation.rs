@@ -9,7 +9,7 @@
 
 use rayon::prelude::*;
 
-use super::model::{EffectCounts, Model, NonFinite};
+use super::model::{EffectCounts, Model, NonFinite, StepError};
 use super::neighbours::{Neighbour, NeighbourList, VerletList};
 use super::particles::{Domain, Particles};
 use super::rhs::{
@@ -18,6 +18,8 @@ use super::rhs::{
     volumes,
 };
 use crate::lattice::Vec3;
+use crate::scheme::forces::{Cloud, Link};
+use crate::scheme::shape::ShapeError;
 use crate::scheme::{DensityForm, Mat3, MomentumForm, MomentumName, Paper, Symmetric};
 
 /// The acceleration of every particle under the model (momentum form, material, and the
@@ -28,8 +30,14 @@ pub fn acceleration(
     nl: &NeighbourList,
     model: &Model,
     counts: &mut EffectCounts,
-) -> Vec<Vec3> {
+) -> Result<Vec<Vec3>, ShapeError> {
     counts.momentum += 1;
+    if model.generic_forces() {
+        counts.artificial_stress += u64::from(model.artificial_stress.is_some());
+        let mut a = generic_acceleration(p, nl, model)?;
+        add_body_force(&mut a, model, counts);
+        return Ok(a);
+    }
     let visc = model.viscosity.map(|av| Viscous {
         av,
         c: model.sound_speed(),
@@ -46,15 +54,62 @@ pub fn acceleration(
             _ => solid_with::<3>(p, nl, model, visc),
         },
     };
+    add_body_force(&mut a, model, counts);
+    Ok(a)
+}
+
+fn add_body_force(a: &mut [Vec3], model: &Model, counts: &mut EffectCounts) {
     if let Some(g) = model.body_force {
         counts.body_force += 1;
-        for ai in &mut a {
+        for ai in a {
             for c in 0..3 {
                 ai[c] += g[c];
             }
         }
     }
-    a
+}
+
+/// The neighbour list as links of the generic pair forces (the image shift recovered from
+/// the minimum-image separation).
+pub fn links_of(p: &Particles, nl: &NeighbourList) -> Vec<Vec<Link>> {
+    (0..p.len())
+        .into_par_iter()
+        .map(|i| {
+            nl.of(i)
+                .iter()
+                .map(|n| {
+                    let j = n.j as usize;
+                    Link {
+                        j: n.j,
+                        shift: std::array::from_fn(|c| n.dx[c] - (p.x[i][c] - p.x[j][c])),
+                    }
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The accelerations from [`crate::scheme::forces`] at f64, in parallel blocks of particles.
+fn generic_acceleration(
+    p: &Particles,
+    nl: &NeighbourList,
+    model: &Model,
+) -> Result<Vec<Vec3>, ShapeError> {
+    const BLOCK: usize = 256;
+    let links = links_of(p, nl);
+    let cloud = Cloud {
+        dim: p.dim,
+        x: &p.x,
+        m: &p.m,
+        links: &links,
+    };
+    let interaction = model.interaction();
+    let targets: Vec<usize> = (0..p.len()).collect();
+    let blocks: Vec<Vec<Vec3>> = targets
+        .par_chunks(BLOCK)
+        .map(|t| interaction.accelerations(&cloud, &p.rho, t))
+        .collect::<Result<_, _>>()?;
+    Ok(blocks.concat())
 }
 
 fn fluid_with<F: MomentumForm>(
@@ -222,7 +277,10 @@ impl Simulation {
     /// Starts a simulation: neighbours, density (summation: from positions; continuity: the
     /// particles' given density), stress and acceleration at t = 0. A solid's deviatoric stress
     /// starts from the particles' `dev` (zero if left empty).
-    pub fn new(mut particles: Particles, domain: Domain, model: Model) -> Result<Self, NonFinite> {
+    pub fn new(mut particles: Particles, domain: Domain, model: Model) -> Result<Self, StepError> {
+        model
+            .check_scheme()
+            .map_err(|source| StepError::Shape { step: 0, source })?;
         if model.elastic.is_some() && particles.dev.len() != particles.len() {
             particles.dev = vec![[[0.0; 3]; 3]; particles.len()];
         }
@@ -240,7 +298,7 @@ impl Simulation {
         if sim.model.density == DensityForm::Summation {
             sim.sum_density();
         }
-        sim.update_forces();
+        sim.update_forces()?;
         sim.check()?;
         Ok(sim)
     }
@@ -250,7 +308,7 @@ impl Simulation {
         self.particles.rho = summation_density(&self.particles, self.verlet.list(), &self.model);
     }
 
-    fn update_forces(&mut self) {
+    fn update_forces(&mut self) -> Result<(), StepError> {
         let eos = self.model.eos;
         for (s, &r) in self.particles.sigma.iter_mut().zip(&self.particles.rho) {
             *s = eos.stress(r);
@@ -260,7 +318,12 @@ impl Simulation {
             self.verlet.list(),
             &self.model,
             &mut self.counts,
-        );
+        )
+        .map_err(|source| StepError::Shape {
+            step: self.step,
+            source,
+        })?;
+        Ok(())
     }
 
     /// The rates of the integrated fields (and, with `xsph`, the XSPH correction), from one
@@ -316,7 +379,7 @@ impl Simulation {
     }
 
     /// One kick-drift-kick step of size `dt`.
-    pub fn step(&mut self, dt: f64) -> Result<(), NonFinite> {
+    pub fn step(&mut self, dt: f64) -> Result<(), StepError> {
         let half = 0.5 * dt;
         kick(&mut self.particles.v, &self.accel, half);
         let start = self.rates(true, false);
@@ -388,11 +451,11 @@ impl Simulation {
                     });
             }
         }
-        self.update_forces();
+        self.update_forces()?;
         kick(&mut self.particles.v, &self.accel, half);
         self.time += dt;
         self.step += 1;
-        self.check()
+        Ok(self.check()?)
     }
 
     /// The CFL step `C · min(h/(c + max|v|), sqrt(h/max|a|))` with c the model's wave speed

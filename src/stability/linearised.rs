@@ -166,7 +166,7 @@ impl LinearisedDispersion {
             sigma0: stress * rho0,
         };
         let blocks = jacobian(
-            &Interaction::Continuum(continuum),
+            &Interaction::Continuum(Box::new(continuum)),
             &patch,
             spacing,
             dim,
@@ -335,8 +335,8 @@ fn jacobian(
             });
         }
         let blk = blocks.last_mut().expect("pushed above");
-        for a in 0..dim {
-            blk.j[a][b] = col[a];
+        for (row, &c) in blk.j.iter_mut().zip(col).take(dim) {
+            row[b] = c;
         }
     }
     Ok(blocks)
