@@ -1,0 +1,102 @@
+//! Helpers shared by the integration tests of the schemes and their linearisation.
+
+#![allow(dead_code)]
+
+use sphstab::kernel::Kernel;
+use sphstab::lattice::Vec3;
+use sphstab::scheme::LinearEos;
+use sphstab::scheme::forces::{Cloud, Continuum, Interaction, Link};
+use sphstab::scheme::shape::ShapeScheme;
+use sphstab::scheme::{ArtificialStress, MomentumName};
+use sphstab::solver::model::Model;
+
+/// SplitMix64 (Steele, Lea & Flood 2014): a small reproducible generator for test data.
+pub struct Rng(pub u64);
+
+impl Rng {
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [−1, 1).
+    pub fn symmetric(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+}
+
+/// A fluid model of DESIGN.md's units (h = 1, c = 1, σ0 = s ρ0) with the given scheme.
+pub fn fluid_model(kernel: Kernel, rho0: f64, s: f64, scheme: ShapeScheme) -> Model {
+    Model {
+        kernel,
+        h: 1.0,
+        eos: LinearEos {
+            c: 1.0,
+            rho0,
+            sigma0: s * rho0,
+        },
+        density: sphstab::scheme::DensityForm::Summation,
+        momentum: MomentumName::Symmetric,
+        elastic: None,
+        viscosity: None,
+        artificial_stress: None,
+        xsph: None,
+        body_force: None,
+        scheme,
+        potential: None,
+    }
+}
+
+/// The continuum interaction of the same units.
+pub fn continuum(
+    kernel: &Kernel,
+    rho0: f64,
+    s: f64,
+    scheme: ShapeScheme,
+    artificial_stress: Option<ArtificialStress>,
+) -> Interaction {
+    Interaction::Continuum(Box::new(Continuum {
+        kernel: kernel.clone(),
+        h: 1.0,
+        eos: LinearEos {
+            c: 1.0,
+            rho0,
+            sigma0: s * rho0,
+        },
+        momentum: MomentumName::Symmetric,
+        scheme,
+        artificial_stress,
+    }))
+}
+
+/// Links of every pair closer than `radius` (open boundaries, by brute force).
+pub fn open_links(x: &[Vec3], radius: f64) -> Vec<Vec<Link>> {
+    (0..x.len())
+        .map(|i| {
+            (0..x.len())
+                .filter(|&j| {
+                    let d: f64 = (0..3).map(|c| (x[i][c] - x[j][c]).powi(2)).sum();
+                    j != i && d.sqrt() < radius
+                })
+                .map(|j| Link {
+                    j: j as u32,
+                    shift: [0.0; 3],
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// A cloud over positions, masses and links.
+pub fn cloud<'a>(
+    dim: usize,
+    x: &'a [Vec3],
+    m: &'a [f64],
+    links: &'a [Vec<Link>],
+) -> Cloud<'a, f64> {
+    Cloud { dim, x, m, links }
+}
