@@ -7,7 +7,7 @@ use sphstab::lattice::{Lattice, LatticeName, Vec3};
 use sphstab::scheme::MomentumName;
 use sphstab::scheme::shape::ShapeScheme;
 use sphstab::stability::dispersion::LatticeDispersion;
-use sphstab::stability::linearised::{LinearisedDispersion, SchemeChoice, growth_rate};
+use sphstab::stability::linearised::{LinearisedDispersion, SchemeChoice};
 
 /// Largest entry difference of the linearised and closed-form D(k), relative to the largest
 /// entry of the closed form at k and at a generic wavevector (D can vanish at k itself, e.g.
@@ -239,7 +239,7 @@ fn artificial_stress_stabilises_the_zone_boundary_mode_from_the_known_threshold(
                 ..SchemeChoice::default()
             };
             let lin = LinearisedDispersion::continuum(&kernel, &lattice, 1.0, 0.2, choice).unwrap();
-            growth_rate(&lin.omega2(&k).unwrap())
+            lin.growth_rate(&lin.omega2(&k).unwrap())
         };
         assert!(rate(expected * 0.99) > 0.0 && rate(expected * 1.01) == 0.0);
     }
@@ -266,7 +266,7 @@ fn mls_is_stable_in_tension_and_symmetrising_restores_the_instability() {
             };
             let lin = LinearisedDispersion::continuum(&kernel, &lattice, q, s, choice).unwrap();
             ks.iter()
-                .map(|k| growth_rate(&lin.omega2(k).unwrap()))
+                .map(|k| lin.growth_rate(&lin.omega2(k).unwrap()))
                 .fold(0.0, f64::max)
         };
         for s in [0.1, 0.5, 1.0] {
@@ -275,9 +275,9 @@ fn mls_is_stable_in_tension_and_symmetrising_restores_the_instability() {
                 worst(ShapeScheme::SymmetrisedMls, s) > 0.1,
                 "symmetrised s = {s}"
             );
-            // A zero ω² carries round-off ~1e-16 ‖D‖, i.e. γ up to ~1e-8.
-        let mls = worst(ShapeScheme::Mls, s);
-        assert!(mls < 1e-7, "mls s = {s}: {mls:e}");
+            // Zero ω² to round-off (LinearisedDispersion::omega2_roundoff) count as zero.
+            let mls = worst(ShapeScheme::Mls, s);
+            assert_eq!(mls, 0.0, "mls s = {s}: {mls:e}");
             let d0 = LinearisedDispersion::continuum(
                 &kernel,
                 &lattice,

@@ -173,3 +173,27 @@ pub fn spacing_sweep(s: &str) -> Result<Sweep, String> {
 pub fn stress_sweep(s: &str) -> Result<Sweep, String> {
     sweep_with(s, finite)
 }
+
+/// Monaghan's artificial stress `EPS[:N]` (ε ≥ 0, exponent n = 1..=16, default 4).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArtificialStressArg {
+    /// ε.
+    pub epsilon: f64,
+    /// n.
+    pub n: i32,
+}
+
+/// Parses `EPS[:N]`.
+pub fn artificial_stress(s: &str) -> Result<ArtificialStressArg, String> {
+    let (e, n) = s.split_once(':').unwrap_or((s, "4"));
+    let epsilon = non_negative(e).map_err(|m| format!("artificial stress epsilon: {m}"))?;
+    let n: i32 = n
+        .trim()
+        .parse()
+        .ok()
+        .filter(|n| (1..=16).contains(n))
+        .ok_or_else(|| {
+            format!("artificial stress exponent '{n}' is out of range (expected an integer 1..=16)")
+        })?;
+    Ok(ArtificialStressArg { epsilon, n })
+}

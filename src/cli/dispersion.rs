@@ -3,14 +3,19 @@
 use serde::Serialize;
 
 use super::args::{
-    FormulaFormat, Wavevector, finite, kernel_name, lattice_name, positive, wavevector,
+    ArtificialStressArg, FormulaFormat, Wavevector, artificial_stress, finite, kernel_name,
+    lattice_name, positive, wavevector,
 };
 use super::{CliError, to_json};
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{Lattice, LatticeName};
+use crate::scheme::MomentumName;
+use crate::scheme::potential::{Potential, PotentialName};
+use crate::scheme::shape::ShapeScheme;
 use crate::stability::dispersion::LatticeDispersion;
 use crate::stability::eigen::{growth_rate, omega2};
 use crate::stability::leapfrog::{amplification_moduli, stable_dt};
+use crate::stability::linearised::{LinearisedDispersion, SchemeChoice};
 use crate::stability::symbolic::chain_dispersion;
 
 /// The dispersion relation ω²(k) of SPH on a uniform lattice.
@@ -21,11 +26,17 @@ use crate::stability::symbolic::chain_dispersion;
 /// c²/h²) and the growth rate γ = √max(0, −ω²_min). With --dt, also the moduli of the leapfrog
 /// amplification matrix and the growth factor per step. With --symbolic (chain, polynomial
 /// kernels), the closed form on the q-interval holding the spacing.
+///
+/// --method linearised differentiates the solver's own pair forces exactly (dual numbers) and
+/// Bloch-transforms the Jacobian: it applies to every --scheme (sph, corrected, mls,
+/// symmetrised-mls), to --artificial-stress EPS[:N], and to pair-potential chains
+/// (--potential lennard-jones|gravity, spacing in units of the potential's equilibrium
+/// spacing). It agrees with the closed form to ~1e-14 where both exist.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Kernel name.
-    #[arg(long, value_parser = kernel_name)]
-    pub kernel: KernelName,
+    /// Kernel name (not needed with --potential).
+    #[arg(long, value_parser = kernel_name, required_unless_present = "potential")]
+    pub kernel: Option<KernelName>,
     /// Lattice: chain, square, hexagonal, sc, bcc, fcc.
     #[arg(long, value_parser = lattice_name, default_value = "chain")]
     pub lattice: LatticeName,
@@ -53,6 +64,29 @@ pub struct Args {
     /// Output format (latex only with --symbolic).
     #[arg(long, value_enum, default_value_t = FormulaFormat::Text)]
     pub format: FormulaFormat,
+    /// closed-form (SPH without artificial stress: the default there) or linearised (exact
+    /// differentiation of the pair forces; the default, and the only method, otherwise).
+    #[arg(long, value_enum)]
+    pub method: Option<Method>,
+    /// Shape-function scheme of the momentum equation.
+    #[arg(long, value_enum, default_value_t = ShapeScheme::Sph)]
+    pub scheme: ShapeScheme,
+    /// Monaghan's artificial stress EPS[:N] (f = W(r)/W(Δx), n = 4 by default).
+    #[arg(long, value_parser = artificial_stress)]
+    pub artificial_stress: Option<ArtificialStressArg>,
+    /// A pair-potential chain instead of a kernel scheme.
+    #[arg(long, value_enum)]
+    pub potential: Option<PotentialName>,
+}
+
+/// How D(k) is obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// The lattice sums of the SPH closed form.
+    ClosedForm,
+    /// Dual-number differentiation of the pair forces, Bloch-transformed.
+    Linearised,
 }
 
 /// Momentum equation forms. Both linearise to the same D(k) about a uniform state.
@@ -78,7 +112,13 @@ pub enum Density {
 /// The report (JSON keys are a contract).
 #[derive(Debug, Serialize)]
 struct Report {
-    kernel: String,
+    kernel: Option<String>,
+    method: Method,
+    scheme: ShapeScheme,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    potential: Option<PotentialName>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    artificial_stress: Option<[f64; 2]>,
     lattice: String,
     spacing: f64,
     stress: f64,
@@ -89,6 +129,8 @@ struct Report {
     mass: f64,
     neighbours: usize,
     omega2: Vec<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    omega2_imag: Option<Vec<f64>>,
     growth_rate: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
     dt: Option<f64>,
@@ -104,9 +146,31 @@ struct Report {
 pub fn run(a: &Args) -> Result<(), CliError> {
     let lattice = Lattice::new(a.lattice);
     let dim = lattice.dim();
-    let kernel = Kernel::new(a.kernel, dim)?;
-    if a.symbolic {
-        return symbolic(a, &kernel);
+    let closed_form_exists =
+        a.scheme == ShapeScheme::Sph && a.artificial_stress.is_none() && a.potential.is_none();
+    let method = a.method.unwrap_or(if closed_form_exists {
+        Method::ClosedForm
+    } else {
+        Method::Linearised
+    });
+    if method == Method::ClosedForm && !closed_form_exists {
+        return Err(CliError::BadInput(
+            "--method closed-form exists for --scheme sph without --artificial-stress or \
+             --potential only (use --method linearised)"
+                .into(),
+        ));
+    }
+    if method == Method::Linearised && (a.symbolic || a.dt.is_some()) {
+        return Err(CliError::BadInput(
+            "--symbolic and --dt need --method closed-form (SPH without artificial stress)".into(),
+        ));
+    }
+    let kernel = match a.kernel {
+        Some(name) => Some(Kernel::new(name, dim)?),
+        None => None,
+    };
+    if let (Some(kernel), true) = (&kernel, a.symbolic) {
+        return symbolic(a, kernel);
     }
     if a.format == FormulaFormat::Latex {
         return Err(CliError::BadInput(
@@ -127,16 +191,39 @@ pub fn run(a: &Args) -> Result<(), CliError> {
             a.lattice
         )));
     }
-    let disp = LatticeDispersion::new(&kernel, &lattice, a.spacing).map_err(bad)?;
     let kv = std::array::from_fn(|i| k.get(i).copied().unwrap_or(0.0));
-    let modal = disp.modal(&kv);
+    let report = match (method, &kernel) {
+        (Method::ClosedForm, Some(kernel)) => closed_form(a, kernel, &lattice, k, &kv)?,
+        _ => linearised_report(a, kernel.as_ref(), &lattice, k, &kv)?,
+    };
+    match a.format {
+        FormulaFormat::Json => println!("{}", to_json(&report)),
+        _ => println!("{}", text(&report)),
+    }
+    Ok(())
+}
+
+fn closed_form(
+    a: &Args,
+    kernel: &Kernel,
+    lattice: &Lattice,
+    k: Vec<f64>,
+    kv: &[f64; 3],
+) -> Result<Report, CliError> {
+    let dim = lattice.dim();
+    let disp = LatticeDispersion::new(kernel, lattice, a.spacing).map_err(bad)?;
+    let modal = disp.modal(kv);
     let w2 = omega2(&modal, a.stress).map_err(bad)?;
     let amp = match a.dt {
         Some(dt) => Some(amplification_moduli(&modal.at_stress(a.stress), dim, dt).map_err(bad)?),
         None => None,
     };
-    let report = Report {
-        kernel: kernel.name().to_string(),
+    Ok(Report {
+        kernel: Some(kernel.name().to_string()),
+        method: Method::ClosedForm,
+        scheme: a.scheme,
+        potential: None,
+        artificial_stress: None,
         lattice: a.lattice.to_string(),
         spacing: a.spacing,
         stress: a.stress,
@@ -150,14 +237,59 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         growth_per_step: amp.as_ref().map(|m| m[0]),
         stable_dt: a.dt.map(|_| w2.iter().map(|&x| stable_dt(x)).collect()),
         omega2: w2,
+        omega2_imag: None,
         dt: a.dt,
         amplification: amp,
-    };
-    match a.format {
-        FormulaFormat::Json => println!("{}", to_json(&report)),
-        _ => println!("{}", text(&report)),
+    })
+}
+
+fn linearised_report(
+    a: &Args,
+    kernel: Option<&Kernel>,
+    lattice: &Lattice,
+    k: Vec<f64>,
+    kv: &[f64; 3],
+) -> Result<Report, CliError> {
+    let lin = match (a.potential, kernel) {
+        (Some(p), _) => LinearisedDispersion::potential(Potential::new(p), lattice, a.spacing),
+        (None, Some(kernel)) => {
+            let choice = SchemeChoice {
+                scheme: a.scheme,
+                momentum: match a.form {
+                    Form::Symmetric => MomentumName::Symmetric,
+                    Form::Paper => MomentumName::Paper,
+                },
+                artificial_stress: a.artificial_stress.map(|s| (s.epsilon, s.n)),
+            };
+            LinearisedDispersion::continuum(kernel, lattice, a.spacing, a.stress, choice)
+        }
+        (None, None) => unreachable!("clap requires --kernel unless --potential"),
     }
-    Ok(())
+    .map_err(bad)?;
+    let w2 = lin.omega2(kv).map_err(bad)?;
+    Ok(Report {
+        kernel: kernel.map(|k| k.name().to_string()),
+        method: Method::Linearised,
+        scheme: a.scheme,
+        potential: a.potential,
+        artificial_stress: a.artificial_stress.map(|s| [s.epsilon, f64::from(s.n)]),
+        lattice: a.lattice.to_string(),
+        spacing: a.spacing,
+        stress: a.stress,
+        k,
+        form: a.form,
+        density: a.density,
+        rho0: lin.rho0(),
+        mass: lin.mass(),
+        neighbours: lin.neighbours(),
+        growth_rate: lin.growth_rate(&w2),
+        omega2: w2.iter().map(|w| w.re).collect(),
+        omega2_imag: Some(w2.iter().map(|w| w.im).collect()),
+        dt: None,
+        amplification: None,
+        growth_per_step: None,
+        stable_dt: None,
+    })
 }
 
 fn bad(e: crate::stability::dispersion::StabilityError) -> CliError {
@@ -172,12 +304,16 @@ fn list(v: &[f64]) -> String {
 }
 
 fn text(r: &Report) -> String {
+    let what = match (&r.potential, &r.kernel) {
+        (Some(p), _) => p.as_str().to_string(),
+        (None, k) => format!("{} ({})", k.as_deref().unwrap_or(""), r.scheme),
+    };
     let mut out = format!(
-        "{} on the {} lattice, q = {}, s = {}, k = ({}) /Δx  [{:?} form, {:?} density]\n\
+        "{} on the {} lattice, q = {}, s = {}, k = ({}) /Δx  [{:?} form, {:?} density, {:?}]\n\
          rho0 = {:.12}, m = {}, neighbours = {}\n\
          omega2 (ascending, c²/h²) = [{}]\n\
          growth rate = {:.10e} c/h",
-        r.kernel,
+        what,
         r.lattice,
         r.spacing,
         r.stress,
@@ -187,12 +323,20 @@ fn text(r: &Report) -> String {
             .join(", "),
         r.form,
         r.density,
+        r.method,
         r.rho0,
         r.mass,
         r.neighbours,
         list(&r.omega2),
         r.growth_rate
     );
+    if let Some(im) = r
+        .omega2_imag
+        .as_ref()
+        .filter(|im| im.iter().any(|x| *x != 0.0))
+    {
+        out += &format!("\nomega2 imaginary parts = [{}]", list(im));
+    }
     if let (Some(dt), Some(amp), Some(g)) = (r.dt, &r.amplification, r.growth_per_step) {
         out += &format!(
             "\nleapfrog dt = {dt}: |λ| (descending) = [{}], growth per step = {g:.12}",

@@ -82,6 +82,8 @@ pub struct LinearisedDispersion {
     mass: f64,
     rho0: f64,
     blocks: Vec<Block>,
+    /// Sites within the interaction range (direct neighbours).
+    neighbours: usize,
 }
 
 /// A lattice patch: site vectors (units of Δx, origin first) and links at the lattice.
@@ -177,6 +179,7 @@ impl LinearisedDispersion {
             spacing,
             mass,
             rho0,
+            neighbours: patch.links[0].len(),
             blocks,
         })
     }
@@ -203,6 +206,7 @@ impl LinearisedDispersion {
             spacing,
             mass: 1.0,
             rho0: 1.0 / spacing.powi(dim as i32),
+            neighbours: patch.links[0].len(),
             blocks,
         })
     }
@@ -225,6 +229,37 @@ impl LinearisedDispersion {
     /// Equilibrium density.
     pub fn rho0(&self) -> f64 {
         self.rho0
+    }
+
+    /// Number of direct neighbours (sites within the interaction range).
+    pub fn neighbours(&self) -> usize {
+        self.neighbours
+    }
+
+    /// The round-off level of ω²: `D(k)` sums the blocks with weights of modulus ≤ 2, each
+    /// entry to a few ulps, so eigenvalues below `1e-13 · 2 Σ_j max|J_0j|` (a hundred ulps of
+    /// the terms' magnitude) are zero to round-off.
+    pub fn omega2_roundoff(&self) -> f64 {
+        let terms: f64 = self
+            .blocks
+            .iter()
+            .map(|b| b.j.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs())))
+            .sum();
+        1e-13 * 2.0 * terms
+    }
+
+    /// The growth rate `max Re √(−ω²)` with real and imaginary parts of ω² below the
+    /// round-off level ([`Self::omega2_roundoff`]) taken as zero (a stable ω² > 0 with a
+    /// round-off imaginary part would otherwise show a spurious rate `|Im|/(2√Re)`).
+    pub fn growth_rate(&self, omega2: &[Complex64]) -> f64 {
+        let floor = self.omega2_roundoff();
+        let clean = |x: f64| if x.abs() <= floor { 0.0 } else { x };
+        growth_rate(
+            &omega2
+                .iter()
+                .map(|w| Complex64::new(clean(w.re), clean(w.im)))
+                .collect::<Vec<_>>(),
+        )
     }
 
     /// The Jacobian blocks `J_0j`, `j ≠ 0`, within the reach.
