@@ -8,6 +8,8 @@ use super::{CliError, to_json};
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::LatticeName;
 use crate::poly::RealPoint;
+use crate::scheme::potential::{Potential, PotentialName};
+use crate::stability::chain_potential::critical_spacing;
 use crate::stability::onset::{critical_stress, onset_intervals};
 
 /// Onset of the tensile (and compressive) instability on the chain.
@@ -18,11 +20,19 @@ use crate::stability::onset::{critical_stress, onset_intervals};
 /// Interval ends are exact roots of polynomials in q where rational or algebraic of that kind,
 /// else isolated to 1e-15 by exact bisection. With --spacing A:B:N, also the critical stresses
 /// s_t(q) = inf{s > 0 : γ > 0} and s_c(q) = sup{s < 0 : γ > 0} (null where none) on N spacings.
+///
+/// With --potential lennard-jones|gravity instead of --kernel: the spacing past equilibrium at
+/// which a nearest-neighbour pair-potential chain starts to clump (the zone-boundary ω² of the
+/// linearised chain changes sign), as `critical_spacing_ratio` of the equilibrium spacing;
+/// for Lennard-Jones the inflection of the potential, (13/7)^(1/6) ≈ 1.109.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Kernel name (a polynomial kernel: not gaussian).
-    #[arg(long, value_parser = kernel_name)]
-    pub kernel: KernelName,
+    /// Kernel name (a polynomial kernel: not gaussian). Not with --potential.
+    #[arg(long, value_parser = kernel_name, required_unless_present = "potential", conflicts_with = "potential")]
+    pub kernel: Option<KernelName>,
+    /// A pair-potential chain instead of a kernel.
+    #[arg(long, value_enum)]
+    pub potential: Option<PotentialName>,
     /// Lattice (chain only for now).
     #[arg(long, value_parser = lattice_name, default_value = "chain")]
     pub lattice: LatticeName,
@@ -72,7 +82,11 @@ pub fn run(a: &Args) -> Result<(), CliError> {
             a.lattice
         )));
     }
-    let kernel = Kernel::new(a.kernel, 1)?;
+    let Some(name) = a.kernel else {
+        let p = a.potential.expect("clap requires --kernel or --potential");
+        return potential(a, Potential::new(p));
+    };
+    let kernel = Kernel::new(name, 1)?;
     if kernel.is_gaussian() {
         return Err(CliError::BadInput(
             "onset needs a polynomial kernel, not gaussian (valid: cubic-spline, quartic-spline, quintic-spline, wendland-c2, wendland-c4, wendland-c6)".into(),
@@ -140,6 +154,51 @@ pub fn run(a: &Args) -> Result<(), CliError> {
                 }
             }
         }
+    }
+    Ok(())
+}
+
+#[derive(Debug, Serialize)]
+struct PotentialReport {
+    potential: &'static str,
+    lattice: &'static str,
+    cutoff: f64,
+    equilibrium_spacing: Option<f64>,
+    critical_spacing: Option<f64>,
+    critical_spacing_ratio: Option<f64>,
+    inflection_closed_form: Option<f64>,
+    criterion: &'static str,
+}
+
+fn potential(a: &Args, p: Potential) -> Result<(), CliError> {
+    let critical = critical_spacing(p).map_err(|e| CliError::Failed(e.to_string()))?;
+    let eq = p.equilibrium();
+    let r = PotentialReport {
+        potential: p.name.as_str(),
+        lattice: "chain",
+        cutoff: p.cutoff,
+        equilibrium_spacing: eq,
+        critical_spacing: critical,
+        critical_spacing_ratio: critical.zip(eq).map(|(c, e)| c / e),
+        inflection_closed_form: p.inflection(),
+        criterion: "first spacing past equilibrium where the linearised zone-boundary omega2 < 0",
+    };
+    match a.format {
+        TableFormat::Json => println!("{}", to_json(&r)),
+        TableFormat::Table => match r.critical_spacing_ratio {
+            Some(x) => println!(
+                "{} chain (nearest neighbours, cut-off {}): clumps past {:.15} of the \
+                 equilibrium spacing (inflection (13/7)^(1/6) = {:.15})",
+                r.potential,
+                r.cutoff,
+                x,
+                r.inflection_closed_form.unwrap_or(f64::NAN)
+            ),
+            None => println!(
+                "{} chain (cut-off {}): no stable equilibrium spacing (unstable at every spacing)",
+                r.potential, r.cutoff
+            ),
+        },
     }
     Ok(())
 }

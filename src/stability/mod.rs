@@ -1,6 +1,9 @@
 //! Linear (von Neumann) stability analysis of SPH on uniform lattices: the closed-form dynamical
-//! matrix, its eigen-solves, the leapfrog's amplification, k-sample sets, onset and maps.
+//! matrix, its eigen-solves, the leapfrog's amplification, k-sample sets, onset and maps; the
+//! linearisation of any scheme or pair potential by dual numbers ([`linearised`]) and the
+//! potential chains' onset ([`chain_potential`]).
 
+pub mod chain_potential;
 pub mod dispersion;
 pub mod eigen;
 pub mod ksamples;
