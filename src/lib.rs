@@ -5,11 +5,14 @@
 //! - [`fastpoly`]: their f64 evaluation, cancellation-free near the breakpoints;
 //! - [`kernel`]: the seven SPH kernel families in 1D/2D/3D, exact and fast;
 //! - [`lattice`]: the six lattices (unit volume per particle) and their neighbour shells;
-//! - [`stability`]: dispersion relations D(k), eigen-solves, leapfrog amplification, onset, maps;
+//! - [`stability`]: dispersion relations D(k) in closed form and by exact linearisation,
+//!   eigen-solves, leapfrog amplification, onset, maps;
 //! - [`scheme`]: the discretised equations (density, equation of state, momentum forms,
-//!   elasticity, artificial viscosity and stress);
+//!   elasticity, artificial viscosity and stress, shape-function schemes, pair potentials),
+//!   generic over the scalar so that the analysis differentiates the solver's own terms;
 //! - [`solver`]: the explicit particle solver that integrates them;
 //! - [`confirm`]: predicted (analysis) against measured (solver) growth and onset;
+//! - [`seed`]: the seed's claims reproduced (momentum, MLS fits, gas balloon, three particles);
 //! - [`rings`]: the seed's solid case, colliding rubber rings with and without artificial stress;
 //! - [`plot`]: plotters figures, one function per kind of figure;
 //! - [`io`]: atomic file output;
@@ -29,5 +32,6 @@ pub mod plot;
 pub mod poly;
 pub mod rings;
 pub mod scheme;
+pub mod seed;
 pub mod solver;
 pub mod stability;

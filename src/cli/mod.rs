@@ -9,6 +9,7 @@ pub mod dispersion;
 pub mod kernel;
 pub mod kernels;
 pub mod map;
+pub mod momentum;
 pub mod onset;
 pub mod reproduce;
 pub mod simulate;
@@ -41,6 +42,8 @@ pub enum Command {
     Onset(onset::Args),
     /// Growth-rate map over kernel × spacing × stress (CSV and heatmap).
     Map(map::Args),
+    /// Momentum drift and Newton's-third-law defect of a shape-function scheme.
+    Momentum(momentum::Args),
     /// Run a scene file with the particle solver (diagnostics, VTK snapshots).
     Simulate(simulate::Args),
     /// Confirm a predicted growth rate or onset stress in the particle solver.
@@ -92,6 +95,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Dispersion(a) => dispersion::run(&a),
         Command::Onset(a) => onset::run(&a),
         Command::Map(a) => map::run(&a),
+        Command::Momentum(a) => momentum::run(&a),
         Command::Simulate(a) => simulate::run(&a),
         Command::Confirm(a) => confirm::run(&a),
         Command::Reproduce(a) => reproduce::run(&a),

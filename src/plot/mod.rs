@@ -5,6 +5,7 @@
 
 pub mod confirm;
 pub mod kernels;
+pub mod lines;
 pub mod map;
 pub mod onset;
 pub mod pairing;

@@ -88,9 +88,9 @@ pub enum ShapeError {
     /// The moment (MLS) or correction matrix is singular: too few neighbours, or all on a
     /// line (plane in 3D).
     #[error(
-        "the {matrix} of particle {particle} is singular ({neighbours} neighbours, smallest \
-         pivot {pivot:.1e} of the largest entry): too few neighbours or all collinear; \
-         enlarge h or use --scheme sph"
+        "the {matrix} of particle {particle} is singular (neighbour count {neighbours}, \
+         smallest pivot {pivot:.1e} of the largest entry): too few neighbours or all \
+         collinear; enlarge h or use scheme sph"
     )]
     Singular {
         /// "MLS moment matrix" or "gradient-correction matrix".

@@ -1,0 +1,80 @@
+//! `sphstab momentum`: linear-momentum drift and Newton's-third-law defect of a scheme.
+
+use super::args::non_negative;
+use super::{CliError, to_json};
+use crate::scheme::shape::ShapeScheme;
+use crate::seed::momentum::{DT, MomentumError, MomentumSpec, SPACING, STRESS, run_momentum};
+
+/// Momentum conservation of a shape-function scheme on a jittered free body.
+///
+/// The body: 64 (1D), 16² (2D) or 8³ (3D) particles on a lattice of spacing 0.8 h, each moved
+/// by a uniform random ±J Δx per axis, at rest, periodic (or with --free a body in vacuum,
+/// whose surface breaks the conservation of corrected and MLS schemes even at J = 0),
+/// cubic-spline kernel, continuity
+/// density starting from a 5 % bump in a body at zero background stress (so the stress is
+/// non-uniform and the body moves).
+/// Integrated with the solver's leapfrog, Δt = 0.1 h/c. Reports the momentum drift
+/// |ΔP| / Σ m|v| and the largest |F_IJ + F_JI| of the pair forces at t = 0. sph and
+/// symmetrised-mls conserve momentum to round-off; corrected and mls do not.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Shape-function scheme.
+    #[arg(long, value_enum, default_value_t = ShapeScheme::Sph)]
+    pub scheme: ShapeScheme,
+    /// Dimension (1, 2 or 3).
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(1..=3))]
+    pub dim: u8,
+    /// Jitter J: random displacement up to ±J Δx per axis (0 ≤ J < 0.5).
+    #[arg(long, default_value_t = 0.2, value_parser = non_negative)]
+    pub jitter: f64,
+    /// Steps of Δt = 0.1 (1 ..= 100000). MLS without boundary treatment ejects corner
+    /// particles of a free body after ~100 steps (its moment matrix then fails, reported).
+    #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    pub steps: u64,
+    /// Seed of the jitter.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// A free body in vacuum instead of a periodic block.
+    #[arg(long)]
+    pub free: bool,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = super::args::TableFormat::Table)]
+    pub format: super::args::TableFormat,
+}
+
+/// Runs `sphstab momentum`.
+pub fn run(a: &Args) -> Result<(), CliError> {
+    let spec = MomentumSpec {
+        scheme: a.scheme,
+        dim: usize::from(a.dim),
+        jitter: a.jitter,
+        steps: a.steps,
+        seed: a.seed,
+        free: a.free,
+    };
+    let r = run_momentum(&spec).map_err(|e| match e {
+        MomentumError::BadInput(m) => CliError::BadInput(m),
+        other => CliError::Failed(other.to_string()),
+    })?;
+    match a.format {
+        super::args::TableFormat::Json => println!("{}", to_json(&r)),
+        super::args::TableFormat::Table => println!(
+            "{} in {}D ({}): {} particles, spacing {SPACING} h, jitter {} Δx, s = {STRESS}, \
+             {} steps of {DT}\n\
+             relative momentum drift |ΔP|/Σm|v| = {:.3e}  (|ΔP| = {:.3e}, Σm|v| = {:.3e})\n\
+             Newton's third law: max|F_IJ + F_JI| = {:.3e} ({:.3e} of max|F_IJ|)",
+            r.scheme,
+            r.dim,
+            if r.free { "free body" } else { "periodic" },
+            r.particles,
+            r.jitter,
+            r.steps,
+            r.relative_momentum_drift,
+            r.momentum_drift,
+            r.momentum_scale,
+            r.newton_defect,
+            r.relative_newton_defect
+        ),
+    }
+    Ok(())
+}
