@@ -14,13 +14,14 @@ use serde::Serialize;
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{Lattice, LatticeName, Vec3};
 use crate::scheme::shape::ShapeScheme;
-use crate::scheme::{DensityForm, Elastic, LinearEos, MomentumName};
+use crate::scheme::{ArtificialStress, DensityForm, Elastic, LinearEos, MomentumName};
 use crate::solver::growth::fit_growth;
 use crate::solver::lattice_block::{Mode, periodic_block};
 use crate::solver::model::{Model, StepError};
 use crate::solver::simulation::{Simulation, seed_integrated_fields};
 use crate::stability::dispersion::{LatticeDispersion, StabilityError, Sym3};
 use crate::stability::eigen::{eigenvalues_small, eigenvector_2x2, growth_rate};
+use crate::stability::linearised::{LinearisedDispersion, SchemeChoice};
 
 /// What to confirm.
 #[derive(Clone, Debug)]
@@ -45,6 +46,11 @@ pub struct ConfirmSpec {
     /// first order the same D(k) as the fluid with continuity density (see
     /// [`crate::scheme::elastic`]).
     pub bar: bool,
+    /// Shape-function scheme (other than `sph`: the chain only, predicted by the linearised
+    /// analysis).
+    pub scheme: ShapeScheme,
+    /// Artificial stress `(ε, n)` with `Δp = Δx` (predicted by the linearised analysis).
+    pub artificial_stress: Option<(f64, i32)>,
 }
 
 /// Errors of a confirmation run.
@@ -67,6 +73,11 @@ pub enum ConfirmError {
         "mode k = {k:?} does not fit a block of {cells} cells (k·N/2π must be an integer on every axis)"
     )]
     ModeDoesNotFit { k: Vec3, cells: usize },
+    /// A scheme other than sph, or artificial stress, off the chain.
+    #[error(
+        "--scheme {0} and --artificial-stress are confirmed on the chain lattice only (use --lattice chain)"
+    )]
+    SchemeNeedsChain(ShapeScheme),
     /// The block is too small for the kernel.
     #[error(
         "a block of {cells} cells at spacing {spacing} is shorter than twice the kernel support {support}: use more --cells"
@@ -140,6 +151,10 @@ fn softest(d: &Sym3, dim: usize) -> (f64, Vec3) {
 /// The analysis of a block: lattice sums, and the fastest commensurate mode at stress s.
 pub struct BlockAnalysis {
     disp: LatticeDispersion,
+    /// The scheme to linearise, when the closed form does not apply.
+    linearised: Option<(Kernel, SchemeChoice)>,
+    lattice: Lattice,
+    spacing: f64,
     ks: Vec<Vec3>,
     dim: usize,
 }
@@ -162,25 +177,71 @@ impl BlockAnalysis {
                 support: kernel.support(),
             });
         }
-        let disp = LatticeDispersion::new(&kernel, &Lattice::new(spec.lattice), spec.spacing)?;
+        let lattice = Lattice::new(spec.lattice);
+        let disp = LatticeDispersion::new(&kernel, &lattice, spec.spacing)?;
+        let linearised = (spec.scheme != ShapeScheme::Sph || spec.artificial_stress.is_some())
+            .then(|| {
+                let choice = SchemeChoice {
+                    scheme: spec.scheme,
+                    momentum: spec.momentum,
+                    artificial_stress: spec.artificial_stress,
+                };
+                (kernel.clone(), choice)
+            });
+        if let Some((kernel, choice)) = &linearised {
+            if dim != 1 {
+                return Err(ConfirmError::SchemeNeedsChain(spec.scheme));
+            }
+            // Validates the shape functions once; other stresses change σ0 only.
+            LinearisedDispersion::continuum(kernel, &lattice, spec.spacing, 0.0, *choice)?;
+        }
         Ok(BlockAnalysis {
             disp,
+            linearised,
+            lattice,
+            spacing: spec.spacing,
             ks: commensurate(dim, spec.cells),
             dim,
         })
     }
 
+    /// `D(k)` at stress s for every commensurate k (the closed form, or the real part of the
+    /// linearised chain's, whose imaginary part vanishes on the symmetric chain).
+    fn matrices(&self, s: f64, ks: &[Vec3]) -> Vec<Sym3> {
+        match &self.linearised {
+            None => ks.iter().map(|k| self.disp.modal(k).at_stress(s)).collect(),
+            Some((kernel, choice)) => {
+                let lin = LinearisedDispersion::continuum(
+                    kernel,
+                    &self.lattice,
+                    self.spacing,
+                    s,
+                    *choice,
+                )
+                .expect("validated in BlockAnalysis::new: σ0 does not change the shape functions");
+                ks.iter()
+                    .map(|k| {
+                        let mut d = [[0.0; 3]; 3];
+                        d[0][0] = lin.matrix(k)[0][0].re;
+                        d
+                    })
+                    .collect()
+            }
+        }
+    }
+
     /// `(ω²_min, polarisation)` at k and stress s.
     pub fn mode_at(&self, k: &Vec3, s: f64) -> (f64, Vec3) {
-        softest(&self.disp.modal(k).at_stress(s), self.dim)
+        softest(&self.matrices(s, std::slice::from_ref(k))[0], self.dim)
     }
 
     /// The commensurate mode with the smallest ω² at stress s: `(k, ω², e)`.
     pub fn fastest(&self, s: f64) -> (Vec3, f64, Vec3) {
         self.ks
             .iter()
-            .map(|k| {
-                let (w2, e) = self.mode_at(k, s);
+            .zip(self.matrices(s, &self.ks))
+            .map(|(k, d)| {
+                let (w2, e) = softest(&d, self.dim);
                 (*k, w2, e)
             })
             .min_by(|a, b| a.1.total_cmp(&b.1))
@@ -189,9 +250,9 @@ impl BlockAnalysis {
 
     /// The largest ω over the commensurate modes at stress s (for the step size).
     pub fn omega_max(&self, s: f64) -> f64 {
-        self.ks
+        self.matrices(s, &self.ks)
             .iter()
-            .map(|k| eigenvalues_small(&self.disp.modal(k).at_stress(s), self.dim))
+            .map(|d| eigenvalues_small(d, self.dim))
             .map(|e| e[..self.dim].iter().copied().fold(0.0, f64::max))
             .fold(0.0, f64::max)
             .sqrt()
@@ -267,8 +328,16 @@ pub fn confirm(spec: &ConfirmSpec, s: f64) -> Result<ConfirmResult, ConfirmError
         artificial_stress: None,
         xsph: None,
         body_force: None,
-        scheme: ShapeScheme::Sph,
+        scheme: spec.scheme,
         potential: None,
+    };
+    let model = Model {
+        artificial_stress: spec.artificial_stress.map(|(epsilon, n)| ArtificialStress {
+            epsilon,
+            n,
+            spacing: q,
+        }),
+        ..model
     };
     seed_integrated_fields(&mut block.particles, &block.domain, &model);
     let sites = block.sites.clone();

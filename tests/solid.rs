@@ -9,6 +9,7 @@
 
 #![allow(clippy::needless_range_loop)]
 
+use sphstab::scheme::shape::ShapeScheme;
 use sphstab::confirm::{ConfirmSpec, confirm, sweep_stress};
 use sphstab::kernel::{Kernel, KernelName};
 use sphstab::lattice::LatticeName;
@@ -489,6 +490,8 @@ fn a_1d_elastic_bar_in_tension_grows_and_goes_unstable_where_the_analysis_says()
         dt: None,
         mode: None,
         bar: true,
+        scheme: ShapeScheme::Sph,
+        artificial_stress: None,
     };
     let r = confirm(&spec, 0.05).expect("runs");
     let rel = (r.measured_growth_rate - r.predicted_growth_rate).abs() / r.predicted_growth_rate;

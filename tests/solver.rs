@@ -825,6 +825,8 @@ fn confirm_spec(kern: KernelName, lattice: LatticeName, q: f64, cells: usize) ->
         dt: None,
         mode: None,
         bar: false,
+        scheme: ShapeScheme::Sph,
+        artificial_stress: None,
     }
 }
 

@@ -3,8 +3,10 @@
 use serde::Serialize;
 
 use super::args::{
-    Sweep, Wavevector, finite, kernel_name, lattice_name, positive, stress_sweep, wavevector,
+    ArtificialStressArg, Sweep, Wavevector, artificial_stress, finite, kernel_name,
+    lattice_name, positive, stress_sweep, wavevector,
 };
+use crate::scheme::shape::ShapeScheme;
 use super::dispersion::{Density, Form};
 use super::{CliError, to_json};
 use crate::confirm::{ConfirmResult, ConfirmSpec, confirm, sweep_stress};
@@ -53,6 +55,13 @@ pub struct Args {
     /// chain only).
     #[arg(long, value_enum, default_value_t = ConfirmMaterial::Fluid)]
     pub material: ConfirmMaterial,
+    /// Shape-function scheme (other than sph: chain only, predicted by the linearised
+    /// analysis).
+    #[arg(long, value_enum, default_value_t = ShapeScheme::Sph)]
+    pub scheme: ShapeScheme,
+    /// Monaghan's artificial stress EPS[:N] (chain only).
+    #[arg(long, value_parser = artificial_stress)]
+    pub artificial_stress: Option<ArtificialStressArg>,
     /// Scan the stress A:B:N across the predicted onset.
     #[arg(long, value_parser = stress_sweep, allow_hyphen_values = true)]
     pub sweep_stress: Option<Sweep>,
@@ -117,6 +126,8 @@ pub fn run(a: &Args) -> Result<(), CliError> {
             .as_ref()
             .map(|m| std::array::from_fn(|i| m.0.get(i).copied().unwrap_or(0.0))),
         bar: a.material == ConfirmMaterial::Bar,
+        scheme: a.scheme,
+        artificial_stress: a.artificial_stress.map(|s| (s.epsilon, s.n)),
     };
     let json = a.format == super::args::TableFormat::Json;
     let Some(sweep) = a.sweep_stress else {

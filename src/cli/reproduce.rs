@@ -17,6 +17,7 @@ use crate::plot::onset::OnsetFigure;
 use crate::plot::rings::RingsFigure;
 use crate::plot::{kernels::KernelFigure, map::MapFigure, pairing::PairingFigure, save};
 use crate::rings::{FRACTURE_DISTANCE, run_rings};
+use crate::scheme::shape::ShapeScheme;
 use crate::scheme::{DensityForm, MomentumName};
 use crate::stability::dispersion::LatticeDispersion;
 use crate::stability::eigen::{Branch, growth_rate};
@@ -276,6 +277,8 @@ fn confirm_spec(
         dt: None,
         mode: None,
         bar: false,
+        scheme: ShapeScheme::Sph,
+        artificial_stress: None,
     }
 }
 
