@@ -226,6 +226,74 @@ fn bad_input_gives_one_line_naming_the_value_and_exit_code_2() {
             "gaussian",
             "cubic-spline",
         ),
+        (
+            &[
+                "dispersion",
+                "--kernel",
+                "cubic-spline",
+                "--spacing",
+                "1",
+                "--k",
+                "1",
+                "--artificial-stress",
+                "0.3:0",
+            ],
+            "0",
+            "1..=16",
+        ),
+        (
+            &[
+                "dispersion",
+                "--kernel",
+                "cubic-spline",
+                "--spacing",
+                "1",
+                "--k",
+                "1",
+                "--scheme",
+                "mlsx",
+            ],
+            "mlsx",
+            "symmetrised-mls",
+        ),
+        (
+            &[
+                "dispersion",
+                "--kernel",
+                "cubic-spline",
+                "--spacing",
+                "1",
+                "--k",
+                "1",
+                "--scheme",
+                "mls",
+                "--method",
+                "closed-form",
+            ],
+            "closed-form",
+            "linearised",
+        ),
+        (&["onset", "--potential", "morse"], "morse", "lennard-jones"),
+        (&["momentum", "--jitter", "0.7"], "0.7", "0.5"),
+        (&["momentum", "--dim", "4"], "4", "1..=3"),
+        (&["momentum", "--scheme", "rbf"], "rbf", "corrected"),
+        (
+            &[
+                "confirm",
+                "--kernel",
+                "cubic-spline",
+                "--lattice",
+                "square",
+                "--spacing",
+                "1",
+                "--scheme",
+                "mls",
+                "--cells",
+                "8",
+            ],
+            "mls",
+            "chain",
+        ),
     ];
     for (args, bad, valid) in cases {
         let o = sphstab(args);
@@ -252,7 +320,15 @@ fn bad_input_gives_one_line_naming_the_value_and_exit_code_2() {
 
 #[test]
 fn every_subcommand_has_help() {
-    for sub in ["kernels", "kernel", "reproduce"] {
+    for sub in [
+        "kernels",
+        "kernel",
+        "reproduce",
+        "momentum",
+        "dispersion",
+        "onset",
+        "confirm",
+    ] {
         let o = sphstab(&[sub, "--help"]);
         assert!(o.status.success(), "{sub} --help failed");
         assert!(
@@ -532,4 +608,107 @@ fn onset_json_reports_the_seeds_interval_and_a_curve() {
         assert!(row["tension"].as_f64().unwrap().abs() < 1e-12, "{row}");
         assert!(row["compression"].is_null(), "{row}");
     }
+}
+
+/// `onset --potential lennard-jones`: the linearised chain's critical spacing ratio is the
+/// inflection of the potential, (13/7)^(1/6), to 1e-10 (bisection to adjacent doubles, so in
+/// fact to ~1e-15); gravity has no stable spacing.
+#[test]
+fn onset_potential_reports_the_lennard_jones_inflection() {
+    let v = json(&["onset", "--potential", "lennard-jones", "--format", "json"]);
+    let ratio = v["critical_spacing_ratio"]
+        .as_f64()
+        .expect("critical_spacing_ratio");
+    let exact = (13.0f64 / 7.0).powf(1.0 / 6.0);
+    assert!((ratio - exact).abs() < 1e-10, "{ratio} vs {exact}");
+    let g = json(&["onset", "--potential", "gravity", "--format", "json"]);
+    assert!(g["critical_spacing_ratio"].is_null());
+}
+
+/// `dispersion --method linearised` gives the closed form's ω² and growth rate (1e-12
+/// relative) with the contract keys, and `--artificial-stress` above the threshold 1/(1+1.5n)
+/// stabilises the chain's zone-boundary mode.
+#[test]
+fn dispersion_linearised_agrees_with_the_closed_form_through_the_cli() {
+    let base = [
+        "dispersion",
+        "--kernel",
+        "quintic-spline",
+        "--lattice",
+        "square",
+        "--spacing",
+        "0.9",
+        "--stress",
+        "0.25",
+        "--k",
+        "2.1,0.7",
+        "--format",
+        "json",
+    ];
+    let closed = json(&base);
+    let mut args = base.to_vec();
+    args.extend(["--method", "linearised"]);
+    let lin = json(&args);
+    assert_eq!(lin["method"], "linearised");
+    assert_eq!(closed["method"], "closed-form");
+    for (a, b) in closed["omega2"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(lin["omega2"].as_array().unwrap())
+    {
+        let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
+        assert!((a - b).abs() < 1e-12 * a.abs().max(1.0), "{a} vs {b}");
+    }
+    let (ga, gb) = (
+        closed["growth_rate"].as_f64().unwrap(),
+        lin["growth_rate"].as_f64().unwrap(),
+    );
+    assert!(ga > 0.0 && (ga - gb).abs() < 1e-12 * ga);
+    let pi = std::f64::consts::PI.to_string();
+    let chain = |eps: &str| {
+        json(&[
+            "dispersion",
+            "--kernel",
+            "cubic-spline",
+            "--spacing",
+            "1",
+            "--stress",
+            "0.2",
+            "--k",
+            &pi,
+            "--artificial-stress",
+            eps,
+            "--format",
+            "json",
+        ])["growth_rate"]
+            .as_f64()
+            .unwrap()
+    };
+    assert!(
+        chain("0.13") > 0.0 && chain("0.15") == 0.0,
+        "threshold 1/7 = 0.1429"
+    );
+}
+
+/// `momentum --format json` has the contract keys; sph conserves momentum, corrected does not.
+#[test]
+fn momentum_json_has_the_contract_keys() {
+    let run = |scheme: &str| {
+        json(&[
+            "momentum", "--scheme", scheme, "--jitter", "0.2", "--steps", "20", "--format", "json",
+        ])
+    };
+    let sph = run("sph");
+    let corrected = run("corrected");
+    for key in [
+        "relative_momentum_drift",
+        "newton_defect",
+        "relative_newton_defect",
+        "particles",
+    ] {
+        assert!(sph[key].is_number(), "{key}");
+    }
+    assert!(sph["relative_momentum_drift"].as_f64().unwrap() < 1e-13);
+    assert!(corrected["relative_momentum_drift"].as_f64().unwrap() > 1e-6);
 }

@@ -192,8 +192,8 @@ fn mls_reproduces_linear_fields_and_its_gradient_is_the_values_derivative() {
             let f = |x: &Vec3| 3.0 + (0..dim).map(|a| c[a] * x[a]).sum::<f64>();
             let mut raw = [0.0; 3];
             for (sj, xj) in s[1..].iter().zip(&pts[1..]) {
-                for a in 0..dim {
-                    raw[a] += sj.volume * (f(xj) - f(&at)) * sj.grad_w[a];
+                for (r, g) in raw.iter_mut().zip(&sj.grad_w).take(dim) {
+                    *r += sj.volume * (f(xj) - f(&at)) * g;
                 }
             }
             for a in 0..dim {

@@ -9,10 +9,10 @@
 
 #![allow(clippy::needless_range_loop)]
 
-use sphstab::scheme::shape::ShapeScheme;
 use sphstab::confirm::{ConfirmSpec, confirm, sweep_stress};
 use sphstab::kernel::{Kernel, KernelName};
 use sphstab::lattice::LatticeName;
+use sphstab::scheme::shape::ShapeScheme;
 use sphstab::scheme::{ArtificialStress, DensityForm, Elastic, Mat3, MomentumName};
 use sphstab::solver::neighbours::NeighbourList;
 use sphstab::solver::particles::{Domain, Particles};

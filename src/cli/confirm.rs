@@ -3,15 +3,15 @@
 use serde::Serialize;
 
 use super::args::{
-    ArtificialStressArg, Sweep, Wavevector, artificial_stress, finite, kernel_name,
-    lattice_name, positive, stress_sweep, wavevector,
+    ArtificialStressArg, Sweep, Wavevector, artificial_stress, finite, kernel_name, lattice_name,
+    positive, stress_sweep, wavevector,
 };
-use crate::scheme::shape::ShapeScheme;
 use super::dispersion::{Density, Form};
 use super::{CliError, to_json};
 use crate::confirm::{ConfirmResult, ConfirmSpec, confirm, sweep_stress};
 use crate::kernel::KernelName;
 use crate::lattice::LatticeName;
+use crate::scheme::shape::ShapeScheme;
 use crate::scheme::{DensityForm, MomentumName};
 
 /// Confirm a predicted growth rate (or onset stress) in the particle solver.

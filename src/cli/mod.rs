@@ -12,6 +12,7 @@ pub mod map;
 pub mod momentum;
 pub mod onset;
 pub mod reproduce;
+pub mod reproduce_seed;
 pub mod simulate;
 
 use clap::{Parser, Subcommand};

@@ -6,7 +6,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use super::kernels::{summaries, table};
-use super::{CliError, to_json};
+use super::{CliError, reproduce_seed, to_json};
 use crate::confirm::{BlockAnalysis, ConfirmResult, ConfirmSpec, confirm, sweep_stress};
 use crate::io::{ensure_dir, write_atomic};
 use crate::kernel::{Kernel, KernelName};
@@ -35,7 +35,12 @@ use crate::stability::pairing::pairing_chart;
 /// intervals) and onset_curves.png/.svg (critical stresses); leapfrog.md (amplification and
 /// its Δt → 0 limit); confirm.md/.json/.png (growth rates and onsets, analysis against the
 /// solver, fluid and 1D elastic bar); rings.md/.png (the colliding rubber rings with and
-/// without artificial stress). Every file is written atomically.
+/// without artificial stress); the seed's sections 3–5: momentum.md/.json/.png (momentum drift
+/// and Newton's-third-law defect of the four schemes against jitter), fits.png and
+/// data/fits.csv (the seed's Figure 3), balloon.md/.png (the gas balloon, SPH against MLS),
+/// three_particles.md/.png, map_schemes.png and data/map_schemes.csv (growth-rate maps of
+/// the four schemes, linearised), lj_chain.json/.png (the Lennard-Jones chain's onset, analysis
+/// against the solver). Every file is written atomically.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Output directory for figures and reports.
@@ -50,7 +55,7 @@ type Study = fn(&Path) -> Result<Vec<PathBuf>, CliError>;
 pub fn run(a: &Args) -> Result<(), CliError> {
     ensure_dir(&a.out)?;
     ensure_dir(&a.out.join("data"))?;
-    let studies: [(&str, Study); 9] = [
+    let studies: [(&str, Study); 15] = [
         ("kernels", kernel_study),
         ("chain map", chain_map),
         ("square map", square_map),
@@ -60,6 +65,12 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         ("leapfrog", leapfrog_study),
         ("confirmation", confirm_study),
         ("colliding rings", rings_study),
+        ("scheme momentum", reproduce_seed::momentum_study),
+        ("MLS and SPH fits", reproduce_seed::fits_study),
+        ("gas balloon", reproduce_seed::balloon_study),
+        ("three particles", reproduce_seed::three_particles_study),
+        ("scheme maps", reproduce_seed::scheme_maps_study),
+        ("Lennard-Jones chain", reproduce_seed::lj_chain_study),
     ];
     for (name, study) in studies {
         let t = Instant::now();

@@ -52,6 +52,8 @@ pub struct Panel {
     pub log_y: bool,
     /// The series.
     pub series: Vec<Series>,
+    /// Where the legend sits.
+    pub legend: SeriesLabelPosition,
 }
 
 /// A figure of panels side by side (up to three per row).
@@ -166,7 +168,7 @@ impl Figure for LinesFigure {
                         .map_err(&e)?;
                 }
             }
-            draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 11.0, s, self.name())?;
+            draw_legend(&mut chart, panel.legend.clone(), 11.0, s, self.name())?;
         }
         Ok(())
     }

@@ -6,7 +6,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::{Figure, PlotError, draw_err, draw_legend, font, tick, titled_area};
-use crate::kernel::{Kernel, KernelName};
+use crate::kernel::Kernel;
 use crate::stability::map::{MapCell, MapSpec};
 
 /// Growth rates above this (units c/h) count as unstable in the figures: an e-folding time of
@@ -20,12 +20,26 @@ const DECADES: f64 = 4.0;
 pub struct MapFigure<'a> {
     spec: &'a MapSpec,
     cells: &'a [MapCell],
+    titles: Option<Vec<String>>,
 }
 
 impl<'a> MapFigure<'a> {
     /// The figure of a computed map.
     pub fn new(spec: &'a MapSpec, cells: &'a [MapCell]) -> Self {
-        MapFigure { spec, cells }
+        MapFigure {
+            spec,
+            cells,
+            titles: None,
+        }
+    }
+
+    /// The same figure with its own panel titles (one per entry of `spec.kernels`, e.g. a
+    /// scheme each with the kernel repeated).
+    pub fn with_titles(self, titles: Vec<String>) -> Self {
+        MapFigure {
+            titles: Some(titles),
+            ..self
+        }
     }
 
     fn cols(&self) -> usize {
@@ -120,9 +134,9 @@ impl Figure for MapFigure<'_> {
         let panels = main.split_evenly((self.rows(), self.cols()));
         let (lo, hi) = self.log_range();
         let per_kernel = self.spec.spacings.len() * self.spec.stresses.len();
-        for (i, (&kernel, area)) in self.spec.kernels.iter().zip(&panels).enumerate() {
+        for (i, area) in panels.iter().enumerate().take(self.spec.kernels.len()) {
             let cells = &self.cells[i * per_kernel..(i + 1) * per_kernel];
-            self.draw_panel(area, kernel, cells, (lo, hi), s, i == 0)?;
+            self.draw_panel(area, i, cells, (lo, hi), s)?;
         }
         colour_bar(&bar, (lo, hi), s).map_err(&e)
     }
@@ -132,17 +146,23 @@ impl MapFigure<'_> {
     fn draw_panel<DB: DrawingBackend>(
         &self,
         area: &DrawingArea<DB, Shift>,
-        kernel: KernelName,
+        panel: usize,
         cells: &[MapCell],
         (lo, hi): (f64, f64),
         s: f64,
-        legend: bool,
     ) -> Result<(), PlotError> {
         let e = draw_err(self.name());
+        let kernel = self.spec.kernels[panel];
+        let legend = panel == 0;
+        let title = self
+            .titles
+            .as_ref()
+            .and_then(|t| t.get(panel).cloned())
+            .unwrap_or_else(|| kernel.as_str().to_string());
         let (qs, ss) = (&self.spec.spacings, &self.spec.stresses);
         let (qe, se) = (edges(qs), edges(ss));
         let mut chart = ChartBuilder::on(area)
-            .caption(kernel.as_str(), font(16.0, s))
+            .caption(&title, font(16.0, s))
             .margin((8.0 * s) as i32)
             .x_label_area_size((36.0 * s) as i32)
             .y_label_area_size((48.0 * s) as i32)

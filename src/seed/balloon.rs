@@ -50,11 +50,10 @@ pub struct Balloon {
 }
 
 fn rms_radius(p: &Particles, centre: &[f64; 3]) -> f64 {
-    let s: f64 = p
-        .x
-        .iter()
-        .map(|x| (x[0] - centre[0]).powi(2) + (x[1] - centre[1]).powi(2))
-        .sum();
+    let s: f64 =
+        p.x.iter()
+            .map(|x| (x[0] - centre[0]).powi(2) + (x[1] - centre[1]).powi(2))
+            .sum();
     (s / p.len() as f64).sqrt()
 }
 

@@ -3,8 +3,8 @@
 //!
 //! Particles at nominal spacing Δx = 0.5 h on [0, 12], each moved by a uniform random ±0.2 Δx,
 //! with none in the void (5.5 h, 6.7 h) (1.2 h wide, less than the support 2h, so every point
-//! keeps neighbours on both sides), volumes the half-distances to the neighbours (Voronoi
-//! cells; half the nominal spacing beyond the ends). The field is σ ≡ 1.
+//! keeps neighbours on both sides), every particle with the nominal volume Δx (equal masses at
+//! the nominal density). The field is σ ≡ 1.
 //! - SPH: `σ̂(x) = Σ_J V_J σ_J W(x − x_J)` falls to about one half at the boundaries and dips at
 //!   the void, where the kernel's support is not full;
 //! - MLS (linear basis, [`crate::scheme::mls`]): `σ̂(x) = Σ_J φ_J(x) σ_J = 1` to round-off
@@ -48,26 +48,11 @@ pub fn particles(seed: u64) -> Vec<f64> {
         .collect()
 }
 
-/// Voronoi volumes of sorted 1D positions (half the nominal spacing beyond the ends).
-pub fn volumes(x: &[f64], dx: f64) -> Vec<f64> {
-    (0..x.len())
-        .map(|j| {
-            let left = if j == 0 { 0.5 * dx } else { 0.5 * (x[j] - x[j - 1]) };
-            let right = if j + 1 == x.len() {
-                0.5 * dx
-            } else {
-                0.5 * (x[j + 1] - x[j])
-            };
-            left + right
-        })
-        .collect()
-}
-
 /// Both fits of σ ≡ 1 on `n` grid points across the body.
 pub fn fits(seed: u64, n: usize) -> Result<Fits, ShapeError> {
     let kernel = Kernel::new(KernelName::CubicSpline, 1).expect("1D");
     let x = particles(seed);
-    let v = volumes(&x, 0.5);
+    let v = vec![0.5; x.len()];
     let (lo, hi) = (x[0], x[x.len() - 1]);
     let mut sph = Vec::with_capacity(n);
     let mut mls = Vec::with_capacity(n);

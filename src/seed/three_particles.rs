@@ -42,11 +42,12 @@ pub fn three_particles(
         unreachable!("built above")
     };
     let m = [1.0; 3];
-    let all = |j: u32| Link {
-        j,
-        shift: [0.0; 3],
-    };
-    let links = vec![vec![all(1), all(2)], vec![all(0), all(2)], vec![all(0), all(1)]];
+    let all = |j: u32| Link { j, shift: [0.0; 3] };
+    let links = vec![
+        vec![all(1), all(2)],
+        vec![all(0), all(2)],
+        vec![all(0), all(1)],
+    ];
     let mut x = [[-1.0, 0.0, 0.0], [DISPLACEMENT, 0.0, 0.0], [1.0, 0.0, 0.0]];
     let accel = |x: &[[f64; 3]; 3]| -> Result<f64, ShapeError> {
         let cloud = Cloud {

@@ -12,4 +12,5 @@ pub mod linearised;
 pub mod map;
 pub mod onset;
 pub mod pairing;
+pub mod scheme_map;
 pub mod symbolic;
