@@ -161,6 +161,19 @@ fn malformed_scenes_are_refused_naming_file_line_and_key() {
             "missing field `time`",
         ),
         (String::new(), 1, "missing field"),
+        (
+            replace("[time]", "[effects]\nscheme = \"rbf\"\n\n[time]"),
+            17,
+            "unknown variant `rbf`",
+        ),
+        (
+            replace(
+                "[time]",
+                "[effects]\nscheme = \"mls\"\nviscosity = { alpha = 1.0, beta = 0.0 }\n\n[time]",
+            ),
+            17,
+            "effects.scheme = \"mls\": effects.viscosity needs scheme sph",
+        ),
     ];
     assert_refused("bad", &cases);
 }
@@ -404,6 +417,14 @@ fn malformed_body_and_solid_scenes_are_refused_naming_file_line_and_key() {
             ),
             16,
             "boundary.periodic: bodies have free boundaries",
+        ),
+        (
+            rep(
+                "density = \"continuity\"",
+                "density = \"continuity\"\nscheme = \"corrected\"",
+            ),
+            22,
+            "effects.scheme = \"corrected\": a solid takes scheme sph only",
         ),
     ];
     assert_refused("bad_body", &cases);
