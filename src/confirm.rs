@@ -313,31 +313,21 @@ pub fn confirm(spec: &ConfirmSpec, s: f64) -> Result<ConfirmResult, ConfirmError
         youngs_modulus: rho0,
         poisson_ratio: 0.0,
     });
-    let model = Model {
-        kernel,
-        h: 1.0,
-        eos: LinearEos {
-            c: if spec.bar { 0.0 } else { 1.0 },
-            rho0,
-            sigma0: s * rho0,
-        },
-        density: spec.density,
-        momentum: spec.momentum,
-        elastic,
-        viscosity: None,
-        artificial_stress: None,
-        xsph: None,
-        body_force: None,
-        scheme: spec.scheme,
-        potential: None,
+    let eos = LinearEos {
+        c: if spec.bar { 0.0 } else { 1.0 },
+        rho0,
+        sigma0: s * rho0,
     };
     let model = Model {
+        momentum: spec.momentum,
+        elastic,
+        scheme: spec.scheme,
         artificial_stress: spec.artificial_stress.map(|(epsilon, n)| ArtificialStress {
             epsilon,
             n,
             spacing: q,
         }),
-        ..model
+        ..Model::fluid(kernel, 1.0, eos, spec.density)
     };
     seed_integrated_fields(&mut block.particles, &block.domain, &model);
     let sites = block.sites.clone();

@@ -42,17 +42,7 @@ impl Expansion {
         }
     }
 
-    #[inline(always)]
-    fn eval(&self, x: f64) -> f64 {
-        let t = x - self.x0;
-        self.c[..self.n]
-            .iter()
-            .rev()
-            .fold(0.0, |acc, &c| acc * t + c)
-    }
-
-    /// [`Self::eval`] in any [`Real`] (the same operations in the same order, so at f64 the
-    /// same bits).
+    /// Horner's rule in `t = x − x0` over the piece's coefficients, in any [`Real`].
     #[inline(always)]
     fn eval_real<T: Real>(&self, x: T) -> T {
         let t = x - self.x0;
@@ -63,7 +53,7 @@ impl Expansion {
     }
 
     /// Horner over the first `N ≥ n` coefficients, a loop the compiler unrolls. The extra
-    /// coefficients are zeros at the top, which leave the sum exactly as [`Self::eval`]'s
+    /// coefficients are zeros at the top, which leave the sum exactly as [`Self::eval_real`]'s
     /// (`0·t + 0 = 0`, then `±0·t + c = c`).
     #[inline(always)]
     fn eval_fixed<const N: usize>(&self, x: f64) -> f64 {
@@ -75,7 +65,7 @@ impl Expansion {
         acc
     }
 
-    /// [`Self::eval`] through the smallest fixed width of 4, 6, 8, 12 or 16 covering `width`.
+    /// [`Self::eval_real`] at f64 through the smallest fixed width of 4, 6, 8, 12 or 16 covering `width`.
     #[inline(always)]
     fn eval_width(&self, width: usize, x: f64) -> f64 {
         match width {
@@ -143,28 +133,13 @@ impl FastPiecewise {
     /// Value at `x`: zero outside `[breaks[0], breaks[n])`; NaN in, NaN out.
     #[inline]
     pub fn eval(&self, x: f64) -> f64 {
-        if x.is_nan() {
-            return f64::NAN;
-        }
-        let n = self.pieces.len();
-        if n == 0 || x < self.breaks[0] || x >= self.breaks[n] {
-            return 0.0;
-        }
-        let mut i = 0;
-        while x >= self.breaks[i + 1] {
-            i += 1;
-        }
-        let [left, right] = &self.pieces[i];
-        if x - left.x0 <= right.x0 - x {
-            left.eval(x)
-        } else {
-            right.eval(x)
-        }
+        self.eval_real(x)
     }
 
     /// [`Self::eval`] in any [`Real`]: the piece is located by the real part, so a dual
     /// number carries the derivative of the piece its value lies in (at a breakpoint, the
-    /// right-hand piece, as [`Self::eval`]).
+    /// right-hand piece), and each piece is evaluated about its nearer end.
+    #[inline]
     pub fn eval_real<T: Real>(&self, x: T) -> T {
         let xr = x.re();
         if xr.is_nan() {

@@ -165,23 +165,14 @@ fn block_spectrum(kern: &Kernel, dim: usize, q: f64, n: usize, s: f64) -> (f64, 
 
 /// The fluid model of DESIGN.md: h = 1, c = 1, `σ0 = s ρ0`.
 fn model(kern: Kernel, rho0: f64, s: f64, density: DensityForm, momentum: MomentumName) -> Model {
+    let eos = LinearEos {
+        c: 1.0,
+        rho0,
+        sigma0: s * rho0,
+    };
     Model {
-        kernel: kern,
-        h: 1.0,
-        eos: LinearEos {
-            c: 1.0,
-            rho0,
-            sigma0: s * rho0,
-        },
-        density,
         momentum,
-        elastic: None,
-        viscosity: None,
-        artificial_stress: None,
-        xsph: None,
-        body_force: None,
-        scheme: ShapeScheme::Sph,
-        potential: None,
+        ..Model::fluid(kern, 1.0, eos, density)
     }
 }
 

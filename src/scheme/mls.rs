@@ -121,20 +121,24 @@ fn dot4<T: Real>(a: &[T; 4], b: &[T; 4], n: usize) -> T {
     (0..n).fold(T::zero(), |s, i| s + a[i] * b[i])
 }
 
-/// The gradients `∇φ_J(x)` of the linear MLS shape functions at x for every sample
-/// (`samples` includes the particle at x itself if it is one, with zero offset and gradient),
-/// in dimension `dim` with smoothing length `h`. `particle` names x in the error.
-pub fn mls_gradients<T: Real>(
+/// The basis vectors, weights, factored moment matrix and `c = M⁻¹ e₀` about x.
+struct Moments<T> {
+    p: Vec<[T; 4]>,
+    weight: Vec<T>,
+    lu: SmallLu<T>,
+    c: [T; 4],
+}
+
+fn moments<T: Real>(
     dim: usize,
     h: f64,
     samples: &[Sample<T>],
     particle: usize,
-) -> Result<Vec<[T; 3]>, ShapeError> {
+) -> Result<Moments<T>, ShapeError> {
     let n = dim + 1;
-    let inv_h = 1.0 / h;
     let p: Vec<[T; 4]> = samples
         .iter()
-        .map(|s| basis(dim, &s.offset, inv_h))
+        .map(|s| basis(dim, &s.offset, 1.0 / h))
         .collect();
     let weight: Vec<T> = samples.iter().map(|s| s.volume * s.w).collect();
     let mut m = [[T::zero(); 4]; 4];
@@ -154,6 +158,21 @@ pub fn mls_gradients<T: Real>(
     let mut e0 = [T::zero(); 4];
     e0[0] = T::one();
     let c = lu.solve(&e0);
+    Ok(Moments { p, weight, lu, c })
+}
+
+/// The gradients `∇φ_J(x)` of the linear MLS shape functions at x for every sample
+/// (`samples` includes the particle at x itself if it is one, with zero offset and gradient),
+/// in dimension `dim` with smoothing length `h`. `particle` names x in the error.
+pub fn mls_gradients<T: Real>(
+    dim: usize,
+    h: f64,
+    samples: &[Sample<T>],
+    particle: usize,
+) -> Result<Vec<[T; 3]>, ShapeError> {
+    let n = dim + 1;
+    let inv_h = 1.0 / h;
+    let Moments { p, weight, lu, c } = moments(dim, h, samples, particle)?;
     let pc: Vec<T> = p.iter().map(|pk| dot4(pk, &c, n)).collect();
     // (∂_a M) c for each axis a, then ∂_a c = −M⁻¹ (∂_a M) c.
     let mut dc = [[T::zero(); 4]; 3];
@@ -197,32 +216,10 @@ pub fn mls_values<T: Real>(
     particle: usize,
 ) -> Result<Vec<T>, ShapeError> {
     let n = dim + 1;
-    let inv_h = 1.0 / h;
-    let p: Vec<[T; 4]> = samples
-        .iter()
-        .map(|s| basis(dim, &s.offset, inv_h))
-        .collect();
-    let mut m = [[T::zero(); 4]; 4];
-    for (pk, s) in p.iter().zip(samples) {
-        let wk = s.volume * s.w;
-        for i in 0..n {
-            for j in 0..n {
-                m[i][j] += wk * pk[i] * pk[j];
-            }
-        }
-    }
-    let lu = SmallLu::new(m, n).map_err(|pivot| ShapeError::Singular {
-        matrix: "MLS moment matrix",
-        particle,
-        neighbours: samples.len(),
-        pivot,
-    })?;
-    let mut e0 = [T::zero(); 4];
-    e0[0] = T::one();
-    let c = lu.solve(&e0);
+    let Moments { p, weight, c, .. } = moments(dim, h, samples, particle)?;
     Ok(p.iter()
-        .zip(samples)
-        .map(|(pk, s)| dot4(pk, &c, n) * s.volume * s.w)
+        .zip(&weight)
+        .map(|(pk, &wk)| dot4(pk, &c, n) * wk)
         .collect())
 }
 

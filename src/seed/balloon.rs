@@ -12,7 +12,7 @@
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{Lattice, LatticeName};
 use crate::scheme::shape::ShapeScheme;
-use crate::scheme::{DensityForm, LinearEos, MomentumName};
+use crate::scheme::{DensityForm, LinearEos};
 use crate::solver::lattice_block::periodic_block;
 use crate::solver::model::{Model, StepError};
 use crate::solver::particles::{Domain, Particles};
@@ -83,23 +83,14 @@ pub fn balloon(scheme: ShapeScheme, t_end: f64) -> Result<Balloon, StepError> {
         periodic: [false; 3],
         ..block.domain
     };
+    let eos = LinearEos {
+        c: 1.0,
+        rho0,
+        sigma0: STRESS * rho0,
+    };
     let model = Model {
-        kernel,
-        h: 1.0,
-        eos: LinearEos {
-            c: 1.0,
-            rho0,
-            sigma0: STRESS * rho0,
-        },
-        density: DensityForm::Continuity,
-        momentum: MomentumName::Symmetric,
-        elastic: None,
-        viscosity: None,
-        artificial_stress: None,
-        xsph: None,
-        body_force: None,
         scheme,
-        potential: None,
+        ..Model::fluid(kernel, 1.0, eos, DensityForm::Continuity)
     };
     let mut sim = Simulation::new(p, domain, model)?;
     let r0 = rms_radius(&sim.particles, &centre);

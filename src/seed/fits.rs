@@ -13,6 +13,7 @@
 use crate::kernel::{Kernel, KernelName};
 use crate::scheme::mls::{Sample, mls_values};
 use crate::scheme::shape::ShapeError;
+use crate::solver::scene::uniform;
 
 /// The void (units of h).
 pub const VOID: (f64, f64) = (5.5, 6.7);
@@ -26,16 +27,6 @@ pub struct Fits {
     pub sph: Vec<(f64, f64)>,
     /// `(x, σ̂_MLS(x))`.
     pub mls: Vec<(f64, f64)>,
-}
-
-/// SplitMix64 (Steele, Lea & Flood 2014), uniform in [−1, 1).
-fn uniform(state: &mut u64) -> f64 {
-    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^= z >> 31;
-    (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
 }
 
 /// The particle positions (sorted).

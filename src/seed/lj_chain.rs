@@ -10,8 +10,7 @@
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{Lattice, LatticeName};
 use crate::scheme::potential::Potential;
-use crate::scheme::shape::ShapeScheme;
-use crate::scheme::{DensityForm, LinearEos, MomentumName};
+use crate::scheme::{DensityForm, LinearEos};
 use crate::solver::growth::fit_growth;
 use crate::solver::lattice_block::{Mode, periodic_block};
 use crate::solver::model::{Model, StepError};
@@ -58,23 +57,14 @@ pub fn lj_chain(potential: Potential, a: f64) -> Result<ChainRun, ChainError> {
     let kernel = Kernel::new(KernelName::CubicSpline, 1).expect("1D");
     // The kernel only sets the neighbour radius κh = the cut-off.
     let h = potential.cutoff / kernel.support();
+    let eos = LinearEos {
+        c: 0.0,
+        rho0: 1.0,
+        sigma0: 0.0,
+    };
     let model = Model {
-        kernel,
-        h,
-        eos: LinearEos {
-            c: 0.0,
-            rho0: 1.0,
-            sigma0: 0.0,
-        },
-        density: DensityForm::Summation,
-        momentum: MomentumName::Symmetric,
-        elastic: None,
-        viscosity: None,
-        artificial_stress: None,
-        xsph: None,
-        body_force: None,
-        scheme: ShapeScheme::Sph,
         potential: Some(potential),
+        ..Model::fluid(kernel, h, eos, DensityForm::Summation)
     };
     let mut block = periodic_block(LatticeName::Chain, [CELLS; 3], a);
     block.particles.m = vec![1.0; CELLS];

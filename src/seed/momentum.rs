@@ -22,10 +22,11 @@ use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{LatticeName, Vec3};
 use crate::scheme::forces::{Cloud, Interaction, reverse_link};
 use crate::scheme::shape::{ShapeError, ShapeScheme};
-use crate::scheme::{DensityForm, LinearEos, MomentumName};
+use crate::scheme::{DensityForm, LinearEos};
 use crate::solver::lattice_block::periodic_block;
 use crate::solver::model::{Model, StepError};
 use crate::solver::particles::Domain;
+use crate::solver::scene::uniform;
 use crate::solver::simulation::{Simulation, links_of};
 use crate::stability::dispersion::LatticeDispersion;
 
@@ -99,16 +100,6 @@ fn side(dim: usize) -> usize {
     [64, 16, 8][dim - 1]
 }
 
-/// SplitMix64 (Steele, Lea & Flood 2014), uniform in [−1, 1).
-fn uniform(state: &mut u64) -> f64 {
-    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^= z >> 31;
-    (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-}
-
 /// Runs the body and measures momentum and the pair-force defect.
 pub fn run_momentum(spec: &MomentumSpec) -> Result<MomentumReport, MomentumError> {
     if !(1..=3).contains(&spec.dim) {
@@ -149,23 +140,14 @@ pub fn run_momentum(spec: &MomentumSpec) -> Result<MomentumReport, MomentumError
             .product();
         *rho = rho0 * (1.0 + 0.05 * bump);
     }
+    let eos = LinearEos {
+        c: 1.0,
+        rho0,
+        sigma0: STRESS * rho0,
+    };
     let model = Model {
-        kernel,
-        h: 1.0,
-        eos: LinearEos {
-            c: 1.0,
-            rho0,
-            sigma0: STRESS * rho0,
-        },
-        density: DensityForm::Continuity,
-        momentum: MomentumName::Symmetric,
-        elastic: None,
-        viscosity: None,
-        artificial_stress: None,
-        xsph: None,
-        body_force: None,
         scheme: spec.scheme,
-        potential: None,
+        ..Model::fluid(kernel, 1.0, eos, DensityForm::Continuity)
     };
     let mut sim = Simulation::new(block.particles, domain, model)?;
     let (newton_defect, relative_newton_defect) = newton_defect(&sim)?;

@@ -42,6 +42,25 @@ pub struct Model {
 }
 
 impl Model {
+    /// A fluid with the given kernel, smoothing length, equation of state and density, the
+    /// symmetric momentum form, scheme sph and no optional effect (set fields to add them).
+    pub fn fluid(kernel: Kernel, h: f64, eos: LinearEos, density: DensityForm) -> Model {
+        Model {
+            kernel,
+            h,
+            eos,
+            density,
+            momentum: MomentumName::Symmetric,
+            elastic: None,
+            viscosity: None,
+            artificial_stress: None,
+            xsph: None,
+            body_force: None,
+            scheme: ShapeScheme::Sph,
+            potential: None,
+        }
+    }
+
     /// True when the accelerations come from the generic pair forces (a scheme other than
     /// `sph`, or a pair potential).
     pub fn generic_forces(&self) -> bool {

@@ -31,23 +31,14 @@ impl Rng {
 
 /// A fluid model of DESIGN.md's units (h = 1, c = 1, σ0 = s ρ0) with the given scheme.
 pub fn fluid_model(kernel: Kernel, rho0: f64, s: f64, scheme: ShapeScheme) -> Model {
+    let eos = LinearEos {
+        c: 1.0,
+        rho0,
+        sigma0: s * rho0,
+    };
     Model {
-        kernel,
-        h: 1.0,
-        eos: LinearEos {
-            c: 1.0,
-            rho0,
-            sigma0: s * rho0,
-        },
-        density: sphstab::scheme::DensityForm::Summation,
-        momentum: MomentumName::Symmetric,
-        elastic: None,
-        viscosity: None,
-        artificial_stress: None,
-        xsph: None,
-        body_force: None,
         scheme,
-        potential: None,
+        ..Model::fluid(kernel, 1.0, eos, sphstab::scheme::DensityForm::Summation)
     }
 }
 
