@@ -380,3 +380,35 @@ fn lennard_jones_chain_clumps_above_the_inflection_and_not_below() {
     );
     assert!(closest_above < 0.95, "above: closest {closest_above}");
 }
+
+/// The solver confirms the linearised analysis of the schemes on the chain in tension
+/// (cubic spline, q = 1.5, s = 0.3, 32 cells): the seeded zone-boundary mode of MLS does not
+/// grow (predicted and measured 0), those of the symmetrised MLS and corrected SPH grow at
+/// the leapfrog's rate of the predicted γ (to 1e-5: the fit's window error).
+#[test]
+fn the_solver_confirms_the_schemes_linearised_growth() {
+    use sphstab::confirm::{ConfirmSpec, confirm};
+    use sphstab::scheme::DensityForm;
+    let spec = |scheme| ConfirmSpec {
+        kernel: KernelName::CubicSpline,
+        lattice: LatticeName::Chain,
+        spacing: 1.5,
+        cells: 32,
+        momentum: MomentumName::Symmetric,
+        density: DensityForm::Summation,
+        dt: None,
+        mode: None,
+        bar: false,
+        scheme,
+        artificial_stress: None,
+    };
+    let mls = confirm(&spec(ShapeScheme::Mls), 0.3).unwrap();
+    assert_eq!(mls.predicted_growth_rate, 0.0);
+    assert_eq!(mls.measured_growth_rate, 0.0);
+    for scheme in [ShapeScheme::SymmetrisedMls, ShapeScheme::Corrected] {
+        let r = confirm(&spec(scheme), 0.3).unwrap();
+        assert!(r.predicted_growth_rate > 1.0, "{scheme}: {r:?}");
+        let rel = (r.measured_growth_rate / r.predicted_leapfrog_rate - 1.0).abs();
+        assert!(rel < 1e-5, "{scheme}: {rel:e} {r:?}");
+    }
+}
