@@ -327,3 +327,64 @@ fn lennard_jones_chain_matches_its_closed_form() {
         }
     }
 }
+
+/// A periodic block's finite-configuration spectrum (the full dN × dN linearisation of the
+/// solver's pair forces) is the union of the closed-form lattice spectra over the commensurate
+/// wavevectors k = 2πm/N (Bloch), to 1e-9 of the largest ω², on the chain and the square
+/// lattice, in tension.
+#[test]
+fn periodic_configuration_spectrum_is_the_union_of_lattice_spectra() {
+    use sphstab::solver::neighbours::NeighbourList;
+    use sphstab::solver::simulation::links_of;
+    use sphstab::stability::configuration::{boundary_particles, dynamical_matrix, modes};
+    use sphstab::stability::eigen::eigenvalues_faer;
+    for (lat, q, cells) in [
+        (LatticeName::Chain, 0.8, 16usize),
+        (LatticeName::Square, 0.9, 6),
+    ] {
+        let lattice = Lattice::new(lat);
+        let dim = lattice.dim();
+        let kernel = Kernel::new(KernelName::CubicSpline, dim).unwrap();
+        let closed = LatticeDispersion::new(&kernel, &lattice, q).unwrap();
+        let s = 0.2;
+        let block = periodic_block(lat, [cells; 3], q);
+        let nl = NeighbourList::build_for(&block.particles, &block.domain, &kernel, 1.0);
+        let links = links_of(&block.particles, &nl);
+        let model = common::fluid_model(kernel.clone(), closed.rho0(), s, ShapeScheme::Sph);
+        let a = dynamical_matrix(
+            &model.interaction(),
+            dim,
+            &block.particles.x,
+            &block.particles.m,
+            &links,
+        )
+        .unwrap();
+        let m = modes(&a, dim, &block.particles.m, &boundary_particles(&links), 1).unwrap();
+        assert!(
+            m.self_adjoint,
+            "SPH's mass-weighted matrix is symmetric: {}",
+            m.asymmetry
+        );
+        let mut expected = Vec::new();
+        let tau = std::f64::consts::TAU;
+        for idx in 0..cells.pow(dim as u32) {
+            let k: Vec3 = std::array::from_fn(|c| {
+                if c < dim {
+                    tau * ((idx / cells.pow(c as u32)) % cells) as f64 / cells as f64
+                } else {
+                    0.0
+                }
+            });
+            expected.extend(eigenvalues_faer(&closed.modal(&k).at_stress(s), dim).unwrap());
+        }
+        expected.sort_by(f64::total_cmp);
+        let scale = expected.iter().fold(0.0f64, |x, y| x.max(y.abs()));
+        assert_eq!(expected.len(), m.omega2.len());
+        let worst = expected
+            .iter()
+            .zip(&m.omega2)
+            .fold(0.0f64, |w, (e, g)| w.max((e - g).abs()));
+        eprintln!("{lat}: worst {worst:e} of {scale:e}");
+        assert!(worst < 1e-9 * scale, "{lat}: {worst:e}");
+    }
+}

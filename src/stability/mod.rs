@@ -4,6 +4,7 @@
 //! potential chains' onset ([`chain_potential`]).
 
 pub mod chain_potential;
+pub mod configuration;
 pub mod dispersion;
 pub mod eigen;
 pub mod ksamples;

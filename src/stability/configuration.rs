@@ -1,0 +1,275 @@
+//! Unstable modes of a finite particle configuration: the full `dN × dN` linearisation of the
+//! solver's own pair forces ([`crate::scheme::forces`]) about the configuration, by the same
+//! dual-number differentiation as [`super::linearised`], and its eigen-solve with faer.
+//!
+//! Column `(j, b)` of the Jacobian `J = ∂a/∂x` seeds `x_j[b]` as a dual number; only the
+//! particles within the scheme's reach of j (link distance 2, or 3 for the symmetrised MLS, 1
+//! for a potential) can feel it, so only their accelerations are evaluated, and only the
+//! summation densities of j and its neighbours are recomputed. The modes of `ẍ = J x` are
+//! `x = u e^{st}` with `s² = −ω²`, `ω² ∈ eig(A)`, `A = −J`; growth rate `Re √(−ω²)`.
+//!
+//! Where the scheme conserves energy (SPH with summation density), `m_i J_ij` is the negative
+//! Hessian of the energy and the mass-weighted `S = M^{1/2} A M^{−1/2}` is symmetric: faer's
+//! self-adjoint solver then gives real ω² and orthogonal modes. Otherwise (corrected SPH, MLS)
+//! faer's general solver is used. The choice is made by measuring the asymmetry of S.
+//!
+//! A periodic configuration's spectrum is the union of the lattice D(k) spectra over the
+//! commensurate k (Bloch's theorem; checked in the tests to 1e-9).
+
+use faer::{Mat, Side};
+use num_dual::Dual64;
+use rayon::prelude::*;
+
+use super::dispersion::StabilityError;
+use crate::lattice::Vec3;
+use crate::scheme::forces::{Cloud, Interaction, Link};
+use crate::scheme::shape::ShapeScheme;
+
+/// Largest matrix order the dense path accepts (10 000 × 10 000 f64 is 800 MB; faer needs a few
+/// copies): 2D configurations of 6000 particles.
+pub const MAX_ORDER: usize = 12_000;
+
+/// Relative asymmetry of the mass-weighted matrix below which it is treated as symmetric
+/// (round-off of the dual-number columns is ~1e-15 of the largest entry).
+pub const SYMMETRY_TOLERANCE: f64 = 1e-10;
+
+/// One mode.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModeInfo {
+    /// ω² (real part), units c²/h².
+    pub omega2: f64,
+    /// Its imaginary part (zero on the self-adjoint path).
+    pub omega2_imag: f64,
+    /// `Re √(−ω²)`.
+    pub growth_rate: f64,
+    /// Participation ratio `(Σ p_i)² / (N Σ p_i²)` of the particle amplitudes `p_i = |u_i|²`:
+    /// 1 when every particle moves alike, 1/N for a single particle.
+    pub participation: f64,
+    /// Share of `Σ p_i` on boundary particles (those with fewer than 90 % of the largest
+    /// neighbour count).
+    pub boundary_fraction: f64,
+    /// The displacement of every particle (unit norm; real part for a complex mode).
+    pub shape: Vec<Vec3>,
+}
+
+/// The spectrum's modes, most unstable first.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Modes {
+    /// Particles.
+    pub n_particles: usize,
+    /// `dN`.
+    pub matrix_size: usize,
+    /// True when the self-adjoint solver was used.
+    pub self_adjoint: bool,
+    /// The asymmetry `max|S − Sᵀ| / max|S|` of the mass-weighted matrix.
+    pub asymmetry: f64,
+    /// The `top` modes with the smallest ω².
+    pub modes: Vec<ModeInfo>,
+    /// Every ω² (real parts), ascending.
+    pub omega2: Vec<f64>,
+}
+
+/// Particles within link distance `depth` of j (j included).
+fn within(links: &[Vec<Link>], j: usize, depth: usize) -> Vec<usize> {
+    let mut seen = vec![j];
+    let mut frontier = vec![j];
+    for _ in 0..depth {
+        let mut next = Vec::new();
+        for &k in &frontier {
+            for l in &links[k] {
+                let i = l.j as usize;
+                if !seen.contains(&i) {
+                    seen.push(i);
+                    next.push(i);
+                }
+            }
+        }
+        frontier = next;
+    }
+    seen
+}
+
+/// `A = −∂a/∂x` of the configuration (order `dim · N`, row/column `dim·i + a`).
+pub fn dynamical_matrix(
+    inter: &Interaction,
+    dim: usize,
+    x: &[Vec3],
+    m: &[f64],
+    links: &[Vec<Link>],
+) -> Result<Mat<f64>, StabilityError> {
+    let n = x.len();
+    let depth = match inter {
+        Interaction::Continuum(c) if c.scheme == ShapeScheme::SymmetrisedMls => 3,
+        Interaction::Continuum(_) => 2,
+        Interaction::Potential(_) => 1,
+    };
+    let base_cloud = Cloud { dim, x, m, links };
+    let base_rho: Vec<f64> = match inter {
+        Interaction::Continuum(c) => c.densities(&base_cloud),
+        Interaction::Potential(_) => Vec::new(),
+    };
+    let columns: Vec<Vec<(usize, Vec3)>> = (0..n * dim)
+        .into_par_iter()
+        .map(|col| {
+            let (j, b) = (col / dim, col % dim);
+            let mut xd: Vec<[Dual64; 3]> =
+                x.iter().map(|p| p.map(|c| Dual64::new(c, 0.0))).collect();
+            xd[j][b].eps = 1.0;
+            let cloud = Cloud {
+                dim,
+                x: &xd,
+                m,
+                links,
+            };
+            let mut rho: Vec<Dual64> = base_rho.iter().map(|&r| Dual64::new(r, 0.0)).collect();
+            if let Interaction::Continuum(c) = inter {
+                for k in within(links, j, 1) {
+                    rho[k] = c.density_of(&cloud, k);
+                }
+            }
+            let targets = within(links, j, depth);
+            let a = inter.accelerations(&cloud, &rho, &targets)?;
+            Ok(targets
+                .into_iter()
+                .zip(a)
+                .map(|(i, ai)| (i, ai.map(|c| -c.eps)))
+                .collect())
+        })
+        .collect::<Result<_, StabilityError>>()?;
+    let mut out = Mat::<f64>::zeros(n * dim, n * dim);
+    for (col, entries) in columns.iter().enumerate() {
+        for (i, v) in entries {
+            for a in 0..dim {
+                out[(dim * i + a, col)] = v[a];
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The modes of `A` for particles of masses `m` in dimension `dim`, the `top` most unstable
+/// first; `boundary[i]` marks boundary particles.
+pub fn modes(
+    a: &Mat<f64>,
+    dim: usize,
+    m: &[f64],
+    boundary: &[bool],
+    top: usize,
+) -> Result<Modes, StabilityError> {
+    let order = a.nrows();
+    let n = order / dim;
+    let w = |r: usize| m[r / dim].sqrt();
+    let s = Mat::<f64>::from_fn(order, order, |r, c| w(r) * a[(r, c)] / w(c));
+    let (mut asym, mut scale) = (0.0f64, 0.0f64);
+    for r in 0..order {
+        for c in 0..order {
+            asym = asym.max((s[(r, c)] - s[(c, r)]).abs());
+            scale = scale.max(s[(r, c)].abs());
+        }
+    }
+    let asymmetry = if scale > 0.0 { asym / scale } else { 0.0 };
+    let self_adjoint = asymmetry <= SYMMETRY_TOLERANCE;
+    // (ω², ω² imaginary, displacement per particle): the mass-weighted eigenvector v gives
+    // the displacement u = M^{−1/2} v.
+    let mut all: Vec<(f64, f64, Vec<Vec3>)> = Vec::with_capacity(order);
+    let shape_of = |col: &dyn Fn(usize) -> f64| -> Vec<Vec3> {
+        let mut u: Vec<Vec3> = (0..n)
+            .map(|i| {
+                std::array::from_fn(|c| {
+                    if c < dim {
+                        col(dim * i + c) / w(dim * i)
+                    } else {
+                        0.0
+                    }
+                })
+            })
+            .collect();
+        let norm = u.iter().flatten().map(|x| x * x).sum::<f64>().sqrt();
+        if norm > 0.0 {
+            for x in u.iter_mut().flatten() {
+                *x /= norm;
+            }
+        }
+        u
+    };
+    if self_adjoint {
+        let sym = Mat::<f64>::from_fn(order, order, |r, c| 0.5 * (s[(r, c)] + s[(c, r)]));
+        let evd = sym.self_adjoint_eigen(Side::Lower)?;
+        let (u, vals) = (evd.U(), evd.S());
+        for k in 0..order.min(top.max(1)) {
+            all.push((vals[k], 0.0, shape_of(&|r| u[(r, k)])));
+        }
+        let omega2: Vec<f64> = (0..order).map(|k| vals[k]).collect();
+        return Ok(finish(n, order, true, asymmetry, all, omega2, boundary));
+    }
+    let evd = s.eigen()?;
+    let (u, vals) = (evd.U(), evd.S());
+    let mut idx: Vec<usize> = (0..order).collect();
+    idx.sort_by(|&x, &y| vals[x].re.total_cmp(&vals[y].re));
+    for &k in idx.iter().take(top.max(1)) {
+        all.push((vals[k].re, vals[k].im, shape_of(&|r| u[(r, k)].re)));
+    }
+    let omega2: Vec<f64> = idx.iter().map(|&k| vals[k].re).collect();
+    Ok(finish(n, order, false, asymmetry, all, omega2, boundary))
+}
+
+fn finish(
+    n: usize,
+    order: usize,
+    self_adjoint: bool,
+    asymmetry: f64,
+    all: Vec<(f64, f64, Vec<Vec3>)>,
+    omega2: Vec<f64>,
+    boundary: &[bool],
+) -> Modes {
+    let modes = all
+        .into_iter()
+        .map(|(re, im, shape)| {
+            let p: Vec<f64> = shape
+                .iter()
+                .map(|u| u.iter().map(|c| c * c).sum())
+                .collect();
+            let total: f64 = p.iter().sum();
+            let sq: f64 = p.iter().map(|x| x * x).sum();
+            let on_boundary: f64 = p
+                .iter()
+                .zip(boundary)
+                .filter(|(_, b)| **b)
+                .map(|(x, _)| x)
+                .sum();
+            ModeInfo {
+                omega2: re,
+                omega2_imag: im,
+                growth_rate: (-num_complex::Complex64::new(re, im)).sqrt().re.max(0.0),
+                participation: if sq > 0.0 {
+                    total * total / (n as f64 * sq)
+                } else {
+                    0.0
+                },
+                boundary_fraction: if total > 0.0 {
+                    on_boundary / total
+                } else {
+                    0.0
+                },
+                shape,
+            }
+        })
+        .collect();
+    Modes {
+        n_particles: n,
+        matrix_size: order,
+        self_adjoint,
+        asymmetry,
+        modes,
+        omega2,
+    }
+}
+
+/// Boundary particles: fewer than 90 % of the largest neighbour count.
+pub fn boundary_particles(links: &[Vec<Link>]) -> Vec<bool> {
+    let max = links.iter().map(Vec::len).max().unwrap_or(0);
+    links
+        .iter()
+        .map(|l| (l.len() as f64) < 0.9 * max as f64)
+        .collect()
+}
