@@ -712,3 +712,51 @@ fn momentum_json_has_the_contract_keys() {
     assert!(sph["relative_momentum_drift"].as_f64().unwrap() < 1e-13);
     assert!(corrected["relative_momentum_drift"].as_f64().unwrap() > 1e-6);
 }
+
+/// `modes --from-lattice ... --format json` has the contract keys, and on the periodic chain in
+/// tension its fastest mode is the lattice's zone-boundary rate (cubic spline, q = 1, s = 0.1:
+/// γ = √0.8, DESIGN's nearest-neighbour closed form), to 1e-12.
+#[test]
+fn modes_json_has_the_contract_keys_and_the_lattice_rate() {
+    let v = json(&[
+        "modes",
+        "--from-lattice",
+        "chain",
+        "--kernel",
+        "cubic-spline",
+        "--spacing",
+        "1",
+        "--stress",
+        "0.1",
+        "--cells",
+        "16",
+        "--top",
+        "3",
+        "--format",
+        "json",
+    ]);
+    for key in ["n_particles", "matrix_size", "seconds", "modes"] {
+        assert!(!v[key].is_null(), "{key}");
+    }
+    assert_eq!(v["n_particles"], 16);
+    assert_eq!(v["matrix_size"], 16);
+    let first = &v["modes"][0];
+    for key in ["growth_rate", "omega2", "participation"] {
+        assert!(first[key].is_number(), "{key}");
+    }
+    let g = first["growth_rate"].as_f64().unwrap();
+    assert!((g - 0.8f64.sqrt()).abs() < 1e-12, "{g}");
+    let o = sphstab(&[
+        "modes",
+        "--from-lattice",
+        "square",
+        "--kernel",
+        "cubic-spline",
+        "--spacing",
+        "1",
+        "--cells",
+        "80",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("dense limit"));
+}

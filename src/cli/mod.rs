@@ -9,6 +9,7 @@ pub mod dispersion;
 pub mod kernel;
 pub mod kernels;
 pub mod map;
+pub mod modes;
 pub mod momentum;
 pub mod onset;
 pub mod reproduce;
@@ -43,6 +44,8 @@ pub enum Command {
     Onset(onset::Args),
     /// Growth-rate map over kernel × spacing × stress (CSV and heatmap).
     Map(map::Args),
+    /// The fastest-growing modes of a finite particle configuration (scene or lattice block).
+    Modes(modes::Args),
     /// Momentum drift and Newton's-third-law defect of a shape-function scheme.
     Momentum(momentum::Args),
     /// Run a scene file with the particle solver (diagnostics, VTK snapshots).
@@ -96,6 +99,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Dispersion(a) => dispersion::run(&a),
         Command::Onset(a) => onset::run(&a),
         Command::Map(a) => map::run(&a),
+        Command::Modes(a) => modes::run(&a),
         Command::Momentum(a) => momentum::run(&a),
         Command::Simulate(a) => simulate::run(&a),
         Command::Confirm(a) => confirm::run(&a),

@@ -7,6 +7,7 @@ pub mod confirm;
 pub mod kernels;
 pub mod lines;
 pub mod map;
+pub mod modes;
 pub mod onset;
 pub mod pairing;
 pub mod rings;

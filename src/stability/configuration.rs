@@ -231,12 +231,12 @@ fn finish(
                 .collect();
             let total: f64 = p.iter().sum();
             let sq: f64 = p.iter().map(|x| x * x).sum();
-            let on_boundary: f64 = p
+            // A fold from +0 (an empty f64 sum is −0).
+            let on_boundary = p
                 .iter()
                 .zip(boundary)
                 .filter(|(_, b)| **b)
-                .map(|(x, _)| x)
-                .sum();
+                .fold(0.0, |acc, (x, _)| acc + x);
             ModeInfo {
                 omega2: re,
                 omega2_imag: im,

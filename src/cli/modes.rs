@@ -1,0 +1,244 @@
+//! `sphstab modes`: the fastest-growing modes of a finite particle configuration.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use serde::Serialize;
+
+use super::args::{finite, kernel_name, lattice_name, positive};
+use super::{CliError, to_json};
+use crate::io::ensure_dir;
+use crate::kernel::{Kernel, KernelName};
+use crate::lattice::{Lattice, LatticeName};
+use crate::plot::modes::{ModePanel, ModesFigure};
+use crate::plot::save;
+use crate::scheme::shape::ShapeScheme;
+use crate::scheme::{DensityForm, LinearEos};
+use crate::solver::lattice_block::periodic_block;
+use crate::solver::model::Model;
+use crate::solver::scene::Scene;
+use crate::solver::simulation::{Simulation, links_of};
+use crate::stability::configuration::{MAX_ORDER, boundary_particles, dynamical_matrix, modes};
+use crate::stability::dispersion::LatticeDispersion;
+
+/// Unstable modes of a real particle configuration.
+///
+/// Assembles the dN × dN linearisation of the solver's own pair forces about the configuration
+/// (exact, by dual numbers; summation density), solves it with faer (self-adjoint on the
+/// mass-weighted matrix where the scheme conserves energy, general otherwise) and reports the
+/// --top modes with the smallest ω²: growth rate √(−ω²), participation ratio (1 = every
+/// particle moves alike, 1/N = one particle) and the share on boundary particles (those with
+/// fewer than 90 % of the most neighbours). INPUT is a scene file (its initial state); or
+/// --from-lattice L --kernel K --spacing Q --stress S --cells N builds a periodic block.
+/// Dense solves up to matrix order 12 000 (2D: 6000 particles).
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// A scene file (TOML): its initial particles, kernel, material and scheme.
+    #[arg(
+        required_unless_present = "from_lattice",
+        conflicts_with = "from_lattice"
+    )]
+    pub input: Option<PathBuf>,
+    /// Build a periodic block of this lattice instead (with --kernel, --spacing, --stress,
+    /// --cells).
+    #[arg(long, value_parser = lattice_name, requires_all = ["kernel", "spacing"])]
+    pub from_lattice: Option<LatticeName>,
+    /// Kernel of the lattice block.
+    #[arg(long, value_parser = kernel_name)]
+    pub kernel: Option<KernelName>,
+    /// Spacing q = Δx/h of the lattice block.
+    #[arg(long, value_parser = positive)]
+    pub spacing: Option<f64>,
+    /// Background stress s of the lattice block.
+    #[arg(long, value_parser = finite, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub stress: f64,
+    /// Cells per axis of the lattice block.
+    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(2..=4096))]
+    pub cells: u32,
+    /// Shape-function scheme (overrides the scene's).
+    #[arg(long, value_enum)]
+    pub scheme: Option<ShapeScheme>,
+    /// How many modes to report.
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub top: u32,
+    /// Write mode-shape figures (modes.png/.svg) into DIR.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = super::args::TableFormat::Table)]
+    pub format: super::args::TableFormat,
+}
+
+#[derive(Debug, Serialize)]
+struct ModeRow {
+    growth_rate: f64,
+    omega2: f64,
+    omega2_imag: f64,
+    participation: f64,
+    boundary_fraction: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct Report {
+    n_particles: usize,
+    matrix_size: usize,
+    self_adjoint: bool,
+    asymmetry: f64,
+    seconds: f64,
+    modes: Vec<ModeRow>,
+}
+
+fn bad(e: impl std::fmt::Display) -> CliError {
+    CliError::BadInput(e.to_string())
+}
+
+/// The configuration as a started simulation (densities, stresses, neighbours).
+fn configuration(a: &Args) -> Result<Simulation, CliError> {
+    if let Some(lat) = a.from_lattice {
+        let (name, q) = (
+            a.kernel.expect("clap requires"),
+            a.spacing.expect("clap requires"),
+        );
+        let lattice = Lattice::new(lat);
+        let kernel = Kernel::new(name, lattice.dim())?;
+        let rho0 = LatticeDispersion::new(&kernel, &lattice, q)
+            .map_err(bad)?
+            .rho0();
+        let cells = a.cells as usize;
+        if (cells as f64) * q <= 2.0 * kernel.support() {
+            return Err(CliError::BadInput(format!(
+                "--cells {cells} at --spacing {q} is shorter than twice the support {}: use more cells",
+                kernel.support()
+            )));
+        }
+        let block = periodic_block(lat, [cells; 3], q);
+        let eos = LinearEos {
+            c: 1.0,
+            rho0,
+            sigma0: a.stress * rho0,
+        };
+        let model = Model {
+            scheme: a.scheme.unwrap_or_default(),
+            ..Model::fluid(kernel, 1.0, eos, DensityForm::Summation)
+        };
+        return Simulation::new(block.particles, block.domain, model).map_err(bad);
+    }
+    let path = a
+        .input
+        .as_ref()
+        .expect("clap requires INPUT or --from-lattice");
+    let scene = Scene::load(path).map_err(bad)?;
+    let mut running = scene.start().map_err(bad)?;
+    if let Some(s) = a.scheme {
+        running.sim.model.scheme = s;
+    }
+    if running.sim.model.elastic.is_some() {
+        return Err(CliError::BadInput(format!(
+            "{}: modes of elastic solids are not available (the deviatoric stress is a state \
+             of its own); use a fluid scene",
+            path.display()
+        )));
+    }
+    Ok(running.sim)
+}
+
+/// Runs `sphstab modes`.
+pub fn run(a: &Args) -> Result<(), CliError> {
+    let t = Instant::now();
+    let sim = configuration(a)?;
+    let p = &sim.particles;
+    let order = p.dim * p.len();
+    if order > MAX_ORDER {
+        return Err(CliError::BadInput(format!(
+            "the configuration has {} particles, a {order} × {order} matrix: above the dense \
+             limit {MAX_ORDER} (use a smaller configuration; a sparse --top path is not \
+             available yet)",
+            p.len()
+        )));
+    }
+    let links = links_of(p, sim.neighbours());
+    eprintln!("assembling the {order} × {order} linearised matrix ...");
+    let matrix =
+        dynamical_matrix(&sim.model.interaction(), p.dim, &p.x, &p.m, &links).map_err(bad)?;
+    eprintln!(
+        "eigen-solve ({:.1} s so far) ...",
+        t.elapsed().as_secs_f64()
+    );
+    let boundary = boundary_particles(&links);
+    let m = modes(&matrix, p.dim, &p.m, &boundary, a.top as usize)
+        .map_err(|e| CliError::Failed(e.to_string()))?;
+    let report = Report {
+        n_particles: m.n_particles,
+        matrix_size: m.matrix_size,
+        self_adjoint: m.self_adjoint,
+        asymmetry: m.asymmetry,
+        seconds: t.elapsed().as_secs_f64(),
+        modes: m
+            .modes
+            .iter()
+            .map(|x| ModeRow {
+                growth_rate: x.growth_rate,
+                omega2: x.omega2,
+                omega2_imag: x.omega2_imag,
+                participation: x.participation,
+                boundary_fraction: x.boundary_fraction,
+            })
+            .collect(),
+    };
+    if let Some(dir) = &a.out {
+        ensure_dir(dir)?;
+        let fig = ModesFigure {
+            positions: &p.x,
+            dim: p.dim,
+            panels: m
+                .modes
+                .iter()
+                .take(6)
+                .enumerate()
+                .map(|(i, x)| ModePanel {
+                    caption: format!(
+                        "#{} γ = {:.4}, ω² = {:.4}, participation {:.2}",
+                        i + 1,
+                        x.growth_rate,
+                        x.omega2,
+                        x.participation
+                    ),
+                    shape: x.shape.clone(),
+                })
+                .collect(),
+        };
+        for path in save(&fig, &dir.join("modes"))? {
+            eprintln!("wrote {}", path.display());
+        }
+    }
+    match a.format {
+        super::args::TableFormat::Json => println!("{}", to_json(&report)),
+        super::args::TableFormat::Table => {
+            println!(
+                "{} particles, {} × {} matrix ({}; asymmetry {:.1e}), {:.2} s\n\n\
+                 | # | growth rate | ω² | participation | on boundary |\n|---|---|---|---|---|",
+                report.n_particles,
+                report.matrix_size,
+                report.matrix_size,
+                if report.self_adjoint {
+                    "self-adjoint"
+                } else {
+                    "general"
+                },
+                report.asymmetry,
+                report.seconds
+            );
+            for (i, r) in report.modes.iter().enumerate() {
+                println!(
+                    "| {} | {:.8} | {:.8e} | {:.3} | {:.3} |",
+                    i + 1,
+                    r.growth_rate,
+                    r.omega2,
+                    r.participation,
+                    r.boundary_fraction
+                );
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,74 @@
+//! `sphstab modes`: the finite-configuration modes against the solver.
+
+mod common;
+
+use sphstab::kernel::{Kernel, KernelName};
+use sphstab::lattice::{Lattice, LatticeName};
+use sphstab::scheme::shape::ShapeScheme;
+use sphstab::solver::growth::fit_growth;
+use sphstab::solver::lattice_block::periodic_block;
+use sphstab::solver::simulation::{Simulation, links_of};
+use sphstab::stability::configuration::{boundary_particles, dynamical_matrix, modes};
+use sphstab::stability::dispersion::LatticeDispersion;
+
+/// The fastest mode of a 10 × 10 periodic square block in tension (cubic spline, q = 1,
+/// s = 0.1), seeded in the solver at 1e-8 Δx on its growing eigenvector, grows at the rate
+/// the modes' eigen-solve gives: within 1e-4, the leapfrog's own deviation −γ³Δt²/24 at
+/// Δt = 0.02 being 1.3e-5 and the fit window's nonlinearity below that.
+#[test]
+fn a_seeded_mode_grows_at_its_predicted_rate() {
+    let q = 1.0;
+    let s = 0.1;
+    let kernel = Kernel::new(KernelName::CubicSpline, 2).unwrap();
+    let rho0 = LatticeDispersion::new(&kernel, &Lattice::new(LatticeName::Square), q)
+        .unwrap()
+        .rho0();
+    let block = periodic_block(LatticeName::Square, [10, 10, 1], q);
+    let model = common::fluid_model(kernel, rho0, s, ShapeScheme::Sph);
+    let sim0 =
+        Simulation::new(block.particles.clone(), block.domain.clone(), model.clone()).unwrap();
+    let p = &sim0.particles;
+    let links = links_of(p, sim0.neighbours());
+    let a = dynamical_matrix(&model.interaction(), 2, &p.x, &p.m, &links).unwrap();
+    let m = modes(&a, 2, &p.m, &boundary_particles(&links), 1).unwrap();
+    let top = &m.modes[0];
+    let gamma = top.growth_rate;
+    assert!(gamma > 0.5, "{gamma}");
+    let a0 = 1e-8 * q;
+    let mut particles = block.particles.clone();
+    for ((x, v), u) in particles
+        .x
+        .iter_mut()
+        .zip(particles.v.iter_mut())
+        .zip(&top.shape)
+    {
+        for c in 0..2 {
+            x[c] += a0 * u[c];
+            v[c] = gamma * a0 * u[c];
+        }
+        block.domain.wrap(x);
+    }
+    let mut sim = Simulation::new(particles, block.domain.clone(), model).unwrap();
+    let amplitude = |sim: &Simulation| {
+        let (mut num, mut den) = (0.0, 0.0);
+        for ((x, site), u) in sim.particles.x.iter().zip(&block.sites).zip(&top.shape) {
+            let d = sim.domain.separation(x, site);
+            num += u[0] * d[0] + u[1] * d[1];
+            den += u[0] * u[0] + u[1] * u[1];
+        }
+        num / den
+    };
+    let dt = 0.02;
+    let mut history = vec![(0.0, amplitude(&sim))];
+    while history.last().unwrap().1.abs() < 1e-3 * q && sim.time < 40.0 {
+        sim.step(dt).unwrap();
+        history.push((sim.time, amplitude(&sim)));
+    }
+    let fit = fit_growth(&history, a0, 1e-4 * q).expect("a growth window");
+    let rel = (fit.rate - gamma).abs() / gamma;
+    assert!(
+        rel < 1e-4,
+        "measured {} vs predicted {gamma}: {rel:e}",
+        fit.rate
+    );
+}
