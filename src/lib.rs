@@ -20,7 +20,8 @@
 //!
 //! Conventions (units h = c = ρ_ref = 1, σ > 0 in tension, q = Δx/h) are those of DESIGN.md.
 //!
-//! Cargo features: none yet; the default build needs no Python.
+//! Cargo features: `scipy` adds [`oracle`] (scipy/numpy cross-checks through an embedded
+//! Python, pyo3) and `sphstab verify --scipy`; the default build needs no Python.
 
 pub mod cli;
 pub mod confirm;
@@ -28,6 +29,8 @@ pub mod fastpoly;
 pub mod io;
 pub mod kernel;
 pub mod lattice;
+#[cfg(feature = "scipy")]
+pub mod oracle;
 pub mod plot;
 pub mod poly;
 pub mod rings;
@@ -35,3 +38,5 @@ pub mod scheme;
 pub mod seed;
 pub mod solver;
 pub mod stability;
+#[cfg(feature = "scipy")]
+pub mod verify;

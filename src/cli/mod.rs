@@ -15,6 +15,7 @@ pub mod onset;
 pub mod reproduce;
 pub mod reproduce_seed;
 pub mod simulate;
+pub mod verify;
 
 use clap::{Parser, Subcommand};
 
@@ -54,6 +55,8 @@ pub enum Command {
     Confirm(confirm::Args),
     /// Regenerate every figure and report of the toolkit (the main job).
     Reproduce(reproduce::Args),
+    /// Recompute eigenvalues and polynomial roots with scipy (feature `scipy`).
+    Verify(verify::Args),
     /// Time the hot paths (medians, evaluations per second, ratios).
     Bench(bench::Args),
 }
@@ -104,6 +107,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Simulate(a) => simulate::run(&a),
         Command::Confirm(a) => confirm::run(&a),
         Command::Reproduce(a) => reproduce::run(&a),
+        Command::Verify(a) => verify::run(&a),
         Command::Bench(a) => bench::run(&a),
     }
 }

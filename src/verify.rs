@@ -1,0 +1,303 @@
+//! `sphstab verify --scipy` (feature `scipy`): every kind of eigen-solve and root finding the
+//! toolkit does, recomputed by scipy/numpy ([`crate::oracle`]) on the same inputs.
+//!
+//! Discrepancies are relative to the largest eigenvalue modulus of each matrix (eigenvalues
+//! are determined to about ε‖A‖ by backward-stable solvers, so a matrix's small eigenvalues
+//! are compared at the matrix's scale). Tolerances: 1e-10 self-adjoint, 1e-8 general (LAPACK's
+//! and faer's QR iterations converge to different round-off on non-normal matrices), 1e-9 for
+//! polynomial roots (numpy's companion-matrix roots lose a few digits on clustered roots; the
+//! toolkit's are exact isolations).
+
+use faer::{Mat, Side};
+use num_complex::Complex64;
+use serde::Serialize;
+
+use crate::kernel::{Kernel, KernelName};
+use crate::lattice::{Lattice, LatticeName, Vec3};
+use crate::oracle::{self, OracleError};
+use crate::poly::to_f64;
+use crate::scheme::shape::ShapeScheme;
+use crate::stability::configuration::dynamical_matrix;
+use crate::stability::dispersion::LatticeDispersion;
+use crate::stability::eigen::eigenvalues_faer;
+use crate::stability::leapfrog::{amplification_matrix, stable_dt};
+use crate::stability::linearised::{LinearisedDispersion, SchemeChoice};
+
+/// One family of checks.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Check {
+    /// What was compared.
+    pub check: String,
+    /// How many matrices (or polynomials).
+    pub cases: usize,
+    /// The largest discrepancy, relative as in the module docs.
+    pub max_discrepancy: f64,
+    /// The tolerance.
+    pub tolerance: f64,
+    /// `max_discrepancy <= tolerance`.
+    pub pass: bool,
+}
+
+fn check(name: &str, cases: usize, worst: f64, tol: f64) -> Check {
+    Check {
+        check: name.into(),
+        cases,
+        max_discrepancy: worst,
+        tolerance: tol,
+        pass: worst <= tol,
+    }
+}
+
+/// Largest distance from each of `a` to its nearest in `b` (and back), over the scale.
+fn spectrum_distance(a: &[Complex64], b: &[Complex64]) -> f64 {
+    let scale = a.iter().chain(b).map(|z| z.norm()).fold(1e-300, f64::max);
+    let one = |x: &[Complex64], y: &[Complex64]| {
+        x.iter()
+            .map(|z| {
+                y.iter()
+                    .map(|w| (z - w).norm())
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .fold(0.0, f64::max)
+    };
+    one(a, b).max(one(b, a)) / scale
+}
+
+fn real(v: &[f64]) -> Vec<Complex64> {
+    v.iter().map(|&x| Complex64::new(x, 0.0)).collect()
+}
+
+fn faer_general(m: &Mat<f64>) -> Vec<Complex64> {
+    m.eigenvalues().unwrap_or_default()
+}
+
+/// The lattice dynamical matrices the maps solve: three kernels, three lattices, two stresses,
+/// three wavevectors each.
+fn dynamical(self_adjoint: &mut Vec<Mat<f64>>) {
+    let cases: [(LatticeName, f64, [Vec3; 3]); 3] = [
+        (
+            LatticeName::Square,
+            0.9,
+            [[0.7, 0.3, 0.0], [3.1, 0.0, 0.0], [2.0, 2.5, 0.0]],
+        ),
+        (
+            LatticeName::Hexagonal,
+            1.1,
+            [[0.5, 1.5, 0.0], [2.2, -0.4, 0.0], [1.0, 1.0, 0.0]],
+        ),
+        (
+            LatticeName::Bcc,
+            1.0,
+            [[0.4, 1.1, -0.6], [3.0, 0.1, 0.2], [1.5, 1.5, 1.5]],
+        ),
+    ];
+    for (lat, q, ks) in cases {
+        let lattice = Lattice::new(lat);
+        for name in [
+            KernelName::CubicSpline,
+            KernelName::WendlandC2,
+            KernelName::QuinticSpline,
+        ] {
+            let k = Kernel::new(name, lattice.dim()).expect("1..=3");
+            let disp = LatticeDispersion::new(&k, &lattice, q).expect("valid spacing");
+            for kv in &ks {
+                for s in [-0.3, 0.4] {
+                    let d = disp.modal(kv).at_stress(s);
+                    self_adjoint.push(Mat::from_fn(lattice.dim(), lattice.dim(), |i, j| d[i][j]));
+                }
+            }
+        }
+    }
+}
+
+/// Runs every check.
+pub fn verify() -> Result<Vec<Check>, OracleError> {
+    let mut out = Vec::new();
+    // 1. Closed-form lattice D(k): faer's self-adjoint solver (the toolkit's) against eigvalsh.
+    let mut sym = Vec::new();
+    dynamical(&mut sym);
+    let mut worst = 0.0f64;
+    for m in &sym {
+        let d: crate::stability::dispersion::Sym3 = std::array::from_fn(|i| {
+            std::array::from_fn(|j| {
+                if i < m.nrows() && j < m.nrows() {
+                    m[(i, j)]
+                } else {
+                    0.0
+                }
+            })
+        });
+        let ours = eigenvalues_faer(&d, m.nrows()).map_err(|e| OracleError::Call(e.to_string()))?;
+        worst = worst.max(spectrum_distance(
+            &real(&ours),
+            &real(&oracle::eigvalsh(m)?),
+        ));
+    }
+    out.push(check("lattice D(k), self-adjoint", sym.len(), worst, 1e-10));
+    // 2. Linearised D(k) of the non-conservative schemes (square lattice): general.
+    let lattice = Lattice::new(LatticeName::Square);
+    let k2 = Kernel::new(KernelName::CubicSpline, 2).expect("2D");
+    let mut worst = 0.0f64;
+    let mut n = 0;
+    for scheme in [
+        ShapeScheme::Corrected,
+        ShapeScheme::Mls,
+        ShapeScheme::SymmetrisedMls,
+    ] {
+        for (q, s) in [(0.8, 0.3), (1.2, -0.2)] {
+            let choice = SchemeChoice {
+                scheme,
+                ..SchemeChoice::default()
+            };
+            let lin = LinearisedDispersion::continuum(&k2, &lattice, q, s, choice)
+                .map_err(|e| OracleError::Call(e.to_string()))?;
+            for kv in [[0.9, 0.4, 0.0], [2.5, 1.0, 0.0]] {
+                let d = lin.matrix(&kv);
+                let m = Mat::from_fn(2, 2, |i, j| d[i][j].re);
+                worst = worst.max(spectrum_distance(&faer_general(&m), &oracle::eigvals(&m)?));
+                n += 1;
+            }
+        }
+    }
+    out.push(check(
+        "linearised D(k) of corrected/MLS schemes, general",
+        n,
+        worst,
+        1e-8,
+    ));
+    // 3. Leapfrog amplification matrices, up to 0.999 of the stability limit (nearly
+    //    defective: the eigenvalue pair closes on −1) and past it.
+    let mut worst = 0.0f64;
+    let mut n = 0;
+    for m in sym.iter().filter(|m| m.nrows() == 2) {
+        let d: crate::stability::dispersion::Sym3 = std::array::from_fn(|i| {
+            std::array::from_fn(|j| if i < 2 && j < 2 { m[(i, j)] } else { 0.0 })
+        });
+        let w2max = oracle::eigvalsh(m)?.into_iter().fold(0.0, f64::max);
+        let Some(limit) = stable_dt(w2max) else {
+            continue;
+        };
+        for frac in [0.1, 0.5, 0.9, 0.999, 1.05] {
+            let a = amplification_matrix(&d, 2, frac * limit);
+            worst = worst.max(spectrum_distance(&faer_general(&a), &oracle::eigvals(&a)?));
+            n += 1;
+        }
+    }
+    out.push(check(
+        "leapfrog amplification (to 0.999 of the limit), general",
+        n,
+        worst,
+        1e-8,
+    ));
+    // 4. Finite-configuration matrices: a jittered periodic block, SPH (mass-weighted,
+    //    symmetric) and corrected SPH (general).
+    let (sym_worst, gen_worst) = configuration_checks()?;
+    out.push(check(
+        "finite configuration, SPH, self-adjoint",
+        1,
+        sym_worst,
+        1e-10,
+    ));
+    out.push(check(
+        "finite configuration, corrected SPH, general",
+        1,
+        gen_worst,
+        1e-8,
+    ));
+    // 5. Kernel polynomials: the exact real roots of every piece of W'' against numpy.roots.
+    let mut worst = 0.0f64;
+    let mut n = 0;
+    for name in KernelName::ALL
+        .into_iter()
+        .filter(|k| *k != KernelName::Gaussian)
+    {
+        let k = Kernel::new(name, 1).expect("1D");
+        for piece in k.exact(2).pieces() {
+            let coeffs: Vec<f64> = piece.poly.coeffs().iter().rev().map(to_f64).collect();
+            if coeffs.len() < 2 {
+                continue;
+            }
+            let (lo, hi) = (to_f64(piece.lo), to_f64(piece.hi));
+            let ours: Vec<f64> = k
+                .exact(2)
+                .roots()
+                .iter()
+                .map(|r| r.value())
+                .filter(|&r| r > lo && r < hi)
+                .collect();
+            let theirs: Vec<f64> = oracle::roots(&coeffs)?
+                .into_iter()
+                .filter(|z| z.im.abs() < 1e-7 && z.re > lo + 1e-9 && z.re < hi - 1e-9)
+                .map(|z| z.re)
+                .collect();
+            for r in &ours {
+                let d = theirs
+                    .iter()
+                    .map(|t| (t - r).abs())
+                    .fold(f64::INFINITY, f64::min);
+                worst = worst.max(d / r.abs().max(1.0));
+                n += 1;
+            }
+        }
+    }
+    out.push(check(
+        "kernel W'' roots (exact isolation) vs numpy.roots",
+        n,
+        worst,
+        1e-9,
+    ));
+    Ok(out)
+}
+
+fn configuration_checks() -> Result<(f64, f64), OracleError> {
+    use crate::solver::lattice_block::periodic_block;
+    use crate::solver::neighbours::NeighbourList;
+    use crate::solver::simulation::links_of;
+    let kernel = Kernel::new(KernelName::CubicSpline, 2).expect("2D");
+    let mut block = periodic_block(LatticeName::Square, [6, 6, 1], 0.9);
+    let mut state = 3u64;
+    for x in &mut block.particles.x {
+        for c in x.iter_mut().take(2) {
+            *c += 0.1 * 0.9 * crate::solver::scene::uniform(&mut state);
+        }
+        block.domain.wrap(x);
+    }
+    let nl = NeighbourList::build_for(&block.particles, &block.domain, &kernel, 1.0);
+    let links = links_of(&block.particles, &nl);
+    let p = &block.particles;
+    let mut worsts = [0.0f64; 2];
+    for (slot, scheme) in [ShapeScheme::Sph, ShapeScheme::Corrected]
+        .into_iter()
+        .enumerate()
+    {
+        let eos = crate::scheme::LinearEos {
+            c: 1.0,
+            rho0: 1.0,
+            sigma0: 0.2,
+        };
+        let model = crate::solver::model::Model {
+            scheme,
+            ..crate::solver::model::Model::fluid(
+                kernel.clone(),
+                1.0,
+                eos,
+                crate::scheme::DensityForm::Summation,
+            )
+        };
+        let a = dynamical_matrix(&model.interaction(), 2, &p.x, &p.m, &links)
+            .map_err(|e| OracleError::Call(e.to_string()))?;
+        let w = |r: usize| p.m[r / 2].sqrt();
+        let s = Mat::<f64>::from_fn(a.nrows(), a.ncols(), |r, c| w(r) * a[(r, c)] / w(c));
+        worsts[slot] = if slot == 0 {
+            let sym =
+                Mat::<f64>::from_fn(s.nrows(), s.ncols(), |r, c| 0.5 * (s[(r, c)] + s[(c, r)]));
+            let ours = sym
+                .self_adjoint_eigenvalues(Side::Lower)
+                .map_err(|_| OracleError::Call("faer did not converge".into()))?;
+            spectrum_distance(&real(&ours), &real(&oracle::eigvalsh(&sym)?))
+        } else {
+            spectrum_distance(&faer_general(&s), &oracle::eigvals(&s)?)
+        };
+    }
+    Ok((worsts[0], worsts[1]))
+}
