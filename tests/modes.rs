@@ -72,3 +72,53 @@ fn a_seeded_mode_grows_at_its_predicted_rate() {
         fit.rate
     );
 }
+
+/// A uniform free square body in tension (cubic spline, h = Δx, s = 0.1): its fastest modes
+/// sit on the boundary (over 90 % of their amplitude on the particles missing neighbours),
+/// and the fastest bulk mode (under 30 % on the boundary) approaches the periodic lattice's
+/// growth rate from below as the body grows, like the lowest commensurate wavenumber 1/N:
+/// 2.9 % short at 20², 1.6 % at 30² (bounds 4 % and 2 %).
+#[test]
+fn a_free_body_shows_boundary_modes_and_the_bulk_tension_instability() {
+    use sphstab::solver::scene::Scene;
+    use sphstab::stability::linearised::{LinearisedDispersion, SchemeChoice};
+    let kernel = Kernel::new(KernelName::CubicSpline, 2).unwrap();
+    let lattice = Lattice::new(LatticeName::Square);
+    let lin = LinearisedDispersion::continuum(&kernel, &lattice, 1.0, 0.1, SchemeChoice::default())
+        .unwrap();
+    let k = [std::f64::consts::PI, 0.0, 0.0];
+    let lattice_rate = lin.growth_rate(&lin.omega2(&k).unwrap());
+    let mut gaps = Vec::new();
+    for side in [20, 30] {
+        let text = format!(
+            "kernel = \"cubic-spline\"\n[lattice]\nname = \"square\"\ndx = 1.0\nh_over_dx = 1.0\n\n[[body]]\nshape = \"box\"\nlo = [0.0, 0.0]\nhi = [{side}.0, {side}.0]\n\n[material]\nsound_speed = 1.0\nstress = 0.1\n\n[time]\ndt = 0.02\nend = 1.0\n"
+        );
+        let scene = Scene::parse(&text, "free.toml").unwrap();
+        let sim = scene.start().unwrap().sim;
+        let p = &sim.particles;
+        let links = links_of(p, sim.neighbours());
+        let a = dynamical_matrix(&sim.model.interaction(), 2, &p.x, &p.m, &links).unwrap();
+        let m = modes(&a, 2, &p.m, &boundary_particles(&links), 2 * p.len()).unwrap();
+        assert!(
+            m.modes[0].boundary_fraction > 0.9,
+            "{side}: {:?}",
+            m.modes[0].boundary_fraction
+        );
+        let bulk = m
+            .modes
+            .iter()
+            .find(|x| x.boundary_fraction < 0.3)
+            .expect("a bulk mode");
+        let gap = (lattice_rate - bulk.growth_rate) / lattice_rate;
+        eprintln!(
+            "{side}²: bulk {} vs lattice {lattice_rate}: gap {gap:e}",
+            bulk.growth_rate
+        );
+        assert!(gap > 0.0, "{side}: {gap}");
+        gaps.push(gap);
+    }
+    assert!(
+        gaps[0] < 0.04 && gaps[1] < 0.02 && gaps[1] < gaps[0],
+        "{gaps:?}"
+    );
+}

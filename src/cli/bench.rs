@@ -24,6 +24,13 @@ use crate::stability::map::{MapSpec, growth_map, mode_evaluations};
 /// right-hand side per second (particles × steps / s, one evaluation per step) and the ratio to
 /// PySPH 1.0b2's quoted 4.5e5/s on the rings (one thread). JSON keys: particles, steps,
 /// evaluations_per_step, seconds, particle_evaluations_per_second.
+///
+/// `bench eigen [--sizes 500,1000,2000,4000]` times faer's eigenvalues of random general and
+/// symmetric matrices against scipy.linalg.eigvals / eigvalsh on the same matrices in the same
+/// process (needs the scipy feature; without it only faer is timed), both on --threads threads
+/// (default 1 here), and
+/// prints the ratio and how faer's time grows with n. JSON: rows of n, kind, faer_seconds,
+/// scipy_seconds, ratio.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// What to time.
@@ -37,7 +44,7 @@ pub struct Args {
     /// Steps (bench solver).
     #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
     pub steps: u64,
-    /// Threads (bench solver); default: every core.
+    /// Threads (bench solver: default every core; bench eigen: default 1, for both libraries).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=256))]
     pub threads: Option<u32>,
     /// Output format (bench solver).
@@ -49,11 +56,16 @@ pub struct Args {
     /// Also time the NumPy reference implementation and print the ratio.
     #[arg(long)]
     pub numpy: bool,
+    /// Matrix orders (bench eigen).
+    #[arg(long, value_delimiter = ',', default_value = "500,1000,2000,4000")]
+    pub sizes: Vec<usize>,
 }
 
 /// Benchmark targets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Target {
+    /// faer's eigenvalue solves against scipy's (feature scipy), general and self-adjoint.
+    Eigen,
     /// The chain and square growth-rate maps.
     Map,
     /// The particle solver's right-hand side (particle-evaluations per second).
@@ -213,6 +225,16 @@ pub fn run(a: &Args) -> Result<(), CliError> {
     match a.target {
         Target::Map => bench_map(a),
         Target::Solver => bench_solver(a),
+        Target::Eigen => {
+            if a.sizes.iter().any(|&n| !(2..=8000).contains(&n)) {
+                return Err(CliError::BadInput(format!(
+                    "--sizes {:?} out of range (expected orders 2..=8000)",
+                    a.sizes
+                )));
+            }
+            let threads = a.threads.map_or(1, |t| t as usize);
+            super::bench_eigen::bench_eigen(&a.sizes, a.repeat, threads, a.format)
+        }
     }
 }
 

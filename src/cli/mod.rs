@@ -4,6 +4,7 @@
 
 pub mod args;
 pub mod bench;
+pub mod bench_eigen;
 pub mod confirm;
 pub mod dispersion;
 pub mod kernel;
