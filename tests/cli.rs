@@ -760,3 +760,70 @@ fn modes_json_has_the_contract_keys_and_the_lattice_rate() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("dense limit"));
 }
+
+/// `modes` reads the solver's own snapshot (.vtu) and a particle CSV: a free 12² body's t = 0
+/// snapshot and its CSV give the same modes as the scene itself (the growth rates to 1e-12:
+/// the same pair forces about the same state; only the file's round trip of the stresses
+/// differs), and a snapshot without --kernel is refused naming the flag.
+#[test]
+fn modes_reads_snapshots_and_csv_like_the_scene() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("modes_inputs");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = dir.join("body.toml");
+    std::fs::write(
+        &scene,
+        "kernel = \"cubic-spline\"\n[lattice]\nname = \"square\"\ndx = 1.0\nh_over_dx = 1.2\n\n[[body]]\nshape = \"box\"\nlo = [0.0, 0.0]\nhi = [12.0, 12.0]\n\n[material]\nsound_speed = 1.0\nstress = 0.1\n\n[time]\ndt = 0.02\nend = 0.02\n\n[output]\nsnapshot_every = 1\n",
+    )
+    .unwrap();
+    let out = dir.join("run");
+    let o = sphstab(&[
+        "simulate",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let vtu = out.join("snapshot_00000000.vtu");
+    let c = sphstab::solver::snapshot::read_configuration(&vtu).unwrap();
+    assert_eq!((c.dim, c.x.len()), (2, 144));
+    let mut csv = String::from("x,y,mass,density,stress,h\n");
+    for i in 0..c.x.len() {
+        csv += &format!(
+            "{:e},{:e},{:e},{:e},{:e},1.2\n",
+            c.x[i][0], c.x[i][1], c.m[i], c.rho[i], c.sigma[i]
+        );
+    }
+    let csv_path = dir.join("body.csv");
+    std::fs::write(&csv_path, csv).unwrap();
+    let rates = |args: &[&str]| -> Vec<f64> {
+        let mut all = vec!["modes"];
+        all.extend(args);
+        all.extend(["--top", "6", "--format", "json"]);
+        json(&all)["modes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|m| m["growth_rate"].as_f64().unwrap())
+            .collect()
+    };
+    let from_scene = rates(&[scene.to_str().unwrap()]);
+    let from_vtu = rates(&[
+        vtu.to_str().unwrap(),
+        "--kernel",
+        "cubic-spline",
+        "--h",
+        "1.2",
+    ]);
+    let from_csv = rates(&[csv_path.to_str().unwrap(), "--kernel", "cubic-spline"]);
+    assert!(from_scene[0] > 0.5);
+    for (a, (b, c)) in from_scene.iter().zip(from_vtu.iter().zip(&from_csv)) {
+        assert!(
+            (a - b).abs() < 1e-12 * a && (a - c).abs() < 1e-12 * a,
+            "{a} {b} {c}"
+        );
+    }
+    let o = sphstab(&["modes", vtu.to_str().unwrap(), "--h", "1.2"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--kernel"));
+}

@@ -28,12 +28,17 @@ use crate::stability::dispersion::LatticeDispersion;
 /// mass-weighted matrix where the scheme conserves energy, general otherwise) and reports the
 /// --top modes with the smallest ω²: growth rate √(−ω²), participation ratio (1 = every
 /// particle moves alike, 1/N = one particle) and the share on boundary particles (those with
-/// fewer than 90 % of the most neighbours). INPUT is a scene file (its initial state); or
-/// --from-lattice L --kernel K --spacing Q --stress S --cells N builds a periodic block.
+/// fewer than 90 % of the most neighbours). INPUT is a scene file (its initial state), a
+/// solver snapshot (.vtu) or a CSV of particles (header x,y[,z],mass,density,stress[,h]), the
+/// last two with --kernel and --h (unless the CSV has h), free boundaries, and each particle's
+/// stress linearised about its own value (σ_i = σ_file − c²(ρ_i − ρ_i at the file's
+/// positions)); or --from-lattice L --kernel K --spacing Q --stress S --cells N builds a
+/// periodic block.
 /// Dense solves up to matrix order 12 000 (2D: 6000 particles).
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// A scene file (TOML): its initial particles, kernel, material and scheme.
+    /// A scene file (.toml: its initial particles, kernel, material and scheme), a snapshot
+    /// (.vtu) or a particle CSV (.csv).
     #[arg(
         required_unless_present = "from_lattice",
         conflicts_with = "from_lattice"
@@ -43,9 +48,15 @@ pub struct Args {
     /// --cells).
     #[arg(long, value_parser = lattice_name, requires_all = ["kernel", "spacing"])]
     pub from_lattice: Option<LatticeName>,
-    /// Kernel of the lattice block.
+    /// Kernel of the lattice block, snapshot or CSV.
     #[arg(long, value_parser = kernel_name)]
     pub kernel: Option<KernelName>,
+    /// Smoothing length of a snapshot or CSV (a CSV may give it in a column `h`).
+    #[arg(long, value_parser = positive)]
+    pub h: Option<f64>,
+    /// Sound speed c of a snapshot's or CSV's fluid.
+    #[arg(long, value_parser = positive, default_value_t = 1.0)]
+    pub sound_speed: f64,
     /// Spacing q = Δx/h of the lattice block.
     #[arg(long, value_parser = positive)]
     pub spacing: Option<f64>,
@@ -92,8 +103,91 @@ fn bad(e: impl std::fmt::Display) -> CliError {
     CliError::BadInput(e.to_string())
 }
 
-/// The configuration as a started simulation (densities, stresses, neighbours).
-fn configuration(a: &Args) -> Result<Simulation, CliError> {
+/// A configuration to linearise: positions, masses, links and the interaction.
+struct Config {
+    dim: usize,
+    x: Vec<crate::lattice::Vec3>,
+    m: Vec<f64>,
+    links: Vec<Vec<crate::scheme::forces::Link>>,
+    interaction: crate::scheme::forces::Interaction,
+}
+
+impl Config {
+    fn of(sim: &Simulation) -> Config {
+        let p = &sim.particles;
+        Config {
+            dim: p.dim,
+            links: links_of(p, sim.neighbours()),
+            x: p.x.clone(),
+            m: p.m.clone(),
+            interaction: sim.model.interaction(),
+        }
+    }
+}
+
+/// A snapshot or CSV: open boundaries, summation density, each particle's own stress.
+fn from_file(a: &Args, path: &std::path::Path) -> Result<Config, CliError> {
+    use crate::scheme::forces::{Cloud, Continuum, Interaction};
+    use crate::solver::neighbours::NeighbourList;
+    use crate::solver::particles::{Domain, Particles};
+    let c = crate::solver::snapshot::read_configuration(path).map_err(bad)?;
+    let name = a.kernel.ok_or_else(|| {
+        bad(format!(
+            "{}: --kernel is required with a snapshot or CSV",
+            path.display()
+        ))
+    })?;
+    let h = a.h.or(c.h).ok_or_else(|| {
+        bad(format!(
+            "{}: --h is required (the file gives no smoothing length)",
+            path.display()
+        ))
+    })?;
+    let kernel = Kernel::new(name, c.dim)?;
+    let mut p = Particles::empty(c.dim);
+    p.x = c.x.clone();
+    p.v = vec![[0.0; 3]; c.x.len()];
+    p.m = c.m.clone();
+    p.rho = c.rho.clone();
+    p.sigma = c.sigma.clone();
+    let domain = Domain {
+        dim: c.dim,
+        length: [0.0; 3],
+        periodic: [false; 3],
+    };
+    let nl = NeighbourList::build_for(&p, &domain, &kernel, h);
+    let links = links_of(&p, &nl);
+    let mut continuum = Continuum {
+        kernel,
+        h,
+        eos: LinearEos {
+            c: a.sound_speed,
+            rho0: 1.0,
+            sigma0: 0.0,
+        },
+        momentum: crate::scheme::MomentumName::Symmetric,
+        scheme: a.scheme.unwrap_or_default(),
+        artificial_stress: None,
+        reference: None,
+    };
+    let rho = continuum.densities(&Cloud {
+        dim: c.dim,
+        x: &c.x,
+        m: &c.m,
+        links: &links,
+    });
+    continuum.reference = Some(rho.into_iter().zip(c.sigma).collect());
+    Ok(Config {
+        dim: c.dim,
+        x: c.x,
+        m: c.m,
+        links,
+        interaction: Interaction::Continuum(Box::new(continuum)),
+    })
+}
+
+/// The configuration to linearise.
+fn configuration(a: &Args) -> Result<Config, CliError> {
     if let Some(lat) = a.from_lattice {
         let (name, q) = (
             a.kernel.expect("clap requires"),
@@ -121,12 +215,17 @@ fn configuration(a: &Args) -> Result<Simulation, CliError> {
             scheme: a.scheme.unwrap_or_default(),
             ..Model::fluid(kernel, 1.0, eos, DensityForm::Summation)
         };
-        return Simulation::new(block.particles, block.domain, model).map_err(bad);
+        return Ok(Config::of(
+            &Simulation::new(block.particles, block.domain, model).map_err(bad)?,
+        ));
     }
     let path = a
         .input
         .as_ref()
         .expect("clap requires INPUT or --from-lattice");
+    if path.extension().and_then(|e| e.to_str()) != Some("toml") {
+        return from_file(a, path);
+    }
     let scene = Scene::load(path).map_err(bad)?;
     let mut running = scene.start().map_err(bad)?;
     if let Some(s) = a.scheme {
@@ -139,33 +238,31 @@ fn configuration(a: &Args) -> Result<Simulation, CliError> {
             path.display()
         )));
     }
-    Ok(running.sim)
+    Ok(Config::of(&running.sim))
 }
 
 /// Runs `sphstab modes`.
 pub fn run(a: &Args) -> Result<(), CliError> {
     let t = Instant::now();
-    let sim = configuration(a)?;
-    let p = &sim.particles;
-    let order = p.dim * p.len();
+    let conf = configuration(a)?;
+    let order = conf.dim * conf.x.len();
     if order > MAX_ORDER {
         return Err(CliError::BadInput(format!(
             "the configuration has {} particles, a {order} × {order} matrix: above the dense \
              limit {MAX_ORDER} (use a smaller configuration; a sparse --top path is not \
              available yet)",
-            p.len()
+            conf.x.len()
         )));
     }
-    let links = links_of(p, sim.neighbours());
     eprintln!("assembling the {order} × {order} linearised matrix ...");
-    let matrix =
-        dynamical_matrix(&sim.model.interaction(), p.dim, &p.x, &p.m, &links).map_err(bad)?;
+    let matrix = dynamical_matrix(&conf.interaction, conf.dim, &conf.x, &conf.m, &conf.links)
+        .map_err(bad)?;
     eprintln!(
         "eigen-solve ({:.1} s so far) ...",
         t.elapsed().as_secs_f64()
     );
-    let boundary = boundary_particles(&links);
-    let m = modes(&matrix, p.dim, &p.m, &boundary, a.top as usize)
+    let boundary = boundary_particles(&conf.links);
+    let m = modes(&matrix, conf.dim, &conf.m, &boundary, a.top as usize)
         .map_err(|e| CliError::Failed(e.to_string()))?;
     let report = Report {
         n_particles: m.n_particles,
@@ -188,8 +285,8 @@ pub fn run(a: &Args) -> Result<(), CliError> {
     if let Some(dir) = &a.out {
         ensure_dir(dir)?;
         let fig = ModesFigure {
-            positions: &p.x,
-            dim: p.dim,
+            positions: &conf.x,
+            dim: conf.dim,
             panels: m
                 .modes
                 .iter()

@@ -108,6 +108,10 @@ pub struct Continuum {
     pub scheme: ShapeScheme,
     /// Monaghan's artificial stress (`sph` and `corrected` only).
     pub artificial_stress: Option<ArtificialStress>,
+    /// Per-particle reference states `(ρ_ref, σ_ref)` replacing the equation of state's
+    /// uniform `(ρ0, σ0)` (same c): a configuration read from a snapshot, each particle with
+    /// its own stress, linearised as `σ_i = σ_ref,i − c²(ρ_i − ρ_ref,i)`.
+    pub reference: Option<std::sync::Arc<[(f64, f64)]>>,
 }
 
 /// What the particles interact by.
@@ -266,7 +270,21 @@ impl Continuum {
                 self.scheme
             )));
         }
-        let sigma: Vec<T> = rho.iter().map(|&r| self.eos.stress(r)).collect();
+        let sigma: Vec<T> = match &self.reference {
+            None => rho.iter().map(|&r| self.eos.stress(r)).collect(),
+            Some(refs) => rho
+                .iter()
+                .zip(refs.iter())
+                .map(|(&r, &(rho0, sigma0))| {
+                    LinearEos {
+                        rho0,
+                        sigma0,
+                        ..self.eos
+                    }
+                    .stress(r)
+                })
+                .collect(),
+        };
         match self.scheme {
             ShapeScheme::Sph | ShapeScheme::Corrected => targets
                 .iter()

@@ -37,6 +37,7 @@ pub fn three_particles(
         momentum: MomentumName::Symmetric,
         scheme,
         artificial_stress: None,
+        reference: None,
     }));
     let Interaction::Continuum(c) = &inter else {
         unreachable!("built above")

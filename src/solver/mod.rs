@@ -9,6 +9,7 @@
 //! - [`lattice_block`]: periodic blocks of the six lattices with a seeded mode;
 //! - [`growth`]: measuring a mode's exponential growth rate;
 //! - [`output`]: diagnostics CSV, VTK snapshots and their ParaView series;
+//! - [`snapshot`]: configurations read back from snapshots and particle CSVs;
 //! - [`scene`]: scene files (TOML), validated, and the simulation they start;
 //! - [`run`]: running a scene to its end with diagnostics, snapshots and a summary.
 
@@ -22,3 +23,4 @@ pub mod rhs;
 pub mod run;
 pub mod scene;
 pub mod simulation;
+pub mod snapshot;

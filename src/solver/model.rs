@@ -78,6 +78,7 @@ impl Model {
                 momentum: self.momentum,
                 scheme: self.scheme,
                 artificial_stress: self.artificial_stress,
+                reference: None,
             })),
         }
     }

@@ -150,6 +150,7 @@ impl LinearisedDispersion {
                     n,
                     spacing,
                 }),
+            reference: None,
         };
         let reach = continuum.scheme.reach() * kernel.support();
         let patch = Patch::new(lattice, spacing, reach, kernel.support());

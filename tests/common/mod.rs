@@ -61,6 +61,7 @@ pub fn continuum(
         momentum: MomentumName::Symmetric,
         scheme,
         artificial_stress,
+        reference: None,
     }))
 }
 
