@@ -40,7 +40,8 @@ use crate::stability::pairing::pairing_chart;
 /// data/fits.csv (the seed's Figure 3), balloon.md/.png (the gas balloon, SPH against MLS),
 /// three_particles.md/.png, map_schemes.png and data/map_schemes.csv (growth-rate maps of
 /// the four schemes, linearised), lj_chain.json/.png (the Lennard-Jones chain's onset, analysis
-/// against the solver). Every file is written atomically.
+/// against the solver); modes_free_body.md/.png (the modes of free bodies in tension: boundary
+/// modes and the bulk rate). Every file is written atomically.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Output directory for figures and reports.
@@ -55,7 +56,7 @@ type Study = fn(&Path) -> Result<Vec<PathBuf>, CliError>;
 pub fn run(a: &Args) -> Result<(), CliError> {
     ensure_dir(&a.out)?;
     ensure_dir(&a.out.join("data"))?;
-    let studies: [(&str, Study); 15] = [
+    let studies: [(&str, Study); 16] = [
         ("kernels", kernel_study),
         ("chain map", chain_map),
         ("square map", square_map),
@@ -71,6 +72,7 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         ("three particles", reproduce_seed::three_particles_study),
         ("scheme maps", reproduce_seed::scheme_maps_study),
         ("Lennard-Jones chain", reproduce_seed::lj_chain_study),
+        ("free-body modes", reproduce_seed::free_body_modes_study),
     ];
     for (name, study) in studies {
         let t = Instant::now();
