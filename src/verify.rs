@@ -18,7 +18,7 @@ use crate::oracle::{self, OracleError};
 use crate::poly::to_f64;
 use crate::scheme::shape::ShapeScheme;
 use crate::stability::configuration::dynamical_matrix;
-use crate::stability::dispersion::LatticeDispersion;
+use crate::stability::dispersion::{LatticeDispersion, Sym3};
 use crate::stability::eigen::eigenvalues_faer;
 use crate::stability::leapfrog::{amplification_matrix, stable_dt};
 use crate::stability::linearised::{LinearisedDispersion, SchemeChoice};
@@ -71,9 +71,14 @@ fn faer_general(m: &Mat<f64>) -> Vec<Complex64> {
     m.eigenvalues().unwrap_or_default()
 }
 
+/// The leading `dim × dim` block of a [`Sym3`] as a faer matrix.
+fn mat_of(d: &Sym3, dim: usize) -> Mat<f64> {
+    Mat::from_fn(dim, dim, |i, j| d[i][j])
+}
+
 /// The lattice dynamical matrices the maps solve: three kernels, three lattices, two stresses,
-/// three wavevectors each.
-fn dynamical(self_adjoint: &mut Vec<Mat<f64>>) {
+/// three wavevectors each, with their dimension.
+fn dynamical(self_adjoint: &mut Vec<(Sym3, usize)>) {
     let cases: [(LatticeName, f64, [Vec3; 3]); 3] = [
         (
             LatticeName::Square,
@@ -103,7 +108,7 @@ fn dynamical(self_adjoint: &mut Vec<Mat<f64>>) {
             for kv in &ks {
                 for s in [-0.3, 0.4] {
                     let d = disp.modal(kv).at_stress(s);
-                    self_adjoint.push(Mat::from_fn(lattice.dim(), lattice.dim(), |i, j| d[i][j]));
+                    self_adjoint.push((d, lattice.dim()));
                 }
             }
         }
@@ -117,20 +122,12 @@ pub fn verify() -> Result<Vec<Check>, OracleError> {
     let mut sym = Vec::new();
     dynamical(&mut sym);
     let mut worst = 0.0f64;
-    for m in &sym {
-        let d: crate::stability::dispersion::Sym3 = std::array::from_fn(|i| {
-            std::array::from_fn(|j| {
-                if i < m.nrows() && j < m.nrows() {
-                    m[(i, j)]
-                } else {
-                    0.0
-                }
-            })
-        });
-        let ours = eigenvalues_faer(&d, m.nrows()).map_err(|e| OracleError::Call(e.to_string()))?;
+    for (d, dim) in &sym {
+        let m = mat_of(d, *dim);
+        let ours = eigenvalues_faer(d, *dim).map_err(|e| OracleError::Call(e.to_string()))?;
         worst = worst.max(spectrum_distance(
             &real(&ours),
-            &real(&oracle::eigvalsh(m)?),
+            &real(&oracle::eigvalsh(&m)?),
         ));
     }
     out.push(check("lattice D(k), self-adjoint", sym.len(), worst, 1e-10));
@@ -169,16 +166,15 @@ pub fn verify() -> Result<Vec<Check>, OracleError> {
     //    defective: the eigenvalue pair closes on −1) and past it.
     let mut worst = 0.0f64;
     let mut n = 0;
-    for m in sym.iter().filter(|m| m.nrows() == 2) {
-        let d: crate::stability::dispersion::Sym3 = std::array::from_fn(|i| {
-            std::array::from_fn(|j| if i < 2 && j < 2 { m[(i, j)] } else { 0.0 })
-        });
-        let w2max = oracle::eigvalsh(m)?.into_iter().fold(0.0, f64::max);
+    for (d, _) in sym.iter().filter(|(_, dim)| *dim == 2) {
+        let w2max = oracle::eigvalsh(&mat_of(d, 2))?
+            .into_iter()
+            .fold(0.0, f64::max);
         let Some(limit) = stable_dt(w2max) else {
             continue;
         };
         for frac in [0.1, 0.5, 0.9, 0.999, 1.05] {
-            let a = amplification_matrix(&d, 2, frac * limit);
+            let a = amplification_matrix(d, 2, frac * limit);
             worst = worst.max(spectrum_distance(&faer_general(&a), &oracle::eigvals(&a)?));
             n += 1;
         }

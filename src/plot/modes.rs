@@ -5,7 +5,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{Figure, PlotError, draw_err, font, titled_area};
+use super::{Chart, Figure, PlotError, draw_err, font, titled_area};
 use crate::lattice::Vec3;
 
 /// One mode to draw.
@@ -31,6 +31,35 @@ impl ModesFigure<'_> {
         let n = self.panels.len().max(1);
         (n.div_ceil(3), n.min(3))
     }
+}
+
+/// One panel's chart: caption, ranges, axis descriptions, with or without the grid.
+fn panel_chart<'a, DB: DrawingBackend + 'a>(
+    area: &'a DrawingArea<DB, Shift>,
+    caption: &str,
+    (x, y): (std::ops::Range<f64>, std::ops::Range<f64>),
+    (x_desc, y_desc): (&str, &str),
+    grid: bool,
+    s: f64,
+) -> Result<Chart<'a, DB>, PlotError> {
+    let e = draw_err("modes");
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, font(13.0, s))
+        .margin((8.0 * s) as i32)
+        .x_label_area_size((30.0 * s) as i32)
+        .y_label_area_size((40.0 * s) as i32)
+        .build_cartesian_2d(x, y)
+        .map_err(&e)?;
+    let mut mesh = chart.configure_mesh();
+    if !grid {
+        mesh.disable_mesh();
+    }
+    mesh.x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style(font(11.0, s))
+        .draw()
+        .map_err(&e)?;
+    Ok(chart)
 }
 
 fn span(v: impl Iterator<Item = f64>) -> (f64, f64) {
@@ -69,20 +98,14 @@ impl Figure for ModesFigure<'_> {
                 .fold(1e-300, f64::max);
             if self.dim == 1 {
                 let (y0, y1) = span(panel.shape.iter().map(|u| u[0] / umax));
-                let mut chart = ChartBuilder::on(area)
-                    .caption(&panel.caption, font(13.0, s))
-                    .margin((8.0 * s) as i32)
-                    .x_label_area_size((30.0 * s) as i32)
-                    .y_label_area_size((40.0 * s) as i32)
-                    .build_cartesian_2d(x0..x1, y0..y1)
-                    .map_err(&e)?;
-                chart
-                    .configure_mesh()
-                    .x_desc("x / h")
-                    .y_desc("u / max|u|")
-                    .label_style(font(11.0, s))
-                    .draw()
-                    .map_err(&e)?;
+                let mut chart = panel_chart(
+                    area,
+                    &panel.caption,
+                    (x0..x1, y0..y1),
+                    ("x / h", "u / max|u|"),
+                    true,
+                    s,
+                )?;
                 let pts: Vec<(f64, f64)> = self
                     .positions
                     .iter()
@@ -98,21 +121,14 @@ impl Figure for ModesFigure<'_> {
                 continue;
             }
             let (y0, y1) = span(self.positions.iter().map(|p| p[1]));
-            let mut chart = ChartBuilder::on(area)
-                .caption(&panel.caption, font(13.0, s))
-                .margin((8.0 * s) as i32)
-                .x_label_area_size((30.0 * s) as i32)
-                .y_label_area_size((40.0 * s) as i32)
-                .build_cartesian_2d(x0..x1, y0..y1)
-                .map_err(&e)?;
-            chart
-                .configure_mesh()
-                .disable_mesh()
-                .x_desc("x / h")
-                .y_desc("y / h")
-                .label_style(font(11.0, s))
-                .draw()
-                .map_err(&e)?;
+            let mut chart = panel_chart(
+                area,
+                &panel.caption,
+                (x0..x1, y0..y1),
+                ("x / h", "y / h"),
+                false,
+                s,
+            )?;
             chart
                 .draw_series(
                     self.positions.iter().map(|p| {
