@@ -124,20 +124,13 @@ pub enum Interaction {
 }
 
 impl Interaction {
-    /// The interaction range: the kernel support `R = κh`, or the potential's cut-off.
-    pub fn range(&self) -> f64 {
+    /// How far the acceleration of a particle depends on the positions of others, in
+    /// interaction ranges (neighbour links): [`ShapeScheme::reach`] for a continuum, one for a
+    /// potential.
+    pub fn reach(&self) -> usize {
         match self {
-            Interaction::Continuum(c) => c.kernel.support() * c.h,
-            Interaction::Potential(p) => p.cutoff,
-        }
-    }
-
-    /// How far the acceleration of a particle depends on the positions of others (in length
-    /// units): [`ShapeScheme::reach`] ranges for a continuum, one range for a potential.
-    pub fn reach(&self) -> f64 {
-        match self {
-            Interaction::Continuum(c) => c.scheme.reach() * self.range(),
-            Interaction::Potential(_) => self.range(),
+            Interaction::Continuum(c) => c.scheme.reach(),
+            Interaction::Potential(_) => 1,
         }
     }
 

@@ -60,13 +60,13 @@ impl ShapeScheme {
         }
     }
 
-    /// How far (in interaction ranges R) the acceleration of a particle reaches: through the
-    /// neighbours' densities, 2R; the symmetrised MLS needs `Â_JI`, built at J from J's
-    /// neighbours' volumes, 3R.
-    pub fn reach(self) -> f64 {
+    /// How far, in interaction ranges R (or neighbour links), the acceleration of a particle
+    /// reaches: through the neighbours' densities, 2; the symmetrised MLS needs `Â_JI`, built
+    /// at J from J's neighbours' volumes, 3.
+    pub fn reach(self) -> usize {
         match self {
-            ShapeScheme::SymmetrisedMls => 3.0,
-            _ => 2.0,
+            ShapeScheme::SymmetrisedMls => 3,
+            _ => 2,
         }
     }
 

@@ -84,8 +84,7 @@ impl Model {
     }
 
     /// Refuses the combinations the generic pair forces do not implement: a solid, artificial
-    /// viscosity, artificial stress with MLS, or a potential whose cut-off the neighbour radius
-    /// does not cover.
+    /// viscosity, or a potential whose cut-off the neighbour radius does not cover.
     pub fn check_scheme(&self) -> Result<(), ShapeError> {
         if !self.generic_forces() {
             return Ok(());
@@ -115,14 +114,7 @@ impl Model {
                 )));
             }
         }
-        if self.artificial_stress.is_some()
-            && matches!(self.scheme, ShapeScheme::Mls | ShapeScheme::SymmetrisedMls)
-        {
-            return Err(ShapeError::Unsupported(format!(
-                "artificial stress applies to schemes sph and corrected, not {}",
-                self.scheme
-            )));
-        }
+        // Artificial stress with MLS is refused by the pair forces themselves.
         Ok(())
     }
 

@@ -23,7 +23,6 @@ use rayon::prelude::*;
 use super::dispersion::StabilityError;
 use crate::lattice::Vec3;
 use crate::scheme::forces::{Cloud, Interaction, Link};
-use crate::scheme::shape::ShapeScheme;
 
 /// Largest matrix order the dense path accepts (10 000 × 10 000 f64 is 800 MB; faer needs a few
 /// copies): 2D configurations of 6000 particles.
@@ -98,11 +97,7 @@ pub fn dynamical_matrix(
     links: &[Vec<Link>],
 ) -> Result<Mat<f64>, StabilityError> {
     let n = x.len();
-    let depth = match inter {
-        Interaction::Continuum(c) if c.scheme == ShapeScheme::SymmetrisedMls => 3,
-        Interaction::Continuum(_) => 2,
-        Interaction::Potential(_) => 1,
-    };
+    let depth = inter.reach();
     let base_cloud = Cloud { dim, x, m, links };
     let base_rho: Vec<f64> = match inter {
         Interaction::Continuum(c) => c.densities(&base_cloud),

@@ -78,7 +78,6 @@ pub struct Block {
 #[derive(Clone, Debug)]
 pub struct LinearisedDispersion {
     dim: usize,
-    spacing: f64,
     mass: f64,
     rho0: f64,
     blocks: Vec<Block>,
@@ -152,7 +151,7 @@ impl LinearisedDispersion {
                 }),
             reference: None,
         };
-        let reach = continuum.scheme.reach() * kernel.support();
+        let reach = continuum.scheme.reach() as f64 * kernel.support();
         let patch = Patch::new(lattice, spacing, reach, kernel.support());
         let x: Vec<[f64; 3]> = patch.sites.iter().map(|r| r.map(|c| c * spacing)).collect();
         let m = vec![mass; x.len()];
@@ -177,7 +176,6 @@ impl LinearisedDispersion {
         )?;
         Ok(LinearisedDispersion {
             dim,
-            spacing,
             mass,
             rho0,
             neighbours: patch.links[0].len(),
@@ -204,7 +202,6 @@ impl LinearisedDispersion {
         )?;
         Ok(LinearisedDispersion {
             dim,
-            spacing,
             mass: 1.0,
             rho0: 1.0 / spacing.powi(dim as i32),
             neighbours: patch.links[0].len(),
@@ -215,11 +212,6 @@ impl LinearisedDispersion {
     /// Dimension.
     pub fn dim(&self) -> usize {
         self.dim
-    }
-
-    /// Spacing.
-    pub fn spacing(&self) -> f64 {
-        self.spacing
     }
 
     /// Particle mass.
