@@ -25,6 +25,7 @@
 
 pub mod cli;
 pub mod confirm;
+pub mod cost;
 pub mod fastpoly;
 pub mod io;
 pub mod kernel;

@@ -1,5 +1,5 @@
-//! A generic figure of line panels: several labelled series per panel, optionally on a
-//! logarithmic y axis (drawn as log10 with `1e·` tick labels) and with point markers. The
+//! A generic figure of line panels: several labelled series per panel, optionally on
+//! logarithmic axes (drawn as log10 with `1e·` tick labels) and with point markers. The
 //! seed's reproductions (momentum drift, fits, balloon, three particles) are all of this kind.
 
 use plotters::coord::Shift;
@@ -48,6 +48,8 @@ pub struct Panel {
     pub x_desc: String,
     /// y description.
     pub y_desc: String,
+    /// Logarithmic x axis (x > 0; others are dropped).
+    pub log_x: bool,
     /// Logarithmic y axis.
     pub log_y: bool,
     /// The series.
@@ -93,8 +95,13 @@ fn general(v: &f64) -> String {
     }
 }
 
+/// A log10 tick as `1eN` (or the value itself between decades).
 fn power(v: &f64) -> String {
-    format!("1e{}", v.round())
+    if (v - v.round()).abs() < 1e-9 {
+        format!("1e{}", v.round())
+    } else {
+        format!("{:.0e}", 10f64.powf(*v))
+    }
 }
 
 impl Figure for LinesFigure {
@@ -116,20 +123,25 @@ impl Figure for LinesFigure {
         let root = titled_area(root, &self.title, 16.0, s, self.name())?;
         let areas = root.split_evenly(self.grid());
         for (panel, area) in self.panels.iter().zip(&areas) {
-            let y_of = |y: f64| if panel.log_y { y.log10() } else { y };
+            let log = |on: bool, v: f64| if on { v.log10() } else { v };
             let pts: Vec<Vec<(f64, f64)>> = panel
                 .series
                 .iter()
                 .map(|sr| {
                     sr.points
                         .iter()
-                        .filter(|p| p.0.is_finite() && (!panel.log_y || p.1 > 0.0))
-                        .map(|&(x, y)| (x, y_of(y)))
-                        .filter(|p| p.1.is_finite())
+                        .filter(|p| (!panel.log_x || p.0 > 0.0) && (!panel.log_y || p.1 > 0.0))
+                        .map(|&(x, y)| (log(panel.log_x, x), log(panel.log_y, y)))
+                        .filter(|p| p.0.is_finite() && p.1.is_finite())
                         .collect()
                 })
                 .collect();
             let (x0, x1) = range(pts.iter().flatten().map(|p| p.0));
+            let (x0, x1) = if panel.log_x {
+                (x0.floor(), x1.ceil())
+            } else {
+                (x0, x1)
+            };
             let (y0, y1) = range(pts.iter().flatten().map(|p| p.1));
             let (y0, y1) = if panel.log_y {
                 (y0.floor(), y1.ceil())
@@ -141,7 +153,7 @@ impl Figure for LinesFigure {
                 y: y0..y1,
                 x_desc: &panel.x_desc,
                 y_desc: &panel.y_desc,
-                x_fmt: &general,
+                x_fmt: if panel.log_x { &power } else { &general },
                 y_fmt: if panel.log_y { &power } else { &general },
                 text: 12.0,
             };

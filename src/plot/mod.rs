@@ -11,6 +11,7 @@ pub mod modes;
 pub mod onset;
 pub mod pairing;
 pub mod rings;
+pub mod work_precision;
 
 use std::path::{Path, PathBuf};
 use std::sync::Once;
