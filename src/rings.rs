@@ -54,23 +54,26 @@ pub enum RingsError {
     Solver(#[from] StepError),
 }
 
-/// Runs the scene in `dir/file` (coarsened if `coarse`) to its end, keeping `frames + 1`
-/// evenly spaced snapshots and the minimum pair distance every 50 steps.
+/// Runs the scene in `dir/file`, its resolution halved `halvings` times
+/// ([`Scene::coarsened`]), to its end (or to `until`, if earlier), keeping `frames + 1` evenly
+/// spaced snapshots and the minimum pair distance every 50 steps.
 pub fn run_rings(
     dir: &Path,
     file: &str,
     label: &'static str,
-    coarse: bool,
+    halvings: u32,
+    until: Option<f64>,
     frames: usize,
 ) -> Result<RingsRun, RingsError> {
     let mut scene = Scene::load(&dir.join(file))?;
-    if coarse {
+    for _ in 0..halvings {
         scene = scene.coarsened();
     }
     let Step::Fixed(dt) = scene.step else {
         unreachable!("the rings scenes have a fixed step")
     };
-    let steps = (scene.end / dt).round() as u64;
+    let end = until.map_or(scene.end, |t| t.min(scene.end));
+    let steps = (end / dt).round() as u64;
     let every = (steps / frames.max(1) as u64).max(1);
     let mut run = scene.start()?;
     let positions = |sim: &crate::solver::simulation::Simulation| {

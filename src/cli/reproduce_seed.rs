@@ -3,10 +3,12 @@
 //! linearised analysis, and writes a Markdown and/or JSON/CSV report and a figure.
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use super::report::Check;
+use super::reproduce::Outcome;
 use super::{CliError, to_json};
 use crate::io::write_atomic;
 use crate::kernel::KernelName;
@@ -123,8 +125,12 @@ pub fn studies() -> Result<Studies, CliError> {
 const LOG_FLOOR: f64 = 1e-17;
 
 /// Momentum drift and Newton's-third-law defect against jitter, four schemes, 2D periodic.
-pub fn momentum_study(out: &Path) -> Result<Vec<PathBuf>, CliError> {
-    let st = studies()?.momentum;
+pub fn momentum_study(out: &Path, quick: bool) -> Result<Outcome, CliError> {
+    let mut st = studies()?.momentum;
+    if quick {
+        st.jitters.retain(|&j| j == 0.0 || j == 0.2);
+        st.steps = st.steps.min(20);
+    }
     let mut rows = Vec::new();
     for scheme in ShapeScheme::ALL {
         for &jitter in &st.jitters {
@@ -166,6 +172,7 @@ pub fn momentum_study(out: &Path) -> Result<Vec<PathBuf>, CliError> {
                 legend: SeriesLabelPosition::UpperLeft,
                 x_desc: "jitter / Δx".into(),
                 y_desc: "|ΔP| / Σ m|v|".into(),
+                log_x: false,
                 log_y: true,
                 series: series(&|r| r.relative_momentum_drift),
             },
@@ -174,6 +181,7 @@ pub fn momentum_study(out: &Path) -> Result<Vec<PathBuf>, CliError> {
                 legend: SeriesLabelPosition::UpperLeft,
                 x_desc: "jitter / Δx".into(),
                 y_desc: "max|F_IJ + F_JI| / max|F_IJ|".into(),
+                log_x: false,
                 log_y: true,
                 series: series(&|r| r.relative_newton_defect),
             },
@@ -202,11 +210,44 @@ pub fn momentum_study(out: &Path) -> Result<Vec<PathBuf>, CliError> {
     let mdp = out.join("momentum.md");
     write_atomic(&mdp, md.as_bytes())?;
     written.extend([json, mdp]);
-    Ok(written)
+    let worst = |sch: ShapeScheme, f: &dyn Fn(&crate::seed::momentum::MomentumReport) -> f64| {
+        rows.iter()
+            .filter(|r| r.scheme == sch)
+            .map(f)
+            .fold(0.0, f64::max)
+    };
+    let least_jittered = |sch: ShapeScheme| {
+        rows.iter()
+            .filter(|r| r.scheme == sch && r.jitter > 0.0)
+            .map(|r| r.relative_momentum_drift)
+            .fold(f64::INFINITY, f64::min)
+    };
+    let mut checks = Vec::new();
+    for sch in [ShapeScheme::Sph, ShapeScheme::SymmetrisedMls] {
+        // Round-off: ~1e-16 per step of the total, over ≤ 100 steps.
+        checks.push(Check::at_most(
+            format!("seed: {sch} conserves linear momentum (max relative drift, {} steps)", st.steps),
+            worst(sch, &|r| r.relative_momentum_drift),
+            1e-13,
+        ));
+        checks.push(Check::at_most(
+            format!("seed: {sch} pair forces obey Newton's third law (max |F_IJ + F_JI| / max |F_IJ|)"),
+            worst(sch, &|r| r.relative_newton_defect),
+            1e-14,
+        ));
+    }
+    for sch in [ShapeScheme::Corrected, ShapeScheme::Mls] {
+        checks.push(Check::at_least(
+            format!("seed: {sch} does not conserve momentum on jittered particles (smallest drift at jitter > 0)"),
+            least_jittered(sch),
+            1e-5,
+        ));
+    }
+    Ok(Outcome { written, checks })
 }
 
 /// The seed's Figure 3: SPH and MLS fits of a constant field with a void and boundaries.
-pub fn fits_study(out: &Path) -> Result<Vec<PathBuf>, CliError> {
+pub fn fits_study(out: &Path, _quick: bool) -> Result<Outcome, CliError> {
     let st = studies()?.fits;
     let f = fits(st.seed, st.grid_points).map_err(failed)?;
     let fig = LinesFigure {
@@ -220,6 +261,7 @@ pub fn fits_study(out: &Path) -> Result<Vec<PathBuf>, CliError> {
             legend: SeriesLabelPosition::LowerRight,
             x_desc: "x / h".into(),
             y_desc: "fitted σ".into(),
+            log_x: false,
             log_y: false,
             series: vec![
                 Series {
@@ -248,12 +290,25 @@ pub fn fits_study(out: &Path) -> Result<Vec<PathBuf>, CliError> {
     let path = out.join("data").join("fits.csv");
     write_atomic(&path, csv.as_bytes())?;
     written.push(path);
-    Ok(written)
+    let checks = vec![
+        Check::at_most(
+            "seed (Figure 3): the MLS fit of σ ≡ 1 is exact (max |fit − 1|)",
+            f.mls.iter().map(|p| (p.1 - 1.0).abs()).fold(0.0, f64::max),
+            1e-12,
+        ),
+        Check::at_most(
+            "seed (Figure 3): the SPH fit of σ ≡ 1 falls off at the ends and the void (min fit)",
+            f.sph.iter().map(|p| p.1).fold(f64::INFINITY, f64::min),
+            0.9,
+        ),
+    ];
+    Ok(Outcome { written, checks })
 }
 
 /// The gas balloon released into vacuum, SPH against MLS.
-pub fn balloon_study(out: &Path) -> Result<Vec<PathBuf>, CliError> {
+pub fn balloon_study(out: &Path, quick: bool) -> Result<Outcome, CliError> {
     let t_end = studies()?.balloon.t_end;
+    let t_end = if quick { t_end.min(5.0) } else { t_end };
     let runs = [ShapeScheme::Sph, ShapeScheme::Mls]
         .map(|sch| balloon(sch, t_end).map_err(failed))
         .into_iter()
@@ -267,6 +322,7 @@ pub fn balloon_study(out: &Path) -> Result<Vec<PathBuf>, CliError> {
                 legend: SeriesLabelPosition::UpperLeft,
                 x_desc: "t [h/c]".into(),
                 y_desc: "r_rms(t) / r_rms(0)".into(),
+                log_x: false,
                 log_y: false,
                 series: runs
                     .iter()
@@ -282,6 +338,7 @@ pub fn balloon_study(out: &Path) -> Result<Vec<PathBuf>, CliError> {
                 legend: SeriesLabelPosition::UpperLeft,
                 x_desc: "x / h".into(),
                 y_desc: "y / h".into(),
+                log_x: false,
                 log_y: false,
                 series: runs
                     .iter()
@@ -317,33 +374,67 @@ pub fn balloon_study(out: &Path) -> Result<Vec<PathBuf>, CliError> {
     let path = out.join("balloon.md");
     write_atomic(&path, md.as_bytes())?;
     written.push(path);
-    Ok(written)
+    let (sph, mls) = (&runs[0], &runs[1]);
+    let growth = |r: &crate::seed::balloon::Balloon| r.radius.last().map_or(1.0, |p| p.1);
+    let checks = vec![
+        Check::at_most(
+            "seed: MLS reproduces the uniform stress, no particle of the balloon accelerates at t = 0 (max |a|)",
+            mls.surface_acceleration.max(mls.interior_acceleration),
+            1e-12,
+        ),
+        Check::holds(
+            "seed: under SPH every surface particle accelerates outward at t = 0",
+            "min outward a > 0",
+            format!("{:.3e}", sph.min_outward_acceleration),
+            sph.min_outward_acceleration > 0.0,
+        ),
+        Check::at_least(
+            format!("seed: the SPH balloon expands (r_rms({t_end}) / r_rms(0))"),
+            growth(sph),
+            1.2,
+        ),
+        Check::at_most(
+            format!("seed: the MLS balloon stays put (|r_rms({t_end}) / r_rms(0) − 1|)"),
+            (growth(mls) - 1.0).abs(),
+            1e-9,
+        ),
+    ];
+    Ok(Outcome { written, checks })
 }
 
 /// The three-particle line in tension and compression.
-pub fn three_particles_study(out: &Path) -> Result<Vec<PathBuf>, CliError> {
+pub fn three_particles_study(out: &Path, _quick: bool) -> Result<Outcome, CliError> {
     let st = studies()?.three_particles;
     let s0 = st.stress.abs();
+    // (scheme, stress, label, whether the seed says the middle particle joins a neighbour)
     let cases = [
-        (ShapeScheme::Sph, s0, "sph, tension"),
-        (ShapeScheme::Sph, -s0, "sph, compression"),
-        (ShapeScheme::Mls, s0, "mls, tension"),
-        (ShapeScheme::SymmetrisedMls, s0, "symmetrised-mls, tension"),
+        (ShapeScheme::Sph, s0, "sph, tension", true),
+        (ShapeScheme::Sph, -s0, "sph, compression", false),
+        (ShapeScheme::Mls, s0, "mls, tension", false),
+        (ShapeScheme::SymmetrisedMls, s0, "symmetrised-mls, tension", true),
     ];
+    let mut checks = Vec::new();
     let mut series = Vec::new();
     let mut md = String::from(
         "# Three particles in a line\n\nGenerated by `sphstab reproduce`: particles at −h, 0, h \
          (cubic spline), outer two fixed, constant stress σ0, the middle one displaced by \
          0.01h at rest.\n\n| case | final x / h | time [h/c] | joined a neighbour |\n|---|---|---|---|\n",
     );
-    for (scheme, sigma, label) in cases {
+    for (scheme, sigma, label, joins) in cases {
         let path = three_particles(scheme, sigma, st.t_end).map_err(failed)?;
         let (t, x) = *path.last().expect("the start is recorded");
+        let joined = 1.0 - x.abs() < 0.1;
         let _ = writeln!(
             md,
             "| {label} | {x:.4} | {t:.2} | {} |",
-            if 1.0 - x.abs() < 0.1 { "yes" } else { "no" }
+            if joined { "yes" } else { "no" }
         );
+        checks.push(Check::holds(
+            format!("seed: three particles, {label}: the middle one {}", if joins { "joins a neighbour" } else { "stays near the middle" }),
+            if joins { "|x| > 0.9 h" } else { "|x| ≤ 0.9 h" },
+            format!("x = {x:.4} h at t = {t:.2}"),
+            joined == joins,
+        ));
         series.push(Series {
             label: label.into(),
             points: path,
@@ -358,6 +449,7 @@ pub fn three_particles_study(out: &Path) -> Result<Vec<PathBuf>, CliError> {
             legend: SeriesLabelPosition::UpperLeft,
             x_desc: "t [h/c]".into(),
             y_desc: "x / h".into(),
+            log_x: false,
             log_y: false,
             series,
         }],
@@ -366,12 +458,17 @@ pub fn three_particles_study(out: &Path) -> Result<Vec<PathBuf>, CliError> {
     let p = out.join("three_particles.md");
     write_atomic(&p, md.as_bytes())?;
     written.push(p);
-    Ok(written)
+    Ok(Outcome { written, checks })
 }
 
 /// Growth-rate maps of the four schemes on the chain (cubic spline), from the linearisation.
-pub fn scheme_maps_study(out: &Path) -> Result<Vec<PathBuf>, CliError> {
-    let st = studies()?.map_schemes;
+pub fn scheme_maps_study(out: &Path, quick: bool) -> Result<Outcome, CliError> {
+    let mut st = studies()?.map_schemes;
+    if quick {
+        st.spacing.2 = st.spacing.2.div_ceil(4);
+        st.stress.2 = st.stress.2.div_ceil(4) | 1;
+        st.k_samples = st.k_samples.min(16);
+    }
     let sweep = |(from, to, n): (f64, f64, usize)| super::args::Sweep { from, to, n }.values();
     let (spacings, stresses) = (sweep(st.spacing), sweep(st.stress));
     let cells = scheme_growth_map(
@@ -415,7 +512,33 @@ pub fn scheme_maps_study(out: &Path) -> Result<Vec<PathBuf>, CliError> {
     let path = out.join("data").join("map_schemes.csv");
     write_atomic(&path, csv.as_bytes())?;
     written.push(path);
-    Ok(written)
+    let of = |sch: ShapeScheme| {
+        let i = ShapeScheme::ALL.iter().position(|&x| x == sch).expect("listed");
+        &cells[i * per..(i + 1) * per]
+    };
+    let tension_unstable = |sch: ShapeScheme| {
+        let t: Vec<_> = of(sch).iter().filter(|c| c.stress > 0.0).collect();
+        (t.iter().filter(|c| c.growth_rate > 1e-6).count(), t.len())
+    };
+    // MLS's ω² are zero to round-off (~1e-13 of the Jacobian's terms), so γ = √|ω²| ≤ 1e-6.
+    let mut checks = vec![Check::at_most(
+        "seed: MLS has no tensile instability (max γ over the whole map, chain)",
+        of(ShapeScheme::Mls)
+            .iter()
+            .map(|c| c.growth_rate)
+            .fold(0.0, f64::max),
+        1e-6,
+    )];
+    for sch in [ShapeScheme::Sph, ShapeScheme::SymmetrisedMls] {
+        let (bad, all) = tension_unstable(sch);
+        checks.push(Check::holds(
+            format!("seed: {sch} has the tensile instability (chain, cells in tension with γ > 1e-6)"),
+            "some unstable",
+            format!("{bad} of {all}"),
+            bad > 0,
+        ));
+    }
+    Ok(Outcome { written, checks })
 }
 
 #[derive(Serialize)]
@@ -434,10 +557,13 @@ struct ChainRow {
 }
 
 /// The Lennard-Jones chain: the analysis' onset and the solver's growth and clumping.
-pub fn lj_chain_study(out: &Path) -> Result<Vec<PathBuf>, CliError> {
+pub fn lj_chain_study(out: &Path, quick: bool) -> Result<Outcome, CliError> {
     let pot = Potential::new(PotentialName::LennardJones);
     let critical = critical_spacing(pot).map_err(failed)?;
-    let spacings = studies()?.lj_chain.spacings;
+    let mut spacings = studies()?.lj_chain.spacings;
+    if quick {
+        spacings.retain(|&a| a == 1.1 || a == 1.15);
+    }
     let runs = spacings
         .iter()
         .map(|&a| lj_chain(pot, a).map_err(failed))
@@ -466,6 +592,7 @@ pub fn lj_chain_study(out: &Path) -> Result<Vec<PathBuf>, CliError> {
                 legend: SeriesLabelPosition::UpperLeft,
                 x_desc: "spacing / equilibrium spacing".into(),
                 y_desc: "γ".into(),
+                log_x: false,
                 log_y: false,
                 series: vec![
                     Series {
@@ -488,6 +615,7 @@ pub fn lj_chain_study(out: &Path) -> Result<Vec<PathBuf>, CliError> {
                 legend: SeriesLabelPosition::UpperRight,
                 x_desc: "spacing / equilibrium spacing".into(),
                 y_desc: "min r / a".into(),
+                log_x: false,
                 log_y: false,
                 series: vec![Series {
                     label: "solver".into(),
@@ -514,12 +642,34 @@ pub fn lj_chain_study(out: &Path) -> Result<Vec<PathBuf>, CliError> {
     let path = out.join("lj_chain.json");
     write_atomic(&path, (to_json(&report) + "\n").as_bytes())?;
     written.push(path);
-    Ok(written)
+    let mut checks = vec![Check::relative(
+        "Lennard-Jones chain: critical spacing = the inflection (13/7)^(1/6), found by the linearisation",
+        (13.0f64 / 7.0).powf(1.0 / 6.0),
+        critical.unwrap_or(f64::NAN),
+        1e-12,
+    )];
+    for r in &runs {
+        checks.push(if r.predicted_growth_rate > 0.0 {
+            Check::relative(
+                format!("Lennard-Jones chain at a = {}: measured growth = predicted", r.spacing),
+                r.predicted_growth_rate,
+                r.measured_growth_rate,
+                1e-3,
+            )
+        } else {
+            Check::at_most(
+                format!("Lennard-Jones chain at a = {}: stable, stays uniform (1 − min r/a)", r.spacing),
+                1.0 - r.closest_pair,
+                1e-6,
+            )
+        });
+    }
+    Ok(Outcome { written, checks })
 }
 
 /// Modes of free square bodies in tension: the fastest (boundary) modes, the fastest bulk
 /// mode against the periodic lattice's rate, and the mode shapes of the largest body.
-pub fn free_body_modes_study(out: &Path) -> Result<Vec<PathBuf>, CliError> {
+pub fn free_body_modes_study(out: &Path, quick: bool) -> Result<Outcome, CliError> {
     use crate::kernel::Kernel;
     use crate::lattice::Lattice;
     use crate::plot::modes::{ModePanel, ModesFigure};
@@ -527,8 +677,13 @@ pub fn free_body_modes_study(out: &Path) -> Result<Vec<PathBuf>, CliError> {
     use crate::solver::simulation::links_of;
     use crate::stability::configuration::{boundary_particles, dynamical_matrix, modes};
     use crate::stability::linearised::{LinearisedDispersion, SchemeChoice};
-    let st = studies()?.free_body_modes;
+    let mut st = studies()?.free_body_modes;
+    if quick {
+        st.sides.retain(|&n| n <= 20);
+    }
     let kernel = Kernel::new(KernelName::CubicSpline, 2).expect("2D");
+    let mut checks = Vec::new();
+    let mut ratios = Vec::new();
     let lin = LinearisedDispersion::continuum(
         &kernel,
         &Lattice::new(LatticeName::Square),
@@ -565,6 +720,12 @@ pub fn free_body_modes_study(out: &Path) -> Result<Vec<PathBuf>, CliError> {
             dynamical_matrix(&sim.model.interaction(), 2, &p.x, &p.m, &links).map_err(failed)?;
         let m = modes(&a, 2, &p.m, &boundary_particles(&links), 2 * p.len()).map_err(failed)?;
         let bulk = m.modes.iter().find(|x| x.boundary_fraction < 0.3);
+        checks.push(Check::at_least(
+            format!("free {side} × {side} body in tension: the fastest mode sits on the boundary (its share)"),
+            m.modes[0].boundary_fraction,
+            0.9,
+        ));
+        ratios.push(bulk.map_or(f64::NAN, |b| b.growth_rate / lattice_rate));
         let _ = writeln!(
             md,
             "| {side} | {} | {:.6} | {:.3} | {} | {} |",
@@ -612,5 +773,16 @@ pub fn free_body_modes_study(out: &Path) -> Result<Vec<PathBuf>, CliError> {
     let path = out.join("modes_free_body.md");
     write_atomic(&path, md.as_bytes())?;
     written.push(path);
-    Ok(written)
+    let last = ratios.last().copied().unwrap_or(f64::NAN);
+    checks.push(Check::holds(
+        "free bodies: the bulk mode's rate approaches the lattice's as the body grows",
+        "rising, ≥ 0.95 at the largest side",
+        ratios
+            .iter()
+            .map(|r| format!("{r:.4}"))
+            .collect::<Vec<_>>()
+            .join(" → "),
+        ratios.windows(2).all(|w| w[1] > w[0]) && last >= 0.95,
+    ));
+    Ok(Outcome { written, checks })
 }
