@@ -1,14 +1,24 @@
 //! Criterion benches of the analysis' hot paths: the reference maps (chain and square),
-//! one D(k) assembly, and the small closed-form eigen-solve against faer's.
+//! one D(k) assembly in closed form (`modal`) and by the automatic linearisation (the Jacobian
+//! blocks once per spacing and stress, `linearise`, then D(k) per k, `linearised`), the small
+//! closed-form eigen-solve against faer's, and the dense eigen-solves of `sphstab modes`
+//! ([`sphstab::stability::configuration::modes`], self-adjoint and general) at orders 500 and
+//! 1000.
 
-use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{Criterion, SamplingMode, criterion_group, criterion_main};
+use faer::Mat;
 
 use sphstab::cli::bench::reference_maps;
 use sphstab::kernel::{Kernel, KernelName};
 use sphstab::lattice::{Lattice, LatticeName};
+use sphstab::solver::scene::uniform;
+use sphstab::stability::configuration::modes;
 use sphstab::stability::dispersion::LatticeDispersion;
 use sphstab::stability::eigen::{eigenvalues_faer, eigenvalues_small};
+use sphstab::stability::linearised::{LinearisedDispersion, SchemeChoice};
 use sphstab::stability::map::growth_map;
 
 fn maps(c: &mut Criterion) {
@@ -31,6 +41,15 @@ fn dispersion(c: &mut Criterion) {
         c.bench_function(&format!("modal/{lattice}/q={q}"), |b| {
             b.iter(|| d.modal(black_box(&kv)))
         });
+        // SPH (symmetric momentum, summation density) at s = 0.1: the same D(k) as `modal`
+        // at that stress, here from the dual-number Jacobian of the pair forces.
+        let linearise =
+            || LinearisedDispersion::continuum(&k, &l, q, 0.1, SchemeChoice::default()).unwrap();
+        c.bench_function(&format!("linearise/{lattice}/q={q}"), |b| b.iter(linearise));
+        let lin = linearise();
+        c.bench_function(&format!("linearised/{lattice}/q={q}"), |b| {
+            b.iter(|| lin.matrix(black_box(&kv)))
+        });
     }
 }
 
@@ -44,5 +63,47 @@ fn eigen(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, maps, dispersion, eigen);
+/// A deterministic matrix with entries in [−1, 1), symmetrised for the self-adjoint path.
+fn random_matrix(n: usize, symmetric: bool) -> Mat<f64> {
+    let mut state = 0x5eed + n as u64;
+    let m = Mat::<f64>::from_fn(n, n, |_, _| uniform(&mut state));
+    if symmetric {
+        Mat::from_fn(n, n, |r, c| 0.5 * (m[(r, c)] + m[(c, r)]))
+    } else {
+        m
+    }
+}
+
+fn dense_modes(c: &mut Criterion) {
+    let mut g = c.benchmark_group("modes-eigen");
+    g.sample_size(10)
+        .sampling_mode(SamplingMode::Flat)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(8));
+    // Unit masses in 2D: `modes` weights by the masses, measures the asymmetry, takes the
+    // self-adjoint solver for the symmetric matrix and the general one otherwise, and extracts
+    // the 5 most unstable modes' shapes.
+    for (kind, symmetric) in [("self-adjoint", true), ("general", false)] {
+        for n in [500, 1000] {
+            let a = random_matrix(n, symmetric);
+            let (m, boundary) = (vec![1.0; n / 2], vec![false; n / 2]);
+            assert_eq!(
+                modes(&a, 2, &m, &boundary, 5).unwrap().self_adjoint,
+                symmetric
+            );
+            g.bench_function(format!("{kind}/{n}"), |b| {
+                b.iter(|| modes(black_box(&a), 2, &m, &boundary, 5).unwrap())
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default()
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(3));
+    targets = maps, dispersion, eigen, dense_modes
+}
 criterion_main!(benches);

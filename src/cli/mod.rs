@@ -6,13 +6,16 @@ pub mod args;
 pub mod bench;
 pub mod bench_eigen;
 pub mod confirm;
+pub mod cost;
 pub mod dispersion;
 pub mod kernel;
 pub mod kernels;
 pub mod map;
+pub mod merge;
 pub mod modes;
 pub mod momentum;
 pub mod onset;
+pub mod report;
 pub mod reproduce;
 pub mod reproduce_seed;
 pub mod simulate;
@@ -46,6 +49,8 @@ pub enum Command {
     Onset(onset::Args),
     /// Growth-rate map over kernel × spacing × stress (CSV and heatmap).
     Map(map::Args),
+    /// Merge the shard files of `map --shard I/N` into the map's CSV (and heatmap).
+    Merge(merge::Args),
     /// The fastest-growing modes of a finite particle configuration (scene or lattice block).
     Modes(modes::Args),
     /// Momentum drift and Newton's-third-law defect of a shape-function scheme.
@@ -54,6 +59,8 @@ pub enum Command {
     Simulate(simulate::Args),
     /// Confirm a predicted growth rate or onset stress in the particle solver.
     Confirm(confirm::Args),
+    /// Work-precision studies: error against wall time for each method and knob.
+    Cost(cost::Args),
     /// Regenerate every figure and report of the toolkit (the main job).
     Reproduce(reproduce::Args),
     /// Recompute eigenvalues and polynomial roots with scipy (feature `scipy`).
@@ -103,10 +110,12 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Dispersion(a) => dispersion::run(&a),
         Command::Onset(a) => onset::run(&a),
         Command::Map(a) => map::run(&a),
+        Command::Merge(a) => merge::run(&a),
         Command::Modes(a) => modes::run(&a),
         Command::Momentum(a) => momentum::run(&a),
         Command::Simulate(a) => simulate::run(&a),
         Command::Confirm(a) => confirm::run(&a),
+        Command::Cost(a) => cost::run(&a),
         Command::Reproduce(a) => reproduce::run(&a),
         Command::Verify(a) => verify::run(&a),
         Command::Bench(a) => bench::run(&a),

@@ -1,0 +1,259 @@
+//! Sharded maps through the binary: `sphstab map --shard I/N` and `sphstab merge` give the
+//! unsharded CSV byte for byte, and every bad shard or bad set of parts is refused in one line
+//! (exit code 2) without writing anything.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn sphstab(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sphstab"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A fresh directory under the target's temporary directory.
+fn dir(name: &str) -> PathBuf {
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("shard")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// 2 kernels × 7 spacings × 5 stresses = 70 rows, not divisible by 3.
+fn spec(lattice: &str, k_samples: &str) -> Vec<String> {
+    [
+        "--kernel",
+        "cubic-spline,wendland-c2",
+        "--lattice",
+        lattice,
+        "--spacing",
+        "0.5:1.5:7",
+        "--stress",
+        "-0.2:0.2:5",
+        "--k-samples",
+        k_samples,
+    ]
+    .map(String::from)
+    .to_vec()
+}
+
+fn map(spec: &[String], extra: &[&str]) -> Output {
+    let mut args = vec!["map"];
+    args.extend(spec.iter().map(String::as_str));
+    args.extend(extra);
+    sphstab(&args)
+}
+
+/// Writes shards 1..=n of `spec` into `dir` and returns their paths.
+fn shards(dir: &Path, tag: &str, spec: &[String], n: usize) -> Vec<PathBuf> {
+    (1..=n)
+        .map(|i| {
+            let p = dir.join(format!("{tag}_{i}.csv"));
+            let o = map(spec, &["--shard", &format!("{i}/{n}"), "--out", s(&p)]);
+            assert!(o.status.success(), "shard {i}/{n}: {}", stderr(&o));
+            p
+        })
+        .collect()
+}
+
+fn merge(parts: &[&Path], out: &Path) -> Output {
+    let mut args = vec!["merge"];
+    args.extend(parts.iter().map(|p| s(p)));
+    args.extend(["--out", s(out)]);
+    sphstab(&args)
+}
+
+#[test]
+fn three_shards_merge_to_the_unsharded_csv_byte_for_byte_on_every_kind_of_lattice() {
+    // The chain (lower envelope over the stresses), the square lattice (the vectorised 2 × 2
+    // path) and fcc (3 × 3 eigen-solves); shard boundaries fall inside (kernel, spacing) rows.
+    for lattice in ["chain", "square", "fcc"] {
+        let d = dir(&format!("three_{lattice}"));
+        let spec = spec(lattice, "3");
+        let full = d.join("full.csv");
+        let o = map(&spec, &["--out", s(&full)]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let parts = shards(&d, "part", &spec, 3);
+        let mut rows = Vec::new();
+        for (i, p) in parts.iter().enumerate() {
+            let text = std::fs::read_to_string(p).unwrap();
+            let first = text.lines().next().unwrap();
+            let prefix = format!("# sphstab map shard {}/3 rows ", i + 1);
+            assert!(first.starts_with(&prefix), "{first}");
+            assert!(first.contains(" of 70, spec "), "{first}");
+            rows.push(text.lines().count() - 2);
+        }
+        assert_eq!(rows, [23, 23, 24], "contiguous, balanced slices");
+        // Given in any order.
+        let merged = d.join("merged.csv");
+        let o = merge(&[&parts[2], &parts[0], &parts[1]], &merged);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert_eq!(
+            std::fs::read(&merged).unwrap(),
+            std::fs::read(&full).unwrap(),
+            "{lattice}: merged shards against the unsharded map"
+        );
+    }
+}
+
+#[test]
+fn one_shard_is_the_whole_map() {
+    let d = dir("one");
+    let spec = spec("square", "3");
+    let full = d.join("full.csv");
+    let o = map(&spec, &["--out", s(&full)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let parts = shards(&d, "part", &spec, 1);
+    let text = std::fs::read_to_string(&parts[0]).unwrap();
+    assert!(
+        text.starts_with("# sphstab map shard 1/1 rows 1..70 of 70, spec "),
+        "{text}"
+    );
+    let full_text = std::fs::read_to_string(&full).unwrap();
+    assert_eq!(text.split_once('\n').unwrap().1, full_text);
+    let merged = d.join("merged.csv");
+    let o = merge(&[&parts[0]], &merged);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&merged).unwrap(), full_text);
+}
+
+#[test]
+fn merge_draws_the_same_figure_as_the_unsharded_map() {
+    let d = dir("plot");
+    let spec = spec("chain", "8");
+    let (full, png) = (d.join("full.csv"), d.join("full.png"));
+    let o = map(&spec, &["--out", s(&full), "--plot", s(&png)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let parts = shards(&d, "part", &spec, 2);
+    let (merged, mpng) = (d.join("merged.csv"), d.join("merged.png"));
+    let o = sphstab(&[
+        "merge",
+        s(&parts[0]),
+        s(&parts[1]),
+        "--out",
+        s(&merged),
+        "--plot",
+        s(&mpng),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read(&merged).unwrap(),
+        std::fs::read(&full).unwrap()
+    );
+    assert_eq!(
+        std::fs::read(d.join("merged.svg")).unwrap(),
+        std::fs::read(d.join("full.svg")).unwrap()
+    );
+    assert!(std::fs::read(&mpng).unwrap().starts_with(b"\x89PNG"));
+}
+
+/// Asserts a refused merge: exit code 2, one line on stderr naming `names`, no output.
+fn refused(parts: &[&Path], out: &Path, names: &str, problem: &str) {
+    let o = merge(parts, out);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{parts:?}: {err}");
+    assert_eq!(err.lines().count(), 1, "one line: {err}");
+    assert!(err.contains(names), "'{err}' should name {names}");
+    assert!(err.contains(problem), "'{err}' should say {problem}");
+    assert!(!out.exists(), "{parts:?}: nothing may be written");
+    let leftovers: Vec<_> = std::fs::read_dir(out.parent().unwrap())
+        .unwrap()
+        .filter_map(Result::ok)
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+}
+
+#[test]
+fn merge_refuses_missing_duplicate_foreign_and_non_shard_parts_without_writing() {
+    let d = dir("refused");
+    let spec_a = spec("chain", "4");
+    let spec_b = spec("chain", "5");
+    let a = shards(&d, "a", &spec_a, 3);
+    let b = shards(&d, "b", &spec_b, 3);
+    let out = d.join("merged.csv");
+
+    refused(&[&a[0], &a[2]], &out, "a_1.csv", "shard 2/3");
+    refused(
+        &[&a[0], &a[1], &a[2], &a[1]],
+        &out,
+        "a_2.csv",
+        "duplicate shard 2/3",
+    );
+    refused(&[&a[0], &b[1], &a[2]], &out, "b_2.csv", "different maps");
+
+    let plain = d.join("plain.csv");
+    let o = map(&spec_a, &["--out", s(&plain)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    refused(&[&a[0], &plain], &out, "plain.csv", "not a shard");
+
+    let binary = d.join("binary.csv");
+    std::fs::write(&binary, b"\xff\xfe# sphstab map shard\n").unwrap();
+    refused(&[&binary], &out, "binary.csv", "not UTF-8");
+
+    let absent = d.join("absent.csv");
+    refused(&[&a[0], &absent], &out, "absent.csv", "cannot read");
+
+    // A part cut short after its header: the row count no longer matches its first line.
+    let text = std::fs::read_to_string(&a[1]).unwrap();
+    let short = d.join("short.csv");
+    std::fs::write(
+        &short,
+        text.lines().take(3).collect::<Vec<_>>().join("\n") + "\n",
+    )
+    .unwrap();
+    refused(&[&a[0], &short, &a[2]], &out, "short.csv", "rows");
+
+    // An edited spec no longer matches the fingerprint.
+    let edited = d.join("edited.csv");
+    std::fs::write(&edited, text.replacen("0.5:1.5:7", "0.5:1.6:7", 1)).unwrap();
+    refused(&[&a[0], &edited, &a[2]], &out, "edited.csv", "fingerprint");
+}
+
+#[test]
+fn bad_shards_are_refused_in_one_line_naming_the_flag() {
+    let d = dir("bad");
+    let out = d.join("x.csv");
+    let spec = spec("chain", "4");
+    for (shard, fragment) in [
+        ("0/3", "1 <= I <= N"),
+        ("4/3", "1 <= I <= N"),
+        ("x", "1 <= I <= N"),
+        ("1/0", "1 <= I <= N"),
+        ("3", "1 <= I <= N"),
+        // 70 rows: at most 70 shards.
+        ("1/71", "1..=70"),
+    ] {
+        let o = map(&spec, &["--shard", shard, "--out", s(&out)]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "--shard {shard}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains("--shard") && err.contains(shard), "{err}");
+        assert!(err.contains(fragment), "'{err}' should list {fragment}");
+        assert!(!out.exists());
+    }
+    let png = d.join("x.png");
+    let o = map(
+        &spec,
+        &["--shard", "1/3", "--out", s(&out), "--plot", s(&png)],
+    );
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("--plot") && err.contains("sphstab merge"),
+        "{err}"
+    );
+    assert!(!out.exists() && !png.exists());
+}
