@@ -54,24 +54,37 @@ pub enum RingsError {
     Solver(#[from] StepError),
 }
 
-/// Runs the scene in `dir/file`, its resolution halved `halvings` times
-/// ([`Scene::coarsened`]), to its end (or to `until`, if earlier), keeping `frames + 1` evenly
-/// spaced snapshots and the minimum pair distance every 50 steps.
+/// How a rings scene is run: its resolution halved `halvings` times ([`Scene::coarsened`],
+/// which doubles Δt with Δx), its step then multiplied by `dt_scale`, up to its end or `until`,
+/// whichever is earlier.
+#[derive(Clone, Copy, Debug)]
+pub struct RingsPlan {
+    /// Halvings of the resolution.
+    pub halvings: u32,
+    /// Factor on the (coarsened) time step.
+    pub dt_scale: f64,
+    /// Stop time, if earlier than the scene's end.
+    pub until: Option<f64>,
+}
+
+/// Runs the scene in `dir/file` as `plan` says, keeping `frames + 1` evenly spaced snapshots and
+/// the minimum pair distance every 50 steps.
 pub fn run_rings(
     dir: &Path,
     file: &str,
     label: &'static str,
-    halvings: u32,
-    until: Option<f64>,
+    plan: RingsPlan,
     frames: usize,
 ) -> Result<RingsRun, RingsError> {
     let mut scene = Scene::load(&dir.join(file))?;
-    for _ in 0..halvings {
+    for _ in 0..plan.halvings {
         scene = scene.coarsened();
     }
     let Step::Fixed(dt) = scene.step else {
         unreachable!("the rings scenes have a fixed step")
     };
+    let dt = dt * plan.dt_scale;
+    let until = plan.until;
     let end = until.map_or(scene.end, |t| t.min(scene.end));
     let steps = (end / dt).round() as u64;
     let every = (steps / frames.max(1) as u64).max(1);

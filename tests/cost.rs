@@ -1,9 +1,9 @@
 //! The work-precision studies (`sphstab cost`): every curve's error falls as its knob buys
 //! accuracy, and the orders theory gives are observed.
 
+use sphstab::cost::WorkPrecision;
 use sphstab::cost::analysis::{growth_study, onset_study};
 use sphstab::cost::solver::{dt_study, energy_study, resolution_study};
-use sphstab::cost::WorkPrecision;
 
 fn assert_monotone(s: &WorkPrecision) {
     for c in &s.curves {
@@ -15,7 +15,11 @@ fn assert_monotone(s: &WorkPrecision) {
             s.knob,
             c.points
         );
-        assert!(c.points.iter().all(|p| p.seconds > 0.0 && p.error.is_finite()));
+        assert!(
+            c.points
+                .iter()
+                .all(|p| p.seconds > 0.0 && p.error.is_finite())
+        );
     }
 }
 
@@ -29,7 +33,11 @@ fn onset_error_falls_as_n_squared_for_every_method() {
         let o = o.unwrap();
         assert!((o - 2.0).abs() < 0.05, "order {o}");
     }
-    let last: Vec<f64> = s.curves.iter().map(|c| c.points.last().unwrap().error).collect();
+    let last: Vec<f64> = s
+        .curves
+        .iter()
+        .map(|c| c.points.last().unwrap().error)
+        .collect();
     for e in &last {
         // Closed form and linearisation agree to ~1e-14 in D(k); the errors here are ~1e-2.
         assert!((e - last[0]).abs() <= 1e-9 * last[0], "{last:?}");

@@ -495,11 +495,9 @@ fn bad_inputs_are_errors_not_panics() {
     ));
 }
 
-/// The full study (about 7 s): its curves fall with the neighbour number; prints its CSVs, its
-/// table and the run times of the full and quick studies.
-/// Run with `cargo test --release --test cost_kernels -- --ignored --nocapture`.
+/// The full study (about 7 s): its curves fall with the neighbour number. With `--nocapture`
+/// it prints its CSVs, its table and the run times of the full and quick studies.
 #[test]
-#[ignore = "the full study takes seconds; run on demand to print the table"]
 fn full_study_falls_with_neighbour_number() {
     let t = std::time::Instant::now();
     let studies = kernel_study(false);

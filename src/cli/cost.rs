@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use super::CliError;
-use super::report::Check;
+use super::report::{Check, Outcome};
 use crate::cost::{WorkPrecision, analysis, kernels, solver};
 use crate::io::{ensure_dir, write_atomic};
 use crate::plot::save;
@@ -40,11 +40,16 @@ pub struct Args {
 
 /// Runs `sphstab cost`.
 pub fn run(a: &Args) -> Result<(), CliError> {
-    let (written, checks) = study(&a.out, a.quick)?;
-    for p in &written {
+    let outcome = study(&a.out, a.quick)?;
+    for p in &outcome.written {
         eprintln!("wrote {}", p.display());
     }
-    print!("{}", super::report::table(&checks));
+    let rows: Vec<(String, Check)> = outcome
+        .checks
+        .into_iter()
+        .map(|c| ("cost".to_string(), c))
+        .collect();
+    print!("{}", super::report::table(&rows));
     Ok(())
 }
 
@@ -64,7 +69,7 @@ pub fn studies(quick: bool) -> Result<Vec<WorkPrecision>, CliError> {
 
 /// Runs the studies and writes their CSVs, figures and DIR/cost.md; returns the paths and the
 /// verification rows (each curve falls with its knob; the observed orders).
-pub fn study(out: &Path, quick: bool) -> Result<(Vec<PathBuf>, Vec<(String, Check)>), CliError> {
+pub fn study(out: &Path, quick: bool) -> Result<Outcome, CliError> {
     ensure_dir(out)?;
     ensure_dir(&out.join("data"))?;
     let all = studies(quick)?;
@@ -92,7 +97,10 @@ pub fn study(out: &Path, quick: bool) -> Result<(Vec<PathBuf>, Vec<(String, Chec
     let p = out.join("cost.md");
     write_atomic(&p, md.as_bytes())?;
     written.push(p);
-    Ok((written, checks(&all)))
+    Ok(Outcome {
+        written,
+        checks: checks(&all),
+    })
 }
 
 /// One study's table: every point of every curve.
@@ -114,31 +122,29 @@ fn section(s: &WorkPrecision) -> String {
 
 /// The verification rows: every curve's error falls as its knob buys accuracy (above the
 /// study's floor), and where theory gives an order, each curve shows it to ±0.2.
-pub fn checks(all: &[WorkPrecision]) -> Vec<(String, Check)> {
+pub fn checks(all: &[WorkPrecision]) -> Vec<Check> {
     let mut rows = Vec::new();
     for s in all {
         for c in &s.curves {
-            let errors: Vec<String> = c.points.iter().map(|p| format!("{:.1e}", p.error)).collect();
-            rows.push((
-                "cost".to_string(),
-                Check::holds(
-                    format!("{}: {} error falls with {}", s.name, c.method, s.knob),
-                    format!("non-increasing above {:.0e}", s.floor),
-                    errors.join(" → "),
-                    c.falls_with_knob(s.floor, s.slack),
-                ),
+            let errors: Vec<String> = c
+                .points
+                .iter()
+                .map(|p| format!("{:.1e}", p.error))
+                .collect();
+            rows.push(Check::holds(
+                format!("{}: {} error falls with {}", s.name, c.method, s.knob),
+                format!("non-increasing above {:.0e}", s.floor),
+                errors.join(" → "),
+                c.falls_with_knob(s.floor, s.slack),
             ));
         }
         if let Some(p) = s.order {
             for (c, o) in s.curves.iter().zip(s.observed_order()) {
-                rows.push((
-                    "cost".to_string(),
-                    Check::absolute(
-                        format!("{}: {} converges at order {p}", s.name, c.method),
-                        p,
-                        o.unwrap_or(f64::NAN),
-                        0.2,
-                    ),
+                rows.push(Check::absolute(
+                    format!("{}: {} converges at order {p}", s.name, c.method),
+                    p,
+                    o.unwrap_or(f64::NAN),
+                    0.2,
                 ));
             }
         }

@@ -7,6 +7,15 @@ use std::path::{Component, Path, PathBuf};
 
 use serde::Serialize;
 
+/// What a study produced: the files it wrote and its rows of the verification table.
+#[derive(Default)]
+pub struct Outcome {
+    /// Paths written.
+    pub written: Vec<PathBuf>,
+    /// Verification rows.
+    pub checks: Vec<Check>,
+}
+
 /// One row of the verification table.
 #[derive(Clone, Debug, Serialize)]
 pub struct Check {
@@ -141,9 +150,16 @@ pub fn document(
     }
     md += "\n## Figures\n";
     for (name, _, written) in timings {
-        for p in written.iter().filter(|p| p.extension().is_some_and(|e| e == "png")) {
+        for p in written
+            .iter()
+            .filter(|p| p.extension().is_some_and(|e| e == "png"))
+        {
             let link = relative_to(p, here);
-            md += &format!("\n### {name}: {}\n\n![{name}]({})\n", stem(p), link.display());
+            md += &format!(
+                "\n### {name}: {}\n\n![{name}]({})\n",
+                stem(p),
+                link.display()
+            );
         }
     }
     md
@@ -167,7 +183,9 @@ fn machine() -> String {
     let cpu = field(&read("/proc/cpuinfo"), "model name").unwrap_or_else(|| "unknown CPU".into());
     let mem = field(&read("/proc/meminfo"), "MemTotal")
         .and_then(|v| v.split_whitespace().next()?.parse::<f64>().ok())
-        .map_or("unknown memory".into(), |kib| format!("{:.0} GiB", kib / 1048576.0));
+        .map_or("unknown memory".into(), |kib| {
+            format!("{:.0} GiB", kib / 1048576.0)
+        });
     format!(
         "{cores} cores ({cpu}), {mem}, {}/{}",
         std::env::consts::OS,

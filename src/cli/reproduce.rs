@@ -3,10 +3,11 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use rayon::prelude::*;
 use serde::Serialize;
 
 use super::kernels::{summaries, table};
-use super::report::Check;
+use super::report::{Check, Outcome};
 use super::{CliError, reproduce_seed, to_json};
 use crate::confirm::{BlockAnalysis, ConfirmResult, ConfirmSpec, confirm, sweep_stress};
 use crate::io::{ensure_dir, write_atomic};
@@ -17,14 +18,14 @@ use crate::plot::confirm::{ConfirmFigure, SweepPanel};
 use crate::plot::onset::OnsetFigure;
 use crate::plot::rings::RingsFigure;
 use crate::plot::{kernels::KernelFigure, map::MapFigure, pairing::PairingFigure, save};
-use crate::rings::{FRACTURE_DISTANCE, run_rings};
+use crate::rings::{FRACTURE_DISTANCE, RingsPlan, run_rings};
 use crate::scheme::shape::ShapeScheme;
 use crate::scheme::{DensityForm, MomentumName};
 use crate::stability::dispersion::LatticeDispersion;
 use crate::stability::eigen::{Branch, growth_rate};
 use crate::stability::leapfrog::amplification_moduli;
 use crate::stability::map::{MapCell, MapSpec};
-use crate::stability::onset::{critical_stress, onset_intervals};
+use crate::stability::onset::{OnsetIntervals, critical_stress, onset_intervals};
 use crate::stability::pairing::pairing_chart;
 
 /// Regenerate every figure and report of the toolkit (the main job).
@@ -55,15 +56,6 @@ pub struct Args {
     /// same checks in under a minute.
     #[arg(long)]
     pub quick: bool,
-}
-
-/// What a study produced: the files it wrote and its rows of the verification table.
-#[derive(Default)]
-pub struct Outcome {
-    /// Paths written.
-    pub written: Vec<PathBuf>,
-    /// Verification rows.
-    pub checks: Vec<Check>,
 }
 
 /// A study: writes its figures and reports into the output directory (smaller sizes when
@@ -149,11 +141,7 @@ pub fn run(a: &Args) -> Result<(), CliError> {
 
 /// The work-precision studies (`sphstab cost`).
 fn cost_study(out: &Path, quick: bool) -> Result<Outcome, CliError> {
-    let (written, checks) = super::cost::study(out, quick)?;
-    Ok(Outcome {
-        written,
-        checks: checks.into_iter().map(|(_, c)| c).collect(),
-    })
+    super::cost::study(out, quick)
 }
 
 fn kernel_study(out: &Path, _quick: bool) -> Result<Outcome, CliError> {
@@ -231,11 +219,7 @@ fn points(full: usize, quick: bool) -> usize {
 
 /// A map study: the map, its CSV under data/, its figure, and the map's checks; returns the
 /// cells too.
-fn map_study(
-    out: &Path,
-    name: &str,
-    spec: &MapSpec,
-) -> Result<(Outcome, Vec<MapCell>), CliError> {
+fn map_study(out: &Path, name: &str, spec: &MapSpec) -> Result<(Outcome, Vec<MapCell>), CliError> {
     let cells = super::map::compute(spec)?;
     let csv = out.join("data").join(format!("{name}.csv"));
     write_atomic(&csv, super::map::csv(spec, &cells).as_bytes())?;
@@ -283,10 +267,21 @@ fn chain_map(out: &Path, quick: bool) -> Result<Outcome, CliError> {
 /// (support/2 ≤ q < support), where every kernel has `W''(q) > 0`, the chain is unstable
 /// exactly when `σ W''(Δx) > 0`, i.e. in tension.
 fn nearest_neighbour_criterion(cells: &[MapCell]) -> Check {
+    let supports: Vec<(KernelName, f64)> = KernelName::ALL
+        .iter()
+        .map(|&k| (k, Kernel::new(k, 1).expect("1D").support()))
+        .collect();
+    let support = |k: KernelName| {
+        supports
+            .iter()
+            .find(|(n, _)| *n == k)
+            .expect("every kernel")
+            .1
+    };
     let nearest: Vec<&MapCell> = cells
         .iter()
         .filter(|c| {
-            let r = Kernel::new(c.kernel, 1).expect("1D").support();
+            let r = support(c.kernel);
             c.stress != 0.0 && c.spacing >= 0.5 * r && c.spacing < r
         })
         .collect();
@@ -356,7 +351,10 @@ fn pairing_study(out: &Path, quick: bool) -> Result<Outcome, CliError> {
             .iter()
             .filter(|p| kernels.contains(&p.kernel) && p.h_over_dx >= 2.0)
             .collect();
-        (sel.iter().filter(|p| p.growth_rate > 0.0).count(), sel.len())
+        (
+            sel.iter().filter(|p| p.growth_rate > 0.0).count(),
+            sel.len(),
+        )
     };
     let (w_bad, w_all) = count(&[KernelName::WendlandC4, KernelName::WendlandC6]);
     let (b_bad, b_all) = count(&[
@@ -391,12 +389,20 @@ struct OnsetRow {
 }
 
 fn onset_study(out: &Path, quick: bool) -> Result<Outcome, CliError> {
-    let rows: Vec<OnsetRow> = KernelName::ALL
-        .iter()
+    // The exact intervals of every piecewise-polynomial kernel on (1/4, support), once, the
+    // kernels in parallel.
+    let intervals: Vec<(KernelName, Kernel, OnsetIntervals)> = KernelName::ALL
+        .par_iter()
         .filter(|&&k| k != KernelName::Gaussian)
         .map(|&name| {
             let k = Kernel::new(name, 1).expect("1D");
             let iv = onset_intervals(&k, 0.25, k.support());
+            (name, k, iv)
+        })
+        .collect();
+    let rows: Vec<OnsetRow> = intervals
+        .iter()
+        .map(|(name, k, iv)| {
             let show = |v: &[(crate::poly::RealPoint, crate::poly::RealPoint)]| {
                 v.iter().map(|(a, b)| format!("({a}, {b})")).collect()
             };
@@ -422,16 +428,14 @@ fn onset_study(out: &Path, quick: bool) -> Result<Outcome, CliError> {
     let (p_md, p_json) = (out.join("onset.md"), out.join("onset.json"));
     write_atomic(&p_md, md.as_bytes())?;
     write_atomic(&p_json, (to_json(&rows) + "\n").as_bytes())?;
-    let curves = KernelName::ALL
-        .iter()
-        .filter(|&&k| k != KernelName::Gaussian)
-        .map(|&name| {
-            let k = Kernel::new(name, 1).expect("1D");
+    let curves = intervals
+        .par_iter()
+        .map(|(name, k, _)| {
             sweep(0.25, k.support(), points(200, quick))
                 .iter()
-                .map(|&q| critical_stress(&k, q))
+                .map(|&q| critical_stress(k, q))
                 .collect::<Result<Vec<_>, _>>()
-                .map(|c| (name, c))
+                .map(|c| (*name, c))
         })
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| CliError::BadInput(e.to_string()))?;
@@ -439,21 +443,18 @@ fn onset_study(out: &Path, quick: bool) -> Result<Outcome, CliError> {
     written.extend([p_md, p_json]);
     Ok(Outcome {
         written,
-        checks: onset_criterion_checks(),
+        checks: onset_criterion_checks(&intervals),
     })
 }
 
 /// The seed's criterion where it is exact, from the exact onset intervals: for
 /// support/2 ≤ q < support only nearest neighbours interact and `W''(q) > 0`, so every such
 /// spacing is unstable in tension and none in compression.
-fn onset_criterion_checks() -> Vec<Check> {
-    KernelName::ALL
+fn onset_criterion_checks(intervals: &[(KernelName, Kernel, OnsetIntervals)]) -> Vec<Check> {
+    intervals
         .iter()
-        .filter(|&&k| k != KernelName::Gaussian)
-        .map(|&name| {
-            let k = Kernel::new(name, 1).expect("1D");
+        .map(|(name, k, iv)| {
             let r = k.support();
-            let iv = onset_intervals(&k, 0.25, r);
             let covered = iv
                 .tension
                 .iter()
@@ -501,7 +502,13 @@ fn leapfrog_study(out: &Path, _quick: bool) -> Result<Outcome, CliError> {
     );
     // Closed forms (independent of the eigen-solve): |λ| = |x| + √(x² − 1) for |x| ≥ 1 and
     // 1 otherwise, with x = 1 − ω²Δt²/2; the rate's error is γ³Δt²/24 + O(γ⁵Δt⁴).
-    let modulus = |x: f64| if x.abs() >= 1.0 { x.abs() + (x * x - 1.0).sqrt() } else { 1.0 };
+    let modulus = |x: f64| {
+        if x.abs() >= 1.0 {
+            x.abs() + (x * x - 1.0).sqrt()
+        } else {
+            1.0
+        }
+    };
     let mut last: Option<f64> = None;
     let mut worst_lambda = 0.0f64;
     let mut finest = (0.0, 0.0);
@@ -615,7 +622,10 @@ fn confirm_study(out: &Path, quick: bool) -> Result<Outcome, CliError> {
     md += "\n## Δt dependence (cubic spline, chain, q = 1, s = 0.1, k = π)\n\nThe measured rate follows the leapfrog's own rate ln λ/Δt; both approach γ as Δt², so the error falls by 4 per halving.\n\n| Δt | γ Δt | measured γ | leapfrog ln λ/Δt | error vs γ | ratio |\n|---|---|---|---|---|---|\n";
     let mut last: Option<f64> = None;
     let mut dt_rows = Vec::new();
-    for dt in [0.2, 0.1, 0.05, 0.025].into_iter().take(if quick { 2 } else { 4 }) {
+    for dt in [0.2, 0.1, 0.05, 0.025]
+        .into_iter()
+        .take(if quick { 2 } else { 4 })
+    {
         let spec = ConfirmSpec {
             dt: Some(dt),
             mode: Some([std::f64::consts::PI, 0.0, 0.0]),
@@ -633,7 +643,9 @@ fn confirm_study(out: &Path, quick: bool) -> Result<Outcome, CliError> {
         last = Some(err);
         // The fit's floor is ~1e-5 relative (finite amplitude and window).
         checks.push(Check::relative(
-            format!("chain, cubic spline, q = 1, s = 0.1, Δt = {dt}: measured rate = leapfrog's ln λ/Δt"),
+            format!(
+                "chain, cubic spline, q = 1, s = 0.1, Δt = {dt}: measured rate = leapfrog's ln λ/Δt"
+            ),
             r.predicted_leapfrog_rate,
             r.measured_growth_rate,
             1e-4,
@@ -790,29 +802,38 @@ fn sweep_panel(
 }
 
 /// The seed's solid case: the colliding rubber rings with and without the artificial stress, at
-/// the coarse resolution (Δx = 1e-3, 4416 particles; `sphstab simulate
-/// analysis/scenes/rings.toml` runs the full 17 592). With `quick` the runs stop at
-/// t = 7.5e-5, after the plain rings clump (t ≈ 6.4e-5); at Δx = 2e-3 neither run clumps.
+/// the coarse resolution (Δx = 1e-3, 4416 particles, Δt = 2e-8; `sphstab simulate
+/// analysis/scenes/rings.toml` runs the full 17 592). With `quick` the step is doubled
+/// (Δt = 4e-8, cΔt/h = 0.11) and the runs stop at t = 7e-5, after the plain rings clump (their
+/// minimum pair distance is 0.50 Δx at t = 6.4e-5 and 0.30 Δx at 6.8e-5 with either step, while
+/// the rings with artificial stress stay above 0.59 Δx); at Δx = 2e-3 neither run clumps.
 fn rings_study(out: &Path, quick: bool) -> Result<Outcome, CliError> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("analysis/scenes");
     let fail = |e: crate::rings::RingsError| CliError::Failed(e.to_string());
-    let until = quick.then_some(7.5e-5);
+    let plan = RingsPlan {
+        halvings: 1,
+        dt_scale: if quick { 2.0 } else { 1.0 },
+        until: quick.then_some(7e-5),
+    };
     let runs = [
-        run_rings(&dir, "rings.toml", "with artificial stress", 1, until, 4).map_err(fail)?,
+        run_rings(&dir, "rings.toml", "with artificial stress", plan, 4).map_err(fail)?,
         run_rings(
             &dir,
             "rings_plain.toml",
             "without artificial stress",
-            1,
-            until,
+            plan,
             4,
         )
         .map_err(fail)?,
     ];
     let mut md = format!(
-        "# Colliding rubber rings (Gray, Monaghan & Swift 2001)\n\nGenerated by `sphstab reproduce` from analysis/scenes/rings.toml and rings_plain.toml at the coarse resolution (`--coarse`: Δx = 1e-3, Δt = 2e-8, {} particles){}. A ring fractures when particles clump: minimum pair distance below {FRACTURE_DISTANCE} Δx.\n\n| run | min pair distance / Δx | fractured | energy change | momentum drift |\n|---|---|---|---|---|\n",
+        "# Colliding rubber rings (Gray, Monaghan & Swift 2001)\n\nGenerated by `sphstab reproduce` from analysis/scenes/rings.toml and rings_plain.toml at the coarse resolution (`--coarse`: Δx = 1e-3, {} particles){}. A ring fractures when particles clump: minimum pair distance below {FRACTURE_DISTANCE} Δx.\n\n| run | min pair distance / Δx | fractured | energy change | momentum drift |\n|---|---|---|---|---|\n",
         runs[0].particles,
-        if quick { ", to t = 7.5e-5 (--quick)" } else { "" }
+        if quick {
+            ", Δt = 4e-8, to t = 7e-5 (--quick)"
+        } else {
+            ", Δt = 2e-8"
+        }
     );
     for r in &runs {
         md += &format!(
@@ -830,7 +851,11 @@ fn rings_study(out: &Path, quick: bool) -> Result<Outcome, CliError> {
     written.push(p_md);
     let fracture = |r: &crate::rings::RingsRun, expect: bool| {
         Check::holds(
-            format!("seed (solid): rings {} {}", r.label, if expect { "fracture" } else { "stay whole" }),
+            format!(
+                "seed (solid): rings {} {}",
+                r.label,
+                if expect { "fracture" } else { "stay whole" }
+            ),
             format!(
                 "min pair distance {} {FRACTURE_DISTANCE} Δx",
                 if expect { "<" } else { "≥" }
@@ -842,7 +867,10 @@ fn rings_study(out: &Path, quick: bool) -> Result<Outcome, CliError> {
     let mut checks = vec![fracture(&runs[0], false), fracture(&runs[1], true)];
     for r in &runs {
         checks.push(Check::at_most(
-            format!("rings {}: linear momentum conserved (|ΔP| / Σ m|v|)", r.label),
+            format!(
+                "rings {}: linear momentum conserved (|ΔP| / Σ m|v|)",
+                r.label
+            ),
             r.momentum_drift,
             1e-12,
         ));

@@ -7,8 +7,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::report::Check;
-use super::reproduce::Outcome;
+use super::report::{Check, Outcome};
 use super::{CliError, to_json};
 use crate::io::write_atomic;
 use crate::kernel::KernelName;
@@ -226,12 +225,17 @@ pub fn momentum_study(out: &Path, quick: bool) -> Result<Outcome, CliError> {
     for sch in [ShapeScheme::Sph, ShapeScheme::SymmetrisedMls] {
         // Round-off: ~1e-16 per step of the total, over ≤ 100 steps.
         checks.push(Check::at_most(
-            format!("seed: {sch} conserves linear momentum (max relative drift, {} steps)", st.steps),
+            format!(
+                "seed: {sch} conserves linear momentum (max relative drift, {} steps)",
+                st.steps
+            ),
             worst(sch, &|r| r.relative_momentum_drift),
             1e-13,
         ));
         checks.push(Check::at_most(
-            format!("seed: {sch} pair forces obey Newton's third law (max |F_IJ + F_JI| / max |F_IJ|)"),
+            format!(
+                "seed: {sch} pair forces obey Newton's third law (max |F_IJ + F_JI| / max |F_IJ|)"
+            ),
             worst(sch, &|r| r.relative_newton_defect),
             1e-14,
         ));
@@ -411,7 +415,12 @@ pub fn three_particles_study(out: &Path, _quick: bool) -> Result<Outcome, CliErr
         (ShapeScheme::Sph, s0, "sph, tension", true),
         (ShapeScheme::Sph, -s0, "sph, compression", false),
         (ShapeScheme::Mls, s0, "mls, tension", false),
-        (ShapeScheme::SymmetrisedMls, s0, "symmetrised-mls, tension", true),
+        (
+            ShapeScheme::SymmetrisedMls,
+            s0,
+            "symmetrised-mls, tension",
+            true,
+        ),
     ];
     let mut checks = Vec::new();
     let mut series = Vec::new();
@@ -430,8 +439,19 @@ pub fn three_particles_study(out: &Path, _quick: bool) -> Result<Outcome, CliErr
             if joined { "yes" } else { "no" }
         );
         checks.push(Check::holds(
-            format!("seed: three particles, {label}: the middle one {}", if joins { "joins a neighbour" } else { "stays near the middle" }),
-            if joins { "|x| > 0.9 h" } else { "|x| ≤ 0.9 h" },
+            format!(
+                "seed: three particles, {label}: the middle one {}",
+                if joins {
+                    "joins a neighbour"
+                } else {
+                    "stays near the middle"
+                }
+            ),
+            if joins {
+                "|x| > 0.9 h"
+            } else {
+                "|x| ≤ 0.9 h"
+            },
             format!("x = {x:.4} h at t = {t:.2}"),
             joined == joins,
         ));
@@ -513,7 +533,10 @@ pub fn scheme_maps_study(out: &Path, quick: bool) -> Result<Outcome, CliError> {
     write_atomic(&path, csv.as_bytes())?;
     written.push(path);
     let of = |sch: ShapeScheme| {
-        let i = ShapeScheme::ALL.iter().position(|&x| x == sch).expect("listed");
+        let i = ShapeScheme::ALL
+            .iter()
+            .position(|&x| x == sch)
+            .expect("listed");
         &cells[i * per..(i + 1) * per]
     };
     let tension_unstable = |sch: ShapeScheme| {
@@ -532,7 +555,9 @@ pub fn scheme_maps_study(out: &Path, quick: bool) -> Result<Outcome, CliError> {
     for sch in [ShapeScheme::Sph, ShapeScheme::SymmetrisedMls] {
         let (bad, all) = tension_unstable(sch);
         checks.push(Check::holds(
-            format!("seed: {sch} has the tensile instability (chain, cells in tension with γ > 1e-6)"),
+            format!(
+                "seed: {sch} has the tensile instability (chain, cells in tension with γ > 1e-6)"
+            ),
             "some unstable",
             format!("{bad} of {all}"),
             bad > 0,
@@ -651,14 +676,20 @@ pub fn lj_chain_study(out: &Path, quick: bool) -> Result<Outcome, CliError> {
     for r in &runs {
         checks.push(if r.predicted_growth_rate > 0.0 {
             Check::relative(
-                format!("Lennard-Jones chain at a = {}: measured growth = predicted", r.spacing),
+                format!(
+                    "Lennard-Jones chain at a = {}: measured growth = predicted",
+                    r.spacing
+                ),
                 r.predicted_growth_rate,
                 r.measured_growth_rate,
                 1e-3,
             )
         } else {
             Check::at_most(
-                format!("Lennard-Jones chain at a = {}: stable, stays uniform (1 − min r/a)", r.spacing),
+                format!(
+                    "Lennard-Jones chain at a = {}: stable, stays uniform (1 − min r/a)",
+                    r.spacing
+                ),
                 1.0 - r.closest_pair,
                 1e-6,
             )

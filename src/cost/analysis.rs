@@ -236,8 +236,9 @@ pub fn onset_study(quick: bool) -> Result<WorkPrecision, StabilityError> {
             let points = resolutions(quick, 1024)
                 .into_iter()
                 .map(|n| {
-                    let (seconds, s) =
-                        timed(repeats(quick), || sampled_onset(method, &kernel, spacing, n));
+                    let (seconds, s) = timed(repeats(quick), || {
+                        sampled_onset(method, &kernel, spacing, n)
+                    });
                     Ok(WorkPoint {
                         knob: n as f64,
                         seconds,
@@ -256,7 +257,9 @@ pub fn onset_study(quick: bool) -> Result<WorkPrecision, StabilityError> {
         title: format!("Onset stress on the chain ({name}, q = {spacing}): error against cost"),
         knob: "k samples N".into(),
         error: "relative error of the onset stress".into(),
-        reference: format!("exact onset s_t = {exact:.15} (critical_stress: exact pieces, golden section to a k-bracket of 1e-12)"),
+        reference: format!(
+            "exact onset s_t = {exact:.15} (critical_stress: exact pieces, golden section to a k-bracket of 1e-12)"
+        ),
         curves,
         // The exact onset is good to ~1e-12 relative; nested grids never raise the error.
         floor: 1e-11,

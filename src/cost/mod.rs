@@ -92,8 +92,7 @@ impl WorkPrecision {
             .map(|c| {
                 c.points
                     .windows(2)
-                    .filter(|w| w[1].error >= 10.0 * self.floor)
-                    .last()
+                    .rfind(|w| w[1].error >= 10.0 * self.floor)
                     .map(|w| ((w[0].error / w[1].error).ln() / (w[1].knob / w[0].knob).ln()).abs())
             })
             .collect()

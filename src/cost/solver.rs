@@ -140,7 +140,9 @@ pub fn resolution_study(quick: bool) -> Result<WorkPrecision, ConfirmError> {
         .collect();
     let (mut measured, mut predicted) = (Vec::new(), Vec::new());
     for &n in &cells {
-        let (seconds, r) = timed(1, || confirm(&spec(kernel, LatticeName::Chain, spacing, n), stress));
+        let (seconds, r) = timed(1, || {
+            confirm(&spec(kernel, LatticeName::Chain, spacing, n), stress)
+        });
         let r = r?;
         let rel = |g: f64| ((g - exact) / exact).abs();
         measured.push(WorkPoint {
@@ -216,7 +218,11 @@ pub fn energy_study(quick: bool) -> Result<WorkPrecision, ConfirmError> {
             };
             mode.seed(&mut block, amplitude * q, 0.0);
             seed_integrated_fields(&mut block.particles, &block.domain, &model);
-            Ok(Simulation::new(block.particles, block.domain, model.clone())?)
+            Ok(Simulation::new(
+                block.particles,
+                block.domain,
+                model.clone(),
+            )?)
         };
         let energy = |s: &Simulation| s.kinetic_energy() + s.internal_energy();
         let rest = energy(&start(0.0)?);
