@@ -1,6 +1,7 @@
 //! Criterion benches of the analysis' hot paths: the reference maps (chain and square),
 //! one D(k) assembly in closed form (`modal`) and by the automatic linearisation (the Jacobian
-//! blocks once per spacing and stress, `linearise`, then D(k) per k, `linearised`), the small
+//! blocks once per spacing and stress, `linearise/jacobian`, then D(k) per k,
+//! `linearise/matrix`), the small
 //! closed-form eigen-solve against faer's, and the dense eigen-solves of `sphstab modes`
 //! ([`sphstab::stability::configuration::modes`], self-adjoint and general) at orders 500 and
 //! 1000.
@@ -41,16 +42,32 @@ fn dispersion(c: &mut Criterion) {
         c.bench_function(&format!("modal/{lattice}/q={q}"), |b| {
             b.iter(|| d.modal(black_box(&kv)))
         });
-        // SPH (symmetric momentum, summation density) at s = 0.1: the same D(k) as `modal`
-        // at that stress, here from the dual-number Jacobian of the pair forces.
+    }
+}
+
+/// SPH (symmetric momentum, summation density) at s = 0.1: the same D(k) as `modal` at that
+/// stress, from the dual-number Jacobian of the pair forces. Linearising fcc takes seconds
+/// (every neighbour shell's Jacobian block), so its group samples few, flat, and fcc is taken
+/// at q = 1 (fewer shells).
+fn linearised(c: &mut Criterion) {
+    let mut g = c.benchmark_group("linearise");
+    g.sample_size(10)
+        .sampling_mode(SamplingMode::Flat)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(5));
+    for (lattice, q) in [(LatticeName::Square, 0.5), (LatticeName::Fcc, 1.0)] {
+        let l = Lattice::new(lattice);
+        let k = Kernel::new(KernelName::CubicSpline, l.dim()).unwrap();
+        let kv = [1.1, 0.7, 0.3];
         let linearise =
             || LinearisedDispersion::continuum(&k, &l, q, 0.1, SchemeChoice::default()).unwrap();
-        c.bench_function(&format!("linearise/{lattice}/q={q}"), |b| b.iter(linearise));
+        g.bench_function(format!("jacobian/{lattice}/q={q}"), |b| b.iter(linearise));
         let lin = linearise();
-        c.bench_function(&format!("linearised/{lattice}/q={q}"), |b| {
+        g.bench_function(format!("matrix/{lattice}/q={q}"), |b| {
             b.iter(|| lin.matrix(black_box(&kv)))
         });
     }
+    g.finish();
 }
 
 fn eigen(c: &mut Criterion) {
@@ -104,6 +121,6 @@ criterion_group! {
     config = Criterion::default()
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(3));
-    targets = maps, dispersion, eigen, dense_modes
+    targets = maps, dispersion, linearised, eigen, dense_modes
 }
 criterion_main!(benches);

@@ -53,6 +53,26 @@ pub struct ConfirmSpec {
     pub artificial_stress: Option<(f64, i32)>,
 }
 
+impl ConfirmSpec {
+    /// The default confirmation: the fluid with symmetric momentum and summation density, SPH
+    /// shape functions, no artificial stress, the fastest commensurate mode, the default step.
+    pub fn fluid(kernel: KernelName, lattice: LatticeName, spacing: f64, cells: usize) -> Self {
+        ConfirmSpec {
+            kernel,
+            lattice,
+            spacing,
+            cells,
+            momentum: MomentumName::Symmetric,
+            density: DensityForm::Summation,
+            dt: None,
+            mode: None,
+            bar: false,
+            scheme: ShapeScheme::Sph,
+            artificial_stress: None,
+        }
+    }
+}
+
 /// Errors of a confirmation run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ConfirmError {

@@ -805,22 +805,6 @@ fn with_continuity_density_the_energy_error_scales_as_the_square_of_the_step() {
 // 3. Confirmation of the analysis: growth rates and onset
 // ---------------------------------------------------------------------------------------------
 
-fn confirm_spec(kern: KernelName, lattice: LatticeName, q: f64, cells: usize) -> ConfirmSpec {
-    ConfirmSpec {
-        kernel: kern,
-        lattice,
-        spacing: q,
-        cells,
-        momentum: MomentumName::Symmetric,
-        density: DensityForm::Summation,
-        dt: None,
-        mode: None,
-        bar: false,
-        scheme: ShapeScheme::Sph,
-        artificial_stress: None,
-    }
-}
-
 /// Own growth rate of the fastest commensurate mode of the block: `√(−min ω²)`.
 fn own_block_gamma(kern: KernelName, dim: usize, q: f64, cells: usize, s: f64) -> f64 {
     let (lo, _) = block_spectrum(&kernel(kern, dim), dim, q, cells, s);
@@ -851,7 +835,7 @@ fn growth_rates_in_a_periodic_chain_and_square_block_match_the_analysis_within_o
     ] {
         for (lattice, cells) in [(LatticeName::Chain, 20), (LatticeName::Square, 10)] {
             let r: ConfirmResult =
-                confirm(&confirm_spec(kern, lattice, q, cells), s).expect("confirm runs");
+                confirm(&ConfirmSpec::fluid(kern, lattice, q, cells), s).expect("confirm runs");
             let own = own_block_gamma(kern, lattice.dim(), q, cells, s);
             let err = r.relative_error.expect("an unstable mode");
             eprintln!(
@@ -896,7 +880,7 @@ fn measured_growth_is_the_leapfrogs_time_discrete_rate_and_its_error_shrinks_as_
         assert!(w2max.sqrt() * dt < 2.0, "ω_max Δt = {}", w2max.sqrt() * dt);
         let spec = ConfirmSpec {
             dt: Some(dt),
-            ..confirm_spec(kern, LatticeName::Chain, q, cells)
+            ..ConfirmSpec::fluid(kern, LatticeName::Chain, q, cells)
         };
         let r = confirm(&spec, s).expect("confirm runs");
         let leap = own_leapfrog_rate(gamma, dt);
@@ -943,7 +927,7 @@ fn simulated_onset_of_the_cubic_spline_chain_is_within_two_percent_of_the_predic
     );
     let spec = ConfirmSpec {
         mode: Some([k, 0.0, 0.0]),
-        ..confirm_spec(KernelName::CubicSpline, LatticeName::Chain, q, cells)
+        ..ConfirmSpec::fluid(KernelName::CubicSpline, LatticeName::Chain, q, cells)
     };
     let points: Vec<(f64, f64)> = [1.1, 1.25, 1.5, 2.0]
         .iter()
@@ -993,7 +977,7 @@ fn the_square_lattice_fluid_goes_unstable_at_zero_stress_in_analysis_and_simulat
     );
     let (lo, hi) = (-0.02, 0.05);
     let sw = sphstab::confirm::sweep_stress(
-        &confirm_spec(KernelName::CubicSpline, LatticeName::Square, q, cells),
+        &ConfirmSpec::fluid(KernelName::CubicSpline, LatticeName::Square, q, cells),
         &[lo, 0.0, 0.01, 0.02, 0.035, hi],
     )
     .expect("runs");
@@ -1634,7 +1618,7 @@ fn mode_fits_only_commensurate_wavevectors_and_confirm_refuses_the_others() {
     let k = [0.95 * PI, 0.0, 0.0];
     let spec = ConfirmSpec {
         mode: Some(k),
-        ..confirm_spec(KernelName::CubicSpline, LatticeName::Chain, q, 20)
+        ..ConfirmSpec::fluid(KernelName::CubicSpline, LatticeName::Chain, q, 20)
     };
     match confirm(&spec, 0.2) {
         Err(ConfirmError::ModeDoesNotFit { k: got, cells }) => {

@@ -19,8 +19,7 @@ use crate::plot::onset::OnsetFigure;
 use crate::plot::rings::RingsFigure;
 use crate::plot::{kernels::KernelFigure, map::MapFigure, pairing::PairingFigure, save};
 use crate::rings::{FRACTURE_DISTANCE, RingsPlan, run_rings};
-use crate::scheme::shape::ShapeScheme;
-use crate::scheme::{DensityForm, MomentumName};
+use crate::scheme::DensityForm;
 use crate::stability::dispersion::LatticeDispersion;
 use crate::stability::eigen::{Branch, growth_rate};
 use crate::stability::leapfrog::amplification_moduli;
@@ -43,7 +42,9 @@ use crate::stability::pairing::pairing_chart;
 /// three_particles.md/.png, map_schemes.png and data/map_schemes.csv (growth-rate maps of
 /// the four schemes, linearised), lj_chain.json/.png (the Lennard-Jones chain's onset, analysis
 /// against the solver); modes_free_body.md/.png (the modes of free bodies in tension: boundary
-/// modes and the bulk rate). Every file is written atomically.
+/// modes and the bulk rate); the work-precision studies of `sphstab cost` (cost.md, cost_*.png,
+/// data/cost_*.csv). Then the verification table, the time per study and the machine go to
+/// --report; the exit code is non-zero if any row fails. Every file is written atomically.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Output directory for figures and reports.
@@ -52,8 +53,8 @@ pub struct Args {
     /// The verification report (claim, predicted, measured, tolerance, PASS/FAIL).
     #[arg(long, value_name = "FILE.md", default_value = "analysis/REPORT.md")]
     pub report: PathBuf,
-    /// Smaller sizes of every study (coarser maps, fewer runs, the rings at Δx = 2e-3): the
-    /// same checks in under a minute.
+    /// Smaller sizes of every study (coarser maps, fewer runs, the rings at twice the step and
+    /// only until the plain rings have clumped): the same checks in about a minute.
     #[arg(long)]
     pub quick: bool,
 }
@@ -563,27 +564,6 @@ fn leapfrog_study(out: &Path, _quick: bool) -> Result<Outcome, CliError> {
     })
 }
 
-fn confirm_spec(
-    kernel: KernelName,
-    lattice: LatticeName,
-    spacing: f64,
-    cells: usize,
-) -> ConfirmSpec {
-    ConfirmSpec {
-        kernel,
-        lattice,
-        spacing,
-        cells,
-        momentum: MomentumName::Symmetric,
-        density: DensityForm::Summation,
-        dt: None,
-        mode: None,
-        bar: false,
-        scheme: ShapeScheme::Sph,
-        artificial_stress: None,
-    }
-}
-
 /// Predicted against measured growth (chain and square, three kernels), its Δt dependence,
 /// and onset sweeps on the chain.
 fn confirm_study(out: &Path, quick: bool) -> Result<Outcome, CliError> {
@@ -602,7 +582,7 @@ fn confirm_study(out: &Path, quick: bool) -> Result<Outcome, CliError> {
     let mut growth = Vec::new();
     for (lattice, cells) in [(LatticeName::Chain, 20), (LatticeName::Square, 16)] {
         for k in kernels.into_iter().take(take) {
-            let r = confirm(&confirm_spec(k, lattice, 0.8, cells), 0.05).map_err(bad)?;
+            let r = confirm(&ConfirmSpec::fluid(k, lattice, 0.8, cells), 0.05).map_err(bad)?;
             checks.push(Check::relative(
                 format!("{lattice}, {k}, q = 0.8, s = 0.05: measured growth rate = predicted"),
                 r.predicted_growth_rate,
@@ -629,7 +609,7 @@ fn confirm_study(out: &Path, quick: bool) -> Result<Outcome, CliError> {
         let spec = ConfirmSpec {
             dt: Some(dt),
             mode: Some([std::f64::consts::PI, 0.0, 0.0]),
-            ..confirm_spec(KernelName::CubicSpline, LatticeName::Chain, 1.0, 16)
+            ..ConfirmSpec::fluid(KernelName::CubicSpline, LatticeName::Chain, 1.0, 16)
         };
         let r = confirm(&spec, 0.1).map_err(bad)?;
         let err = (r.measured_growth_rate - r.predicted_growth_rate).abs();
@@ -670,7 +650,7 @@ fn confirm_study(out: &Path, quick: bool) -> Result<Outcome, CliError> {
             } else {
                 DensityForm::Summation
             },
-            ..confirm_spec(k, LatticeName::Chain, q, cells)
+            ..ConfirmSpec::fluid(k, LatticeName::Chain, q, cells)
         };
         let body = if bar { "elastic bar" } else { "fluid" };
         let sw = sweep_stress(&spec, &sweep(lo, hi, n)).map_err(bad)?;
@@ -708,7 +688,7 @@ fn confirm_study(out: &Path, quick: bool) -> Result<Outcome, CliError> {
     .take(take)
     {
         let (lo, hi) = (-0.02, 0.05);
-        let spec = confirm_spec(k, LatticeName::Square, q, cells);
+        let spec = ConfirmSpec::fluid(k, LatticeName::Square, q, cells);
         let sw = sweep_stress(&spec, &sweep(lo, hi, 8)).map_err(bad)?;
         checks.push(Check::absolute(
             format!("fluid, {k}, square, q = {q}: simulated onset = predicted (to 2 % of the sweep's span)"),
@@ -827,12 +807,12 @@ fn rings_study(out: &Path, quick: bool) -> Result<Outcome, CliError> {
         .map_err(fail)?,
     ];
     let mut md = format!(
-        "# Colliding rubber rings (Gray, Monaghan & Swift 2001)\n\nGenerated by `sphstab reproduce` from analysis/scenes/rings.toml and rings_plain.toml at the coarse resolution (`--coarse`: Δx = 1e-3, {} particles){}. A ring fractures when particles clump: minimum pair distance below {FRACTURE_DISTANCE} Δx.\n\n| run | min pair distance / Δx | fractured | energy change | momentum drift |\n|---|---|---|---|---|\n",
+        "# Colliding rubber rings (Gray, Monaghan & Swift 2001)\n\nGenerated by `sphstab reproduce` from analysis/scenes/rings.toml and rings_plain.toml at the coarse resolution (`--coarse`: Δx = 1e-3, {} particles, {}). A ring fractures when particles clump: minimum pair distance below {FRACTURE_DISTANCE} Δx.\n\n| run | min pair distance / Δx | fractured | energy change | momentum drift |\n|---|---|---|---|---|\n",
         runs[0].particles,
         if quick {
-            ", Δt = 4e-8, to t = 7e-5 (--quick)"
+            "Δt = 4e-8, to t = 7e-5 (--quick)"
         } else {
-            ", Δt = 2e-8"
+            "Δt = 2e-8"
         }
     );
     for r in &runs {

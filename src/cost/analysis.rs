@@ -222,27 +222,25 @@ pub const ONSET_CASE: (KernelName, f64) = (KernelName::CubicSpline, 0.6);
 /// fastest mode lies inside the zone, off every dyadic grid.
 pub const GROWTH_CASE: (KernelName, f64, f64) = (KernelName::QuinticSpline, 0.7, -0.1);
 
-/// Error of the chain's sampled tension onset against the exact one, per method, against
-/// the k-sample count N = 2 … 1024 (`quick`: … 64).
-pub fn onset_study(quick: bool) -> Result<WorkPrecision, StabilityError> {
-    let (name, spacing) = ONSET_CASE;
-    let kernel = Kernel::new(name, 1).expect("every kernel exists in 1D");
-    let exact = critical_stress(&kernel, spacing)?
-        .tension
-        .expect("the onset case is unstable in tension");
-    let curves = Method::ALL
+/// One curve per method: the relative error of `estimate(method, n)` against `exact` and its
+/// median time over `repeat` runs, at each knob value `n`.
+fn method_curves(
+    knobs: Vec<usize>,
+    repeat: usize,
+    exact: f64,
+    estimate: impl Fn(Method, usize) -> Result<f64, StabilityError>,
+) -> Result<Vec<Curve>, StabilityError> {
+    Method::ALL
         .iter()
         .map(|&method| {
-            let points = resolutions(quick, 1024)
-                .into_iter()
-                .map(|n| {
-                    let (seconds, s) = timed(repeats(quick), || {
-                        sampled_onset(method, &kernel, spacing, n)
-                    });
+            let points = knobs
+                .iter()
+                .map(|&n| {
+                    let (seconds, value) = timed(repeat, || estimate(method, n));
                     Ok(WorkPoint {
                         knob: n as f64,
                         seconds,
-                        error: ((s? - exact) / exact).abs(),
+                        error: ((value? - exact) / exact).abs(),
                     })
                 })
                 .collect::<Result<_, StabilityError>>()?;
@@ -251,7 +249,23 @@ pub fn onset_study(quick: bool) -> Result<WorkPrecision, StabilityError> {
                 points,
             })
         })
-        .collect::<Result<_, StabilityError>>()?;
+        .collect()
+}
+
+/// Error of the chain's sampled tension onset against the exact one, per method, against
+/// the k-sample count N = 2 … 1024 (`quick`: … 64).
+pub fn onset_study(quick: bool) -> Result<WorkPrecision, StabilityError> {
+    let (name, spacing) = ONSET_CASE;
+    let kernel = Kernel::new(name, 1).expect("every kernel exists in 1D");
+    let exact = critical_stress(&kernel, spacing)?
+        .tension
+        .expect("the onset case is unstable in tension");
+    let curves = method_curves(
+        resolutions(quick, 1024),
+        repeats(quick),
+        exact,
+        |method, n| sampled_onset(method, &kernel, spacing, n),
+    )?;
     Ok(WorkPrecision {
         name: "cost_onset".into(),
         title: format!("Onset stress on the chain ({name}, q = {spacing}): error against cost"),
@@ -286,29 +300,15 @@ pub fn growth_case(
     let kernel = Kernel::new(name, 2).expect("every kernel exists in 2D");
     let reference = Evaluator::new(Method::ClosedForm, &kernel, &square, spacing, stress)?;
     let (k_max, exact) = square_growth_reference(&reference, 1024)?;
-    let curves = Method::ALL
-        .iter()
-        .map(|&method| {
-            let points = resolutions(quick, 256)
-                .into_iter()
-                .map(|n| {
-                    let (seconds, g) = timed(repeats(quick), || {
-                        Evaluator::new(method, &kernel, &square, spacing, stress)
-                            .and_then(|ev| sampled_growth(&ev, &square, n))
-                    });
-                    Ok(WorkPoint {
-                        knob: n as f64,
-                        seconds,
-                        error: ((g? - exact) / exact).abs(),
-                    })
-                })
-                .collect::<Result<_, StabilityError>>()?;
-            Ok(Curve {
-                method: method.label().into(),
-                points,
-            })
-        })
-        .collect::<Result<_, StabilityError>>()?;
+    let curves = method_curves(
+        resolutions(quick, 256),
+        repeats(quick),
+        exact,
+        |method, n| {
+            Evaluator::new(method, &kernel, &square, spacing, stress)
+                .and_then(|ev| sampled_growth(&ev, &square, n))
+        },
+    )?;
     Ok(WorkPrecision {
         name: "cost_growth".into(),
         title: format!(

@@ -74,6 +74,7 @@ use std::f64::consts::TAU;
 
 use crate::cost::{Curve, WorkPoint, WorkPrecision, timed};
 use crate::kernel::{Kernel, KernelError, KernelName};
+use crate::solver::scene::uniform;
 
 /// Errors of the kernel-choice study's inputs.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -147,25 +148,6 @@ pub enum KernelStudyError {
     Kernel(#[from] KernelError),
 }
 
-/// SplitMix64 (Steele, Lea & Flood 2014), the study's deterministic jitter source.
-#[derive(Clone, Debug)]
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `[−1, 1)`.
-    fn symmetric(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
-}
-
 /// A periodic `nx × ny` square lattice of spacing Δx, each site `((a + ½)Δx, (b + ½)Δx)`
 /// displaced by an independent uniform jitter in `[−ε Δx, ε Δx]` per component. Particle
 /// `i = a·ny + b` belongs to site `(a, b)`; positions are not wrapped back into the box (a
@@ -181,7 +163,7 @@ pub struct JitteredLattice {
 
 impl JitteredLattice {
     /// The lattice with `nx × ny` cells of spacing `dx`, jitter `jitter` (fraction of Δx, in
-    /// `[0, 0.5)`; 0 gives the perfect lattice) drawn from SplitMix64 seeded with `seed`.
+    /// `[0, 0.5)`; 0 gives the perfect lattice) drawn from SplitMix64 ([`uniform`]) seeded with `seed`.
     pub fn new(
         nx: usize,
         ny: usize,
@@ -195,12 +177,12 @@ impl JitteredLattice {
         if !(0.0..0.5).contains(&jitter) {
             return Err(KernelStudyError::BadJitter { jitter });
         }
-        let mut rng = SplitMix64(seed);
+        let mut state = seed;
         let mut positions = Vec::with_capacity(nx * ny);
         for a in 0..nx {
             for b in 0..ny {
-                let x = (a as f64 + 0.5 + jitter * rng.symmetric()) * dx;
-                let y = (b as f64 + 0.5 + jitter * rng.symmetric()) * dx;
+                let x = (a as f64 + 0.5 + jitter * uniform(&mut state)) * dx;
+                let y = (b as f64 + 0.5 + jitter * uniform(&mut state)) * dx;
                 positions.push([x, y]);
             }
         }

@@ -19,30 +19,12 @@ use super::{Curve, WorkPoint, WorkPrecision, timed};
 use crate::confirm::{ConfirmError, ConfirmSpec, confirm};
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{Lattice, LatticeName};
-use crate::scheme::shape::ShapeScheme;
-use crate::scheme::{DensityForm, LinearEos, MomentumName};
+use crate::scheme::{DensityForm, LinearEos};
 use crate::solver::lattice_block::{Mode, periodic_block};
 use crate::solver::model::Model;
 use crate::solver::simulation::{Simulation, seed_integrated_fields};
 use crate::stability::dispersion::LatticeDispersion;
 use crate::stability::eigen::growth_rate;
-
-/// A fluid confirmation of the fastest mode with the toolkit's defaults.
-fn spec(kernel: KernelName, lattice: LatticeName, spacing: f64, cells: usize) -> ConfirmSpec {
-    ConfirmSpec {
-        kernel,
-        lattice,
-        spacing,
-        cells,
-        momentum: MomentumName::Symmetric,
-        density: DensityForm::Summation,
-        dt: None,
-        mode: None,
-        bar: false,
-        scheme: ShapeScheme::Sph,
-        artificial_stress: None,
-    }
-}
 
 /// The CFL numbers `cΔt/h` of the Δt studies, coarsest first.
 fn cfl_numbers(quick: bool) -> Vec<f64> {
@@ -66,7 +48,7 @@ pub fn dt_study(quick: bool) -> Result<WorkPrecision, ConfirmError> {
                 .map(|dt| {
                     let spec = ConfirmSpec {
                         dt: Some(dt),
-                        ..spec(KernelName::CubicSpline, lattice, 1.0, cells)
+                        ..ConfirmSpec::fluid(KernelName::CubicSpline, lattice, 1.0, cells)
                     };
                     let (seconds, r) = timed(1, || confirm(&spec, 0.1));
                     let r = r?;
@@ -141,7 +123,10 @@ pub fn resolution_study(quick: bool) -> Result<WorkPrecision, ConfirmError> {
     let (mut measured, mut predicted) = (Vec::new(), Vec::new());
     for &n in &cells {
         let (seconds, r) = timed(1, || {
-            confirm(&spec(kernel, LatticeName::Chain, spacing, n), stress)
+            confirm(
+                &ConfirmSpec::fluid(kernel, LatticeName::Chain, spacing, n),
+                stress,
+            )
         });
         let r = r?;
         let rel = |g: f64| ((g - exact) / exact).abs();
@@ -151,8 +136,13 @@ pub fn resolution_study(quick: bool) -> Result<WorkPrecision, ConfirmError> {
             error: rel(r.measured_growth_rate),
         });
         let (seconds, an) = timed(5, || {
-            crate::confirm::BlockAnalysis::new(&spec(kernel, LatticeName::Chain, spacing, n))
-                .map(|a| a.fastest(stress).1)
+            crate::confirm::BlockAnalysis::new(&ConfirmSpec::fluid(
+                kernel,
+                LatticeName::Chain,
+                spacing,
+                n,
+            ))
+            .map(|a| a.fastest(stress).1)
         });
         predicted.push(WorkPoint {
             knob: n as f64,

@@ -7,14 +7,17 @@ use plotters::prelude::*;
 
 use super::{Axes, Figure, PlotError, draw_err, draw_legend, line_chart, titled_area};
 
-/// The series colours, in order (Okabe–Ito, safe for colour-blind readers).
-const COLOURS: [RGBColor; 6] = [
+/// The series colours, in order (Okabe–Ito, safe for colour-blind readers; its yellow is
+/// replaced by grey, which reads on white).
+const COLOURS: [RGBColor; 8] = [
     RGBColor(0, 0, 0),
     RGBColor(213, 94, 0),
     RGBColor(0, 114, 178),
     RGBColor(0, 158, 115),
     RGBColor(230, 159, 0),
     RGBColor(204, 121, 167),
+    RGBColor(86, 180, 233),
+    RGBColor(128, 128, 128),
 ];
 
 /// How a series is drawn.
