@@ -84,6 +84,9 @@ pub enum CliError {
     /// A figure could not be drawn: exit code 1.
     #[error(transparent)]
     Plot(#[from] crate::plot::PlotError),
+    /// Stopped by Ctrl-C or SIGTERM after writing a checkpoint: exit code 130.
+    #[error("interrupted; the run can be resumed")]
+    Interrupted,
 }
 
 impl CliError {
@@ -91,6 +94,7 @@ impl CliError {
     pub fn exit_code(&self) -> i32 {
         match self {
             CliError::BadInput(_) => 2,
+            CliError::Interrupted => 130,
             _ => 1,
         }
     }

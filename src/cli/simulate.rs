@@ -1,10 +1,12 @@
-//! `sphstab simulate SCENE.toml --out DIR`: run a scene, stream diagnostics, write snapshots.
+//! `sphstab simulate SCENE.toml --out DIR`: run a scene, stream diagnostics, write snapshots;
+//! stop with a checkpoint on Ctrl-C/SIGTERM (or after --max-steps) and `--resume DIR`.
 
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::CliError;
-use crate::solver::run::{RunError, run_scene};
-use crate::solver::scene::Scene;
+use crate::solver::checkpoint::{CheckpointError, SceneSource};
+use crate::solver::run::{RunControl, RunError, Summary, resume, run_controlled};
 
 /// Run a scene file with the particle solver.
 ///
@@ -14,30 +16,90 @@ use crate::solver::scene::Scene;
 /// DIR/snapshot_STEP.vtu with DIR/snapshots.pvd (ParaView) every output.snapshot_every steps,
 /// and DIR/summary.json at the end. A non-finite value stops the run, naming the step, particle
 /// and quantity; everything written until then stays complete. Scene keys: see README.
+///
+/// Ctrl-C or SIGTERM finishes the current step, writes its diagnostics row and
+/// DIR/checkpoint.json, and exits with code 130; `sphstab simulate --resume DIR` continues the
+/// run bit for bit as if it had not been interrupted. --max-steps N stops the same way once
+/// the step counter reaches N (exit code 0), e.g. to split a run under a batch time limit.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The scene file (TOML).
-    pub scene: PathBuf,
-    /// Output directory.
-    #[arg(long, value_name = "DIR")]
-    pub out: PathBuf,
+    /// The scene file (TOML); not with --resume.
+    #[arg(required_unless_present = "resume", conflicts_with = "resume")]
+    pub scene: Option<PathBuf>,
+    /// Output directory (with --resume, the run's directory: its default).
+    #[arg(long, value_name = "DIR", required_unless_present = "resume")]
+    pub out: Option<PathBuf>,
     /// Run at half the resolution: Δx doubled at the same h/Δx, and a fixed Δt doubled with it.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "resume")]
     pub coarse: bool,
+    /// Continue the interrupted run in DIR from DIR/checkpoint.json (the scene it keeps).
+    #[arg(long, value_name = "DIR")]
+    pub resume: Option<PathBuf>,
+    /// Stop with a checkpoint once the step counter reaches N (N >= 1).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    pub max_steps: Option<u64>,
 }
+
+/// Set by the Ctrl-C / SIGTERM handler; the run stops after the current step.
+static INTERRUPT: AtomicBool = AtomicBool::new(false);
 
 /// Runs `sphstab simulate`.
 pub fn run(a: &Args) -> Result<(), CliError> {
-    let mut scene = Scene::load(&a.scene).map_err(|e| CliError::BadInput(e.to_string()))?;
-    if a.coarse {
-        scene = scene.coarsened();
+    // A second signal while the checkpoint is written is ignored: the first one's step ends.
+    // (The handler can be installed once per process; a second call fails harmlessly.)
+    let _ = ctrlc::set_handler(|| INTERRUPT.store(true, Ordering::SeqCst));
+    let control = |source| RunControl {
+        interrupt: Some(&INTERRUPT),
+        max_steps: a.max_steps,
+        source,
+    };
+    let (out, summary) = match (&a.resume, &a.scene) {
+        (Some(dir), _) => {
+            let out = a.out.clone().unwrap_or_else(|| dir.clone());
+            if &out != dir {
+                return Err(CliError::BadInput(format!(
+                    "--out {} differs from --resume {}: a run resumes in its own directory",
+                    out.display(),
+                    dir.display()
+                )));
+            }
+            (dir.clone(), resume(dir, control(None)).map_err(cli_error)?)
+        }
+        (None, Some(path)) => {
+            let out = a.out.clone().expect("clap requires --out without --resume");
+            let (source, scene) =
+                SceneSource::read(path, a.coarse).map_err(|e| CliError::BadInput(e.to_string()))?;
+            let summary = run_controlled(&scene, &source.file, &out, control(Some(&source)))
+                .map_err(cli_error)?;
+            (out, summary)
+        }
+        (None, None) => unreachable!("clap requires SCENE or --resume"),
+    };
+    finish(&out, summary)
+}
+
+fn cli_error(e: RunError) -> CliError {
+    match e {
+        RunError::Output(o) => CliError::Output(o),
+        RunError::Checkpoint(CheckpointError::Output(o)) => CliError::Output(o),
+        RunError::Checkpoint(c) => CliError::BadInput(c.to_string()),
+        RunError::Snapshot(s) => CliError::Failed(s.to_string()),
     }
-    let summary =
-        run_scene(&scene, &a.scene.display().to_string(), &a.out).map_err(|e| match e {
-            RunError::Output(o) => CliError::Output(o),
-            RunError::Snapshot(s) => CliError::Failed(s.to_string()),
-        })?;
-    eprintln!("wrote {}", a.out.display());
+}
+
+fn finish(out: &std::path::Path, summary: Summary) -> Result<(), CliError> {
+    eprintln!("wrote {}", out.display());
+    if let Some(c) = &summary.checkpoint {
+        eprintln!(
+            "stopped at step {} (t = {}); checkpoint {c}; continue with `sphstab simulate --resume {}`",
+            summary.steps,
+            summary.time,
+            out.display()
+        );
+        if INTERRUPT.load(Ordering::SeqCst) {
+            return Err(CliError::Interrupted);
+        }
+    }
     match summary.error {
         Some(e) => Err(CliError::Failed(e)),
         None => Ok(()),

@@ -13,6 +13,7 @@
 //! - [`scene`]: scene files (TOML), validated, and the simulation they start;
 //! - [`run`]: running a scene to its end with diagnostics, snapshots and a summary.
 
+pub mod checkpoint;
 pub mod growth;
 pub mod lattice_block;
 pub mod model;

@@ -138,7 +138,7 @@ impl Model {
 
 /// How many times each effect's code ran (once per evaluation of the right-hand side that
 /// includes it): a structural record that an effect a scene does not name costs nothing.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct EffectCounts {
     /// Summation-density passes.
     pub summation_density: u64,

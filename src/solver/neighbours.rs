@@ -296,6 +296,22 @@ impl<'a> CellGrid<'a> {
     }
 }
 
+/// What a [`VerletList`] carries from step to step, for a checkpoint: the candidates (rows of
+/// each chunk: row starts and neighbour indices, in their order), the positions of their last
+/// build, the skin and the rebuild count. The filtered list is not part of it: it is the
+/// candidates filtered at the current positions, recomputed on restore.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct VerletState {
+    /// Per chunk: row starts (relative, with the end) and the candidates' indices.
+    pub candidates: Vec<(Vec<usize>, Vec<u32>)>,
+    /// Positions at the last build.
+    pub reference: Vec<Vec3>,
+    /// The skin.
+    pub skin: f64,
+    /// Builds so far.
+    pub rebuilds: u64,
+}
+
 /// A Verlet list: candidates within `R + skin`, filtered every step to the neighbours within
 /// the kernel support `R`.
 #[derive(Clone, Debug, Default)]
@@ -321,6 +337,44 @@ impl VerletList {
             ..VerletList::default()
         };
         v.rebuild(p, domain, radius);
+        v.filter(p, domain, kernel, h, |_, _| ());
+        v
+    }
+
+    /// The state a checkpoint keeps.
+    pub fn state(&self) -> VerletState {
+        VerletState {
+            candidates: self
+                .candidates
+                .iter()
+                .map(|c| (c.offsets.clone(), c.items.clone()))
+                .collect(),
+            reference: self.reference.clone(),
+            skin: self.skin,
+            rebuilds: self.rebuilds,
+        }
+    }
+
+    /// The list of a checkpoint's `state`, filtered at the positions `p`: the same candidates in
+    /// the same order, so the run continues with the same sums, bit for bit.
+    pub fn restore(
+        state: VerletState,
+        p: &Particles,
+        domain: &Domain,
+        kernel: &Kernel,
+        h: f64,
+    ) -> Self {
+        let mut v = VerletList {
+            candidates: state
+                .candidates
+                .into_iter()
+                .map(|(offsets, items)| Chunk { offsets, items })
+                .collect(),
+            reference: state.reference,
+            skin: state.skin,
+            list: NeighbourList::default(),
+            rebuilds: state.rebuilds,
+        };
         v.filter(p, domain, kernel, h, |_, _| ());
         v
     }

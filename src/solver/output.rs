@@ -16,7 +16,7 @@ use crate::io::{OutputError, write_atomic};
 use crate::lattice::Vec3;
 
 /// One diagnostics row.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Diagnostics {
     /// Time.
     pub time: f64,
@@ -70,6 +70,36 @@ impl DiagnosticsCsv {
         file.write_all(head.as_bytes()).map_err(err(path))?;
         Ok(DiagnosticsCsv {
             file,
+            path: path.to_path_buf(),
+            dim,
+        })
+    }
+
+    /// Reopens the file of an interrupted run for appending, keeping its header and the rows
+    /// `keep(step)` accepts (the rows an uninterrupted run would have written up to the
+    /// checkpoint); the kept part is rewritten atomically first.
+    pub fn resume(
+        path: &Path,
+        dim: usize,
+        keep: impl Fn(u64) -> bool,
+    ) -> Result<Self, OutputError> {
+        let text = std::fs::read_to_string(path).map_err(err(path))?;
+        let mut lines = text.lines();
+        let mut kept = lines.next().map_or(String::new(), |h| format!("{h}\n"));
+        for line in lines {
+            let step = line.split(',').nth(1).and_then(|s| s.parse::<u64>().ok());
+            if step.is_some_and(&keep) {
+                kept += line;
+                kept += "\n";
+            }
+        }
+        write_atomic(path, kept.as_bytes())?;
+        let file = std::fs::OpenOptions::new()
+            .append(true)
+            .open(path)
+            .map_err(err(path))?;
+        Ok(DiagnosticsCsv {
+            file: BufWriter::new(file),
             path: path.to_path_buf(),
             dim,
         })
@@ -207,10 +237,21 @@ pub enum SnapshotError {
 impl Snapshots {
     /// Snapshots under `dir`.
     pub fn new(dir: &Path) -> Self {
+        Snapshots::with_entries(dir, Vec::new())
+    }
+
+    /// Snapshots under `dir` whose index already lists `entries` (time, file name): a resumed
+    /// run's.
+    pub fn with_entries(dir: &Path, entries: Vec<(f64, String)>) -> Self {
         Snapshots {
             dir: dir.to_path_buf(),
-            entries: Vec::new(),
+            entries,
         }
+    }
+
+    /// The index's entries: time and file name of every snapshot written.
+    pub fn entries(&self) -> &[(f64, String)] {
+        &self.entries
     }
 
     /// Writes `snapshot_STEP.vtu` and rewrites `snapshots.pvd`.

@@ -3,7 +3,7 @@
 use crate::lattice::Vec3;
 
 /// The particles' state, as structure of arrays (components past the dimension are zero).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Particles {
     /// Dimension (1, 2 or 3).
     pub dim: usize,

@@ -1,23 +1,40 @@
-//! Running a scene to its end: diagnostics rows, snapshots and the summary.
+//! Running a scene to its end: diagnostics rows, snapshots and the summary; stopping early
+//! with a checkpoint (on Ctrl-C/SIGTERM or after a number of steps) and resuming from it.
 
 use std::io::IsTerminal;
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 
+use super::checkpoint::{Checkpoint, CheckpointError, LoopState, SceneSource};
 use super::growth::fit_growth;
 use super::output::{Diagnostics, DiagnosticsCsv, SnapshotError, Snapshots};
 use super::scene::{Running, Scene, Step};
 use crate::io::{OutputError, ensure_dir, write_atomic};
+
+/// How a run may stop before its end, leaving a checkpoint to resume from.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RunControl<'a> {
+    /// Set (by a signal handler) to stop after the current step.
+    pub interrupt: Option<&'a AtomicBool>,
+    /// Stop once the step counter reaches this (a run split into parts, e.g. under a batch
+    /// system's time limit).
+    pub max_steps: Option<u64>,
+    /// The scene's file and text, which the checkpoint keeps; without it the run cannot stop
+    /// early.
+    pub source: Option<&'a SceneSource>,
+}
 
 /// What a run reports (`summary.json`; keys are a contract).
 #[derive(Clone, Debug, Serialize)]
 pub struct Summary {
     /// The scene's name.
     pub scene: String,
-    /// "ok", or "stopped" after a non-finite value.
+    /// "ok"; "stopped" after a non-finite value; "interrupted" when it stopped early with a
+    /// checkpoint (`checkpoint`).
     pub status: &'static str,
     /// The non-finite value that stopped the run.
     pub error: Option<String>,
@@ -47,6 +64,8 @@ pub struct Summary {
     pub measured_growth_rate: Option<f64>,
     /// How often the Verlet list's candidates were rebuilt (the first build included).
     pub neighbour_rebuilds: u64,
+    /// The checkpoint an interrupted run left (resume with `sphstab simulate --resume DIR`).
+    pub checkpoint: Option<String>,
 }
 
 /// Why a run could not write its outputs.
@@ -58,6 +77,9 @@ pub enum RunError {
     /// A snapshot could not be encoded or written.
     #[error(transparent)]
     Snapshot(#[from] SnapshotError),
+    /// A checkpoint could not be read or does not fit its scene.
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
 }
 
 fn diagnostics(r: &Running) -> Diagnostics {
@@ -83,10 +105,49 @@ fn diagnostics(r: &Running) -> Diagnostics {
 /// the summary says so and everything written stays complete. `name` labels the summary; a
 /// progress bar shows on stderr when it is a terminal.
 pub fn run_scene(scene: &Scene, name: &str, out: &Path) -> Result<Summary, RunError> {
+    run_controlled(scene, name, out, RunControl::default())
+}
+
+/// [`run_scene`], stopping early as `control` says: after the step in which the interrupt is
+/// set or the step counter reaches `max_steps`, it writes a diagnostics row for that step,
+/// `out/checkpoint.json` ([`Checkpoint`]) and a summary with status "interrupted". A stale
+/// checkpoint of an earlier run in `out` is removed.
+pub fn run_controlled(
+    scene: &Scene,
+    name: &str,
+    out: &Path,
+    control: RunControl,
+) -> Result<Summary, RunError> {
     ensure_dir(out)?;
+    Checkpoint::remove(out)?;
+    drive(scene, name, out, control, None)
+}
+
+/// Continues the interrupted run in `out` from its checkpoint, with the scene the checkpoint
+/// keeps (not the scene file as it is now): diagnostics rows after the checkpoint's last
+/// regular row are dropped and the run goes on, bit for bit the run that was not interrupted.
+/// `control` may stop it again.
+pub fn resume(out: &Path, control: RunControl) -> Result<Summary, RunError> {
+    let ckpt = Checkpoint::load(out)?;
+    let scene = ckpt.source.scene().map_err(CheckpointError::from)?;
+    let name = ckpt.source.file.clone();
+    let source = ckpt.source.clone();
+    let control = RunControl {
+        source: Some(&source),
+        ..control
+    };
+    drive(&scene, &name, out, control, Some(ckpt))
+}
+
+fn drive(
+    scene: &Scene,
+    name: &str,
+    out: &Path,
+    control: RunControl,
+    from: Option<Checkpoint>,
+) -> Result<Summary, RunError> {
     let started = Instant::now();
-    let mut snaps = Snapshots::new(out);
-    let mut csv = DiagnosticsCsv::create(&out.join("diagnostics.csv"), scene.dim())?;
+    let csv_path = out.join("diagnostics.csv");
     let mut failure = None;
     let summary_of = |running: Option<&Running>, first: Option<&Diagnostics>| -> Summary {
         let mut s = Summary {
@@ -106,6 +167,7 @@ pub fn run_scene(scene: &Scene, name: &str, out: &Path) -> Result<Summary, RunEr
             min_pair_distance_over_dx: None,
             measured_growth_rate: None,
             neighbour_rebuilds: running.map_or(0, |r| r.sim.verlet().rebuilds()),
+            checkpoint: None,
         };
         s.final_energy = s.initial_energy;
         s
@@ -113,19 +175,51 @@ pub fn run_scene(scene: &Scene, name: &str, out: &Path) -> Result<Summary, RunEr
     let mut running = match scene.start() {
         Ok(r) => r,
         Err(e) => {
+            if from.is_none() {
+                DiagnosticsCsv::create(&csv_path, scene.dim())?;
+            }
             let mut s = summary_of(None, None);
             s.error = Some(e.to_string());
             write_atomic(&out.join("summary.json"), (json(&s) + "\n").as_bytes())?;
             return Ok(s);
         }
     };
-    let first = diagnostics(&running);
-    csv.write(&first)?;
-    if scene.snapshot_every > 0 {
-        snaps.write(&running.sim.particles, 0.0, 0)?;
-    }
-    let p0 = running.sim.momentum();
-    let scale0 = running.sim.momentum_scale();
+    let every = scene.diagnostics_every;
+    let (mut csv, mut snaps, mut state) = match from {
+        None => {
+            let mut csv = DiagnosticsCsv::create(&csv_path, scene.dim())?;
+            let mut snaps = Snapshots::new(out);
+            let first = diagnostics(&running);
+            csv.write(&first)?;
+            if scene.snapshot_every > 0 {
+                snaps.write(&running.sim.particles, 0.0, 0)?;
+            }
+            let state = LoopState {
+                history: vec![(0.0, first.mode_amplitude.unwrap_or(0.0))],
+                min_pair: first.min_pair_distance,
+                p0: running.sim.momentum(),
+                scale0: running.sim.momentum_scale(),
+                last: first.clone(),
+                first,
+                snapshots: Vec::new(),
+                wall_seconds: 0.0,
+            };
+            (csv, snaps, state)
+        }
+        Some(ckpt) => {
+            running
+                .sim
+                .restore(ckpt.sim)
+                .map_err(CheckpointError::Mismatch)?;
+            let at = running.sim.step;
+            let csv =
+                DiagnosticsCsv::resume(&csv_path, scene.dim(), |s| s <= at && s % every == 0)?;
+            let snaps = Snapshots::with_entries(out, ckpt.run.snapshots.clone());
+            (csv, snaps, ckpt.run)
+        }
+    };
+    let (first, p0, scale0) = (state.first.clone(), state.p0, state.scale0);
+    let wall_before = state.wall_seconds;
     let planned = match scene.step {
         Step::Fixed(dt) => (scene.end / dt).round().max(1.0) as u64,
         Step::Cfl(_) => 0,
@@ -140,9 +234,8 @@ pub fn run_scene(scene: &Scene, name: &str, out: &Path) -> Result<Summary, RunEr
     } else {
         ProgressBar::hidden()
     };
-    let mut history = vec![(0.0, first.mode_amplitude.unwrap_or(0.0))];
-    let mut min_pair = first.min_pair_distance;
-    let mut last = first.clone();
+    bar.set_position(running.sim.step);
+    let mut stop_row = None;
     loop {
         let dt = match scene.step {
             Step::Fixed(dt) if running.sim.step < planned => dt,
@@ -164,22 +257,41 @@ pub fn run_scene(scene: &Scene, name: &str, out: &Path) -> Result<Summary, RunEr
             Step::Fixed(_) => step == planned,
             Step::Cfl(_) => running.sim.time >= scene.end,
         };
-        if step % scene.diagnostics_every == 0 || at_end {
-            last = diagnostics(&running);
-            csv.write(&last)?;
-            if let Some(a) = last.mode_amplitude {
-                history.push((last.time, a));
+        let stop = !at_end
+            && control.source.is_some()
+            && (control.interrupt.is_some_and(|i| i.load(Ordering::SeqCst))
+                || control.max_steps.is_some_and(|m| step >= m));
+        if step % every == 0 || at_end || stop {
+            let row = diagnostics(&running);
+            csv.write(&row)?;
+            if stop {
+                stop_row = Some(row.clone());
             }
-            min_pair = match (min_pair, last.min_pair_distance) {
-                (Some(a), Some(b)) => Some(a.min(b)),
-                (a, b) => a.or(b),
-            };
+            // The loop state advances only on the regular rows, so a resumed run sees what an
+            // uninterrupted one does.
+            if step % every == 0 || at_end {
+                if let Some(a) = row.mode_amplitude {
+                    state.history.push((row.time, a));
+                }
+                state.min_pair = match (state.min_pair, row.min_pair_distance) {
+                    (Some(a), Some(b)) => Some(a.min(b)),
+                    (a, b) => a.or(b),
+                };
+                state.last = row;
+            }
         }
         if scene.snapshot_every > 0 && step % scene.snapshot_every == 0 {
             snaps.write(&running.sim.particles, running.sim.time, step)?;
         }
+        if stop {
+            break;
+        }
     }
     bar.finish_and_clear();
+    // The end of the run so far: an interrupted run's stop row, else the last regular row.
+    let interrupted = stop_row.is_some();
+    let last = stop_row.unwrap_or_else(|| state.last.clone());
+    let (history, min_pair) = (state.history.clone(), state.min_pair);
     let e0 = first.kinetic + first.internal;
     let e1 = last.kinetic + last.internal;
     let p1 = running.sim.momentum();
@@ -203,6 +315,7 @@ pub fn run_scene(scene: &Scene, name: &str, out: &Path) -> Result<Summary, RunEr
         .flatten()
         .map(|f| f.rate);
     let mut s = summary_of(Some(&running), Some(&first));
+    s.wall_seconds += wall_before;
     s.status = if failure.is_some() { "stopped" } else { "ok" };
     s.error = failure;
     s.final_energy = e1;
@@ -210,6 +323,24 @@ pub fn run_scene(scene: &Scene, name: &str, out: &Path) -> Result<Summary, RunEr
     s.momentum_drift = dp / scale;
     s.min_pair_distance_over_dx = min_pair.map(|d| d / scene.dx);
     s.measured_growth_rate = growth;
+    if interrupted {
+        let source = control
+            .source
+            .expect("only a run with a source stops early");
+        state.snapshots = snaps.entries().to_vec();
+        state.wall_seconds = s.wall_seconds;
+        let path = Checkpoint {
+            version: Checkpoint::VERSION,
+            source: source.clone(),
+            sim: running.sim.state(),
+            run: state,
+        }
+        .save(out)?;
+        s.status = "interrupted";
+        s.checkpoint = Some(path.display().to_string());
+    } else {
+        Checkpoint::remove(out)?;
+    }
     write_atomic(&out.join("summary.json"), (json(&s) + "\n").as_bytes())?;
     Ok(s)
 }

@@ -375,20 +375,23 @@ impl Check<'_> {
 impl Scene {
     /// Reads and validates a scene file.
     pub fn load(path: &Path) -> Result<Scene, SceneError> {
-        let file = path.display().to_string();
+        Scene::parse(&Scene::read_text(path)?, &path.display().to_string())
+    }
+
+    /// A scene file's text (UTF-8), not yet parsed.
+    pub fn read_text(path: &Path) -> Result<String, SceneError> {
         let whole = |message: String| SceneError {
-            file: file.clone(),
+            file: path.display().to_string(),
             line: 0,
             message,
         };
         let bytes = std::fs::read(path).map_err(|e| whole(format!("cannot read: {e}")))?;
-        let text = String::from_utf8(bytes).map_err(|e| {
+        String::from_utf8(bytes).map_err(|e| {
             whole(format!(
                 "not UTF-8 text (invalid byte at offset {})",
                 e.utf8_error().valid_up_to()
             ))
-        })?;
-        Scene::parse(&text, &file)
+        })
     }
 
     /// The dimension.

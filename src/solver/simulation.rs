@@ -273,6 +273,23 @@ pub struct Simulation {
     verlet: VerletList,
 }
 
+/// The evolving state of a [`Simulation`] ([`Simulation::state`]).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SimState {
+    /// Simulated time.
+    pub time: f64,
+    /// Steps taken.
+    pub step: u64,
+    /// Effect counters.
+    pub counts: EffectCounts,
+    /// The particles.
+    pub particles: Particles,
+    /// The accelerations at the current state (the next half-kick's).
+    pub accel: Vec<Vec3>,
+    /// The neighbour candidates.
+    pub verlet: super::neighbours::VerletState,
+}
+
 impl Simulation {
     /// Starts a simulation: neighbours, density (summation: from positions; continuity: the
     /// particles' given density), stress and acceleration at t = 0. A solid's deviatoric stress
@@ -301,6 +318,51 @@ impl Simulation {
         sim.update_forces()?;
         sim.check()?;
         Ok(sim)
+    }
+
+    /// Everything that evolves from step to step (the model and the box come from the scene):
+    /// a checkpoint.
+    pub fn state(&self) -> SimState {
+        SimState {
+            time: self.time,
+            step: self.step,
+            counts: self.counts,
+            particles: self.particles.clone(),
+            accel: self.accel.clone(),
+            verlet: self.verlet.state(),
+        }
+    }
+
+    /// Continues from a checkpoint's `state` with this simulation's model and box (those of the
+    /// same scene): the next step is the one the checkpointed run would have taken, bit for bit.
+    /// Refuses a state whose particle count or dimension differs.
+    pub fn restore(&mut self, state: SimState) -> Result<(), String> {
+        let n = state.particles.len();
+        if state.particles.dim != self.particles.dim
+            || n != self.particles.len()
+            || state.accel.len() != n
+            || state.verlet.reference.len() != n
+        {
+            return Err(format!(
+                "the checkpoint has {n} particles in {}D, the scene {} in {}D",
+                state.particles.dim,
+                self.particles.len(),
+                self.particles.dim
+            ));
+        }
+        self.time = state.time;
+        self.step = state.step;
+        self.counts = state.counts;
+        self.particles = state.particles;
+        self.accel = state.accel;
+        self.verlet = VerletList::restore(
+            state.verlet,
+            &self.particles,
+            &self.domain,
+            &self.model.kernel,
+            self.model.h,
+        );
+        Ok(())
     }
 
     fn sum_density(&mut self) {
