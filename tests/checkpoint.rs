@@ -186,30 +186,35 @@ fn a_checkpoint_keeps_every_bit_of_the_state() {
     std::fs::remove_dir_all(&root).ok();
 }
 
+/// `sphstab simulate --resume DIR`: the exit code and stderr.
+fn resume_cli(dir: &Path) -> (Option<i32>, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_sphstab"))
+        .args(["simulate", "--resume"])
+        .arg(dir)
+        .output()
+        .unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
 #[test]
 fn resume_refuses_a_missing_or_damaged_checkpoint_in_one_line() {
     let root = scratch("bad");
-    let bin = env!("CARGO_BIN_EXE_sphstab");
-    let out = Command::new(bin)
-        .args(["simulate", "--resume"])
-        .arg(&root)
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{err}");
+    let (code, err) = resume_cli(&root);
+    assert_eq!(code, Some(2), "{err}");
     assert!(
         err.contains("no checkpoint") && err.lines().count() == 1,
         "{err}"
     );
     std::fs::write(Checkpoint::path(&root), "{\"version\": 1}").unwrap();
-    let out = Command::new(bin)
-        .args(["simulate", "--resume"])
-        .arg(&root)
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(err.contains("not a sphstab checkpoint"), "{err}");
+    let (code, err) = resume_cli(&root);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("not a sphstab checkpoint") && err.lines().count() == 1,
+        "{err}"
+    );
     std::fs::remove_dir_all(&root).ok();
 }
 
