@@ -232,6 +232,12 @@ pub struct KernelAt<'a> {
 }
 
 impl KernelAt<'_> {
+    /// `d²W/dr²(0, h)`: the limit of `W'(r)/r` as `r → 0` (every kernel here has `W'(0) = 0`),
+    /// the pair factor of two coincident particles, for which `W'(r)/r` would be 0/0.
+    pub fn d2w_origin(&self) -> f64 {
+        self.kernel.d2w(0.0) * self.dw_scale * self.inv_h
+    }
+
     /// `W(r, h)` and `dW/dr (r, h)`, the piece located once.
     #[inline(always)]
     pub fn w_dw(&self, r: f64) -> (f64, f64) {

@@ -662,6 +662,38 @@ fn scaled_d(disp: &LatticeDispersion, n: &Vec3, kn: f64, s: f64, q: f64) -> Sym3
     d.map(|row| row.map(|x| x * q * q / (kn * kn)))
 }
 
+/// Hard case k → 0: at kΔx = 1e-8, D(k)/|k|² equals the long-wave limit of the independent
+/// lattice moments to 1e-12 of its size on every lattice, kernel and stress. The truncation of
+/// the expansion is (kR)²/3 ≈ 1e-16 here, so what is tested is the cancellation: a 1 − cos(k·R)
+/// form would lose all digits (1 − cos 1e-8 is 0 in f64), the half-angle form 2 sin²(k·R/2) none.
+#[test]
+fn omega2_over_k2_at_k_dx_1e_minus_8_is_the_long_wave_limit_to_1e_minus_12() {
+    for lattice in LatticeName::ALL {
+        let dim = lattice.dim();
+        let n: Vec3 = match dim {
+            1 => [1.0, 0.0, 0.0],
+            2 => [0.6, 0.8, 0.0],
+            _ => [2.0 / 7.0, 3.0 / 7.0, 6.0 / 7.0],
+        };
+        for name in KernelName::ALL {
+            let kern = kernel(name, dim);
+            for q in [0.5, 1.3] {
+                let disp = dispersion(&kern, lattice, q);
+                let own = sums(&kern, lattice, q);
+                for s in STRESSES {
+                    let (limit, _) = own.long_wave(&n, s, q);
+                    let d8 = scaled_d(&disp, &n, 1e-8, s, q);
+                    let err = max_diff(&d8, &limit, dim) / max_abs(&limit, dim);
+                    assert!(
+                        err <= 1e-12,
+                        "{lattice} {name} q={q} s={s}: relative {err:e}"
+                    );
+                }
+            }
+        }
+    }
+}
+
 #[test]
 fn long_wavelength_limit_of_omega2_over_k2_matches_independent_lattice_moments() {
     let mut worst_rel: f64 = 0.0;
@@ -1351,6 +1383,40 @@ fn leapfrog_is_neutral_below_the_step_limit_and_grows_above_it() {
     }
     assert_eq!(leapfrog::stable_dt(0.0), None);
     assert_eq!(leapfrog::stable_dt(-1.0), None);
+}
+
+/// Hard case: the leapfrog exactly at its stability limit ωΔt = 2, where the pair λ = e^{±iθ}
+/// coalesces into the defective double root λ = −1 (a Jordan block). D = diag(1, 1/4, 4) and
+/// Δt = 1 put the stiffest mode exactly at ωΔt = 2 in binary. A defective pair perturbed by
+/// round-off δ ≈ ε‖A‖ (‖A‖ ≤ 8) splits by √δ ≈ 6e-8: the moduli are finite and within 1e-7 of 1.
+/// The powers then grow linearly, not exponentially: with ω²Δt² = 4 a step is U' = −U + ΔtV,
+/// V' = −V, so from (U, V) = (0, 1) it gives U_n = (−1)ⁿ⁺¹ n, V_n = (−1)ⁿ exactly (small
+/// integers: no rounding at all), which the iterated matrix must reproduce bit for bit.
+#[test]
+fn leapfrog_at_exactly_omega_dt_2_is_marginal_with_linear_growth() {
+    for dim in 1..=3 {
+        let mut d = [[0.0; 3]; 3];
+        let w2 = [4.0, 1.0, 0.25];
+        for (i, w) in w2.iter().take(dim).enumerate() {
+            d[i][i] = *w;
+        }
+        let m = leapfrog::amplification_moduli(&d, dim, 1.0).unwrap();
+        assert_eq!(m.len(), 2 * dim);
+        for r in &m {
+            assert!(r.is_finite() && (r - 1.0).abs() <= 1e-7, "dim {dim}: {m:?}");
+        }
+        let a = leapfrog::amplification_matrix(&d, dim, 1.0);
+        // The stiffest mode's (U, V) = (0, 1): n steps of the matrix.
+        let (mut u, mut v) = (0.0f64, 1.0f64);
+        for n in 1..=1000u32 {
+            (u, v) = (
+                a[(0, 0)] * u + a[(0, dim)] * v,
+                a[(dim, 0)] * u + a[(dim, dim)] * v,
+            );
+            let sign = if n % 2 == 1 { 1.0 } else { -1.0 };
+            assert_eq!((u, v), (sign * f64::from(n), -sign), "step {n}");
+        }
+    }
 }
 
 #[test]

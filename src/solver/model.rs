@@ -158,12 +158,31 @@ pub struct EffectCounts {
     pub body_force: u64,
 }
 
+/// Pairs closer than this many smoothing lengths stop a run ([`StepError::Coincident`]).
+pub const COINCIDENT: f64 = 1e-12;
+
 /// Why a simulation stopped.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum StepError {
     /// A non-finite state.
     #[error(transparent)]
     NonFinite(#[from] NonFinite),
+    /// Two particles closer than [`COINCIDENT`] h: the pair has no defined direction and the
+    /// run would continue on round-off.
+    #[error(
+        "at step {step}: particles {i} and {j} are {distance:e} h apart, closer than {COINCIDENT:e} h \
+         (coincident particles: remove duplicates, or check the scene's spacing and jitter)"
+    )]
+    Coincident {
+        /// The step.
+        step: u64,
+        /// One particle.
+        i: usize,
+        /// The other.
+        j: usize,
+        /// Their distance over h.
+        distance: f64,
+    },
     /// A shape function that could not be built, or an unsupported combination.
     #[error("at step {step}: {source}")]
     Shape {

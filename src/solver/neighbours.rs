@@ -166,7 +166,12 @@ impl NeighbourList {
 #[inline(always)]
 fn kernel_values(kernel: &KernelAt, r: f64) -> (f64, f64) {
     let (w, dw) = kernel.w_dw(r);
-    (w, dw / r)
+    // Coincident particles: W'(r)/r → W''(0), not 0/0 (their pair force, ∝ x_i − x_j, is 0).
+    if r > 0.0 {
+        (w, dw / r)
+    } else {
+        (w, kernel.d2w_origin())
+    }
 }
 
 /// The cell grid of one build.

@@ -262,6 +262,11 @@ fn drive(
             && (control.interrupt.is_some_and(|i| i.load(Ordering::SeqCst))
                 || control.max_steps.is_some_and(|m| step >= m));
         if step % every == 0 || at_end || stop {
+            // Coincident particles stop the run at the diagnostics row that sees them.
+            if let Err(e) = running.sim.check_separation() {
+                failure = Some(e.to_string());
+                break;
+            }
             let row = diagnostics(&running);
             csv.write(&row)?;
             if stop {

@@ -9,7 +9,7 @@
 
 use rayon::prelude::*;
 
-use super::model::{EffectCounts, Model, NonFinite, StepError};
+use super::model::{COINCIDENT, EffectCounts, Model, NonFinite, StepError};
 use super::neighbours::{Neighbour, NeighbourList, VerletList};
 use super::particles::{Domain, Particles};
 use super::rhs::{
@@ -315,9 +315,24 @@ impl Simulation {
         if sim.model.density == DensityForm::Summation {
             sim.sum_density();
         }
+        sim.check_separation()?;
         sim.update_forces()?;
         sim.check()?;
         Ok(sim)
+    }
+
+    /// Refuses particles closer than [`COINCIDENT`] h ([`StepError::Coincident`]), from the
+    /// current neighbour list.
+    pub fn check_separation(&self) -> Result<(), StepError> {
+        match self.verlet.list().min_distance() {
+            Some((r, i, j)) if r < COINCIDENT * self.model.h => Err(StepError::Coincident {
+                step: self.step,
+                i: i.min(j),
+                j: i.max(j),
+                distance: r / self.model.h,
+            }),
+            _ => Ok(()),
+        }
     }
 
     /// Everything that evolves from step to step (the model and the box come from the scene):
