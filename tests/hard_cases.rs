@@ -1,7 +1,11 @@
-//! Numerically hard cases of the solver: coincident and nearly coincident particles.
+//! Numerically hard cases of the solver and the schemes: coincident and nearly coincident
+//! particles, nearly collinear MLS neighbourhoods.
 //! (The analysis' hard cases, k → 0 and the leapfrog at ωΔt = 2, are in tests/stability.rs.)
 
+use nalgebra::{Matrix3, Vector3};
 use sphstab::kernel::{Kernel, KernelName};
+use sphstab::scheme::mls::{MAX_CONDITION, Sample, mls_gradients, mls_values};
+use sphstab::scheme::shape::ShapeError;
 use sphstab::scheme::{DensityForm, LinearEos};
 use sphstab::solver::model::{COINCIDENT, Model, StepError};
 use sphstab::solver::neighbours::NeighbourList;
@@ -93,4 +97,127 @@ fn nearly_coincident_particles_are_refused_with_a_clear_diagnostic() {
     let mut sim = Simulation::new(p, domain, model(h)).expect("1e-11 h apart runs");
     sim.step(0.01).unwrap();
     assert!(sim.particles.x.iter().all(|x| x[0].is_finite()));
+}
+
+/// The samples of the nearly collinear 2D neighbourhood `(0.4 j, ε yⱼ)`, j = −3..=3 (the
+/// evaluation point is j = 0, at the origin), with fixed pseudo-random yⱼ ∈ [−1, 1].
+fn nearly_collinear(kernel: &Kernel, eps: f64) -> Vec<Sample<f64>> {
+    let y = [0.31, -0.87, 0.55, 0.0, -0.12, 0.93, -0.46];
+    (-3..=3i32)
+        .zip(y)
+        .map(|(j, yj)| {
+            let offset = [0.4 * f64::from(j), eps * yj, 0.0];
+            let r = (offset[0] * offset[0] + offset[1] * offset[1]).sqrt();
+            let dw = kernel.dw_at(r, 1.0);
+            // ∇ₓW(x − x_J) at x = 0 points from x_J to x: −offset/r · W'(r).
+            let grad_w = if r > 0.0 {
+                offset.map(|c| -c / r * dw)
+            } else {
+                [0.0; 3]
+            };
+            Sample {
+                offset,
+                volume: 0.4,
+                w: kernel.w_at(r, 1.0),
+                grad_w,
+            }
+        })
+        .collect()
+}
+
+/// `κ₁` of the 3 × 3 moment matrix `Σ w_J p_J p_Jᵀ`, `p = (1, y)`, by nalgebra's inverse
+/// (independent of the library's LU).
+fn moment_condition(s: &[Sample<f64>]) -> f64 {
+    let mut m = Matrix3::zeros();
+    for sj in s {
+        let p = Vector3::new(1.0, sj.offset[0], sj.offset[1]);
+        m += sj.volume * sj.w * p * p.transpose();
+    }
+    let norm_1 = |a: &Matrix3<f64>| a.column_iter().map(|c| c.abs().sum()).fold(0.0, f64::max);
+    m.try_inverse()
+        .map_or(f64::INFINITY, |inv| norm_1(&m) * norm_1(&inv))
+}
+
+/// Nearly collinear MLS neighbours, ε = 10⁻¹ … 10⁻¹⁶ and exactly collinear: either the shape
+/// functions come back finite and reproduce linear fields to the accuracy their condition
+/// number allows, or the call is refused with a message giving that condition number (above
+/// the 1e10 limit), never a NaN.
+#[test]
+fn nearly_collinear_mls_neighbours_are_accurate_or_refused_with_their_condition_number() {
+    let kernel = Kernel::new(KernelName::CubicSpline, 2).unwrap();
+    let (mut accepted, mut refused) = (0, 0);
+    for e in (1..=16).map(|p| 10f64.powi(-p)).chain([0.0]) {
+        let s = nearly_collinear(&kernel, e);
+        let kappa = moment_condition(&s);
+        match (mls_values(2, 1.0, &s, 7), mls_gradients(2, 1.0, &s, 7)) {
+            (Ok(phi), Ok(grad)) => {
+                accepted += 1;
+                // Accepted only below the limit (nalgebra's κ carries its own relative error
+                // ~κε ≤ 1e-6 there).
+                assert!(
+                    kappa <= MAX_CONDITION * (1.0 + 1e-5),
+                    "ε = {e:e}: κ = {kappa:e}"
+                );
+                // Linear reproduction Σφ_J (1, x_J, y_J) = (1, 0, 0) and Σ∇φ_J (1, x, y) =
+                // (0, e_x, e_y); the solve's backward error is a few ε, amplified by κ: 100 κ ε
+                // (the y row is relative to ε, the size of the y offsets).
+                let moments = |v: &dyn Fn(usize) -> f64| -> [f64; 3] {
+                    let mut m = [0.0; 3];
+                    for (j, sj) in s.iter().enumerate() {
+                        m[0] += v(j);
+                        m[1] += v(j) * sj.offset[0];
+                        m[2] += v(j) * sj.offset[1];
+                    }
+                    m
+                };
+                let tol = 100.0 * kappa * f64::EPSILON;
+                let m = moments(&|j| phi[j]);
+                assert!(phi.iter().all(|x| x.is_finite()));
+                assert!(
+                    (m[0] - 1.0).abs() <= tol && m[1].abs() <= tol && m[2].abs() <= tol * e,
+                    "ε = {e:e}, κ = {kappa:.1e}: Σφ(1, x, y) = {m:?}"
+                );
+                for a in 0..2 {
+                    let m = moments(&|j| grad[j][a]);
+                    let want = [
+                        0.0,
+                        f64::from(u8::from(a == 0)),
+                        f64::from(u8::from(a == 1)),
+                    ];
+                    assert!(grad.iter().flatten().all(|x| x.is_finite()));
+                    // ∇φ scales as 1/ε across the line: the x-gradient's moments to tol/ε.
+                    assert!(
+                        (0..3).all(|i| (m[i] - want[i]).abs() <= tol / e * [1.0, 1.0, e][i]),
+                        "ε = {e:e}, κ = {kappa:.1e}: Σ∂_{a}φ(1, x, y) = {m:?}"
+                    );
+                }
+            }
+            (Err(ShapeError::Singular { condition, .. }), Err(_)) => {
+                refused += 1;
+                assert!(
+                    condition > MAX_CONDITION && kappa >= MAX_CONDITION * (1.0 - 1e-5),
+                    "ε = {e:e}: refused with κ = {condition:e}, independent κ = {kappa:e}"
+                );
+                // The reported κ is nalgebra's to the accuracy either has (relative κε) or
+                // both are beyond f64 (κ ≳ 1/ε: the inverse is noise, the verdict is not).
+                if kappa < 1e13 {
+                    assert!(
+                        (condition - kappa).abs() <= 1e-2 * kappa,
+                        "ε = {e:e}: κ = {condition:e} vs {kappa:e}"
+                    );
+                }
+                let text = mls_values(2, 1.0, &s, 7).unwrap_err().to_string();
+                assert!(
+                    text.contains("particle 7") && text.contains("condition number"),
+                    "{text}"
+                );
+            }
+            (a, b) => panic!("ε = {e:e}: values {a:?} but gradients {b:?}"),
+        }
+    }
+    // κ grows as 1/ε²: ε ≥ 1e-4 is accepted and ε ≤ 1e-6 refused.
+    assert!(
+        accepted >= 4 && refused >= 11,
+        "{accepted} accepted, {refused} refused"
+    );
 }

@@ -16,9 +16,11 @@
 //! `∂_a W_J = ∂W(x − x_J)/∂x_a`. The shape functions reproduce every linear field exactly,
 //! `Σ_J φ_J f(x_J) = f(x)`, hence `Σ_J φ_J = 1` and `Σ_J ∇φ_J = 0`. The basis is scaled by h
 //! so that M is O(1) whatever the length unit; M is singular when the neighbours are too few
-//! or collinear, reported as [`ShapeError::Singular`] (the smallest pivot of Gaussian
-//! elimination with partial pivoting below 1e-10 of the largest entry; a well-posed
-//! neighbourhood has pivots of order one).
+//! or collinear, and ill-conditioned when they are nearly so. Both are reported as
+//! [`ShapeError::Singular`] with the condition number `κ₁(M) = ‖M‖₁ ‖M⁻¹‖₁`, computed exactly
+//! from the LU factors (n ≤ 4 columns of the inverse), when it exceeds [`MAX_CONDITION`]: the
+//! shape functions lose about `log₁₀ κ` of f64's 16 digits, so the limit 1e10 keeps at least 6
+//! (a well-posed neighbourhood has κ of order 10), and no NaN or Inf ever leaves this module.
 //!
 //! # Kernel gradient correction (Randles & Libersky 1996; Bonet & Lok 1999)
 //!
@@ -31,8 +33,8 @@
 use super::Real;
 use super::shape::ShapeError;
 
-/// Relative pivot below which a moment or correction matrix is reported singular.
-pub const SINGULAR_PIVOT: f64 = 1e-10;
+/// Condition number `κ₁` above which a moment or correction matrix is refused.
+pub const MAX_CONDITION: f64 = 1e10;
 
 /// One neighbour as the MLS sees it from the evaluation point x.
 #[derive(Clone, Copy, Debug)]
@@ -56,13 +58,18 @@ pub struct SmallLu<T> {
 }
 
 impl<T: Real> SmallLu<T> {
-    /// Factors the leading `n × n` block of `a`; `Err(pivot)` (the smallest pivot relative to
-    /// the largest entry) when it is below [`SINGULAR_PIVOT`].
-    pub fn new(mut a: [[T; 4]; 4], n: usize) -> Result<Self, f64> {
-        let scale = (0..n)
-            .flat_map(|i| (0..n).map(move |j| (i, j)))
-            .map(|(i, j)| a[i][j].re().abs())
-            .fold(0.0, f64::max);
+    /// Factors the leading `n × n` block of `a`; `Err(κ₁)` when the condition number of its
+    /// real part exceeds [`MAX_CONDITION`] (infinite for an exactly singular or non-finite one).
+    pub fn new(a: [[T; 4]; 4], n: usize) -> Result<Self, f64> {
+        let kappa = condition_1(&a.map(|row| row.map(|x| x.re())), n);
+        if kappa.is_nan() || kappa > MAX_CONDITION {
+            return Err(if kappa.is_nan() { f64::INFINITY } else { kappa });
+        }
+        SmallLu::factor(a, n).ok_or(f64::INFINITY)
+    }
+
+    /// Gaussian elimination with partial pivoting; `None` at a zero or non-finite pivot.
+    fn factor(mut a: [[T; 4]; 4], n: usize) -> Option<Self> {
         let mut perm = [0, 1, 2, 3];
         for k in 0..n {
             let p = (k..n)
@@ -70,9 +77,9 @@ impl<T: Real> SmallLu<T> {
                 .unwrap_or(k);
             a.swap(k, p);
             perm.swap(k, p);
-            let pivot = a[k][k].re().abs() / scale;
-            if pivot.is_nan() || pivot < SINGULAR_PIVOT {
-                return Err(if pivot.is_nan() { 0.0 } else { pivot });
+            let pivot = a[k][k].re();
+            if pivot == 0.0 || !pivot.is_finite() {
+                return None;
             }
             for i in k + 1..n {
                 let f = a[i][k] / a[k][k];
@@ -83,7 +90,7 @@ impl<T: Real> SmallLu<T> {
                 }
             }
         }
-        Ok(SmallLu { lu: a, perm, n })
+        Some(SmallLu { lu: a, perm, n })
     }
 
     /// `A⁻¹ b`.
@@ -106,6 +113,35 @@ impl<T: Real> SmallLu<T> {
         }
         x
     }
+}
+
+/// `κ₁(A) = ‖A‖₁ ‖A⁻¹‖₁` of the leading `n × n` block (max column sums; the inverse from the
+/// LU factors, column by column), infinite when A is exactly singular, NaN when A is not finite.
+pub fn condition_1(a: &[[f64; 4]; 4], n: usize) -> f64 {
+    let norm_1 = |m: &[[f64; 4]; 4]| {
+        (0..n)
+            .map(|j| (0..n).map(|i| m[i][j].abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+    };
+    if a[..n]
+        .iter()
+        .any(|row| row[..n].iter().any(|x| !x.is_finite()))
+    {
+        return f64::NAN;
+    }
+    let Some(lu) = SmallLu::factor(*a, n) else {
+        return f64::INFINITY;
+    };
+    let mut inv = [[0.0; 4]; 4];
+    for j in 0..n {
+        let mut e = [0.0; 4];
+        e[j] = 1.0;
+        let col = lu.solve(&e);
+        for i in 0..n {
+            inv[i][j] = col[i];
+        }
+    }
+    norm_1(a) * norm_1(&inv)
 }
 
 fn basis<T: Real>(dim: usize, offset: &[T; 3], inv_h: f64) -> [T; 4] {
@@ -149,11 +185,11 @@ fn moments<T: Real>(
             }
         }
     }
-    let lu = SmallLu::new(m, n).map_err(|pivot| ShapeError::Singular {
+    let lu = SmallLu::new(m, n).map_err(|condition| ShapeError::Singular {
         matrix: "MLS moment matrix",
         particle,
         neighbours: samples.len().saturating_sub(1),
-        pivot,
+        condition,
     })?;
     let mut e0 = [T::zero(); 4];
     e0[0] = T::one();
@@ -238,11 +274,11 @@ pub fn gradient_correction<T: Real>(
             }
         }
     }
-    let lu = SmallLu::new(g, dim).map_err(|pivot| ShapeError::Singular {
+    let lu = SmallLu::new(g, dim).map_err(|condition| ShapeError::Singular {
         matrix: "gradient-correction matrix",
         particle,
         neighbours: samples.len(),
-        pivot,
+        condition,
     })?;
     let mut b = [[T::zero(); 3]; 3];
     for col in 0..dim {

@@ -85,12 +85,13 @@ impl std::fmt::Display for ShapeScheme {
 /// A shape function that cannot be built at a particle.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ShapeError {
-    /// The moment (MLS) or correction matrix is singular: too few neighbours, or all on a
-    /// line (plane in 3D).
+    /// The moment (MLS) or correction matrix is singular or ill-conditioned: too few
+    /// neighbours, or all (nearly) on a line (plane in 3D).
     #[error(
-        "the {matrix} of particle {particle} is singular (neighbour count {neighbours}, \
-         smallest pivot {pivot:.1e} of the largest entry): too few neighbours or all \
-         collinear; enlarge h or use scheme sph"
+        "the {matrix} of particle {particle} is singular or ill-conditioned (condition number \
+         {condition:.1e}, limit {limit:.0e}; neighbour count {neighbours}): too few neighbours \
+         or all nearly collinear; enlarge h or use scheme sph",
+        limit = crate::scheme::mls::MAX_CONDITION
     )]
     Singular {
         /// "MLS moment matrix" or "gradient-correction matrix".
@@ -99,8 +100,8 @@ pub enum ShapeError {
         particle: usize,
         /// Its neighbour count.
         neighbours: usize,
-        /// The smallest pivot relative to the largest entry.
-        pivot: f64,
+        /// The condition number `κ₁` (infinite when exactly singular).
+        condition: f64,
     },
     /// A scheme combined with an effect it does not take.
     #[error("{0}")]

@@ -41,7 +41,19 @@
 //! `δρ = i m g·U + C` with a constant `C`: the same `D(k)` plus one neutral (ω = 0) density mode
 //! per k carrying `C`. The stability verdict is the summation-density one.
 //!
+//! # Summation
+//!
+//! `ρ0`, `g` and `Σ_R H sin²(k·R/2)` run over up to ~6·10⁴ lattice vectors (h/Δx = 8 in 3D).
+//! A running f64 sum of n terms errs by up to `(n − 1)ε Σ|terms|` (about `√n ε` in practice:
+//! 2.8·10⁻¹⁴ relative in `M₁` at h/Δx = 8), so every lattice sum here is compensated: the
+//! `Sum2` accumulator of the `accurate` crate (Ogita, Rump & Oishi 2005, error-free two-sum),
+//! whose error is `ε |sum| + O(n ε²) Σ|terms|`. tests/hard_analysis.rs checks the result against
+//! double-double sums.
+//!
 //! Wavenumbers are in units of 1/Δx (the CLI's), so the phase is `k·R` with `R` in units of Δx.
+
+use accurate::sum::Sum2;
+use accurate::traits::SumAccumulator;
 
 use crate::kernel::Kernel;
 use crate::lattice::{Lattice, Vec3, dot, norm};
@@ -192,7 +204,7 @@ impl LatticeDispersion {
             .map(|x| x.unsigned_abs() as usize)
             .max()
             .unwrap_or(0);
-        let mut wsum = 0.0;
+        let mut wsum = Sum2::zero();
         let half: Vec<PairTerm> = shell
             .into_iter()
             .map(|p| {
@@ -217,7 +229,7 @@ impl LatticeDispersion {
             })
             .collect();
         let mass = spacing.powi(dim as i32);
-        let rho0 = mass * (wsum + kernel.w0());
+        let rho0 = mass * (wsum + kernel.w0()).sum();
         Ok(LatticeDispersion {
             dim,
             spacing,
@@ -311,21 +323,26 @@ impl LatticeDispersion {
         Modal { dim: d, m1, m2 }
     }
 
-    /// `g = Σ_half sin φ ∇W` and `h = Σ_half sin²(φ/2) ∇∇W` over the leading `D` components.
+    /// `g = Σ_half sin φ ∇W` and `h = Σ_half sin²(φ/2) ∇∇W` over the leading `D` components
+    /// (compensated sums; the upper triangle of `h` is mirrored).
     fn accumulate<const D: usize>(&self, phases: &[(f64, f64)]) -> (Vec3, Sym3) {
-        let mut g = [0.0; 3];
-        let mut h = [[0.0; 3]; 3];
+        let mut gs = [Sum2::<f64>::zero(); D];
+        let mut hs = [[Sum2::<f64>::zero(); D]; D];
         for (t, &(sn, s2)) in self.half.iter().zip(phases) {
-            for ((gi, hi), (ti, hti)) in g
-                .iter_mut()
-                .zip(&mut h)
-                .zip(t.grad.iter().zip(&t.hess))
-                .take(D)
-            {
-                *gi += sn * ti;
-                for (hij, tij) in hi.iter_mut().zip(hti).take(D) {
+            for (i, (gi, hi)) in gs.iter_mut().zip(&mut hs).enumerate() {
+                *gi += sn * t.grad[i];
+                for (hij, tij) in hi.iter_mut().zip(&t.hess[i]).skip(i) {
                     *hij += s2 * tij;
                 }
+            }
+        }
+        let mut g = [0.0; 3];
+        let mut h = [[0.0; 3]; 3];
+        for i in 0..D {
+            g[i] = gs[i].sum();
+            for j in i..D {
+                h[i][j] = hs[i][j].sum();
+                h[j][i] = h[i][j];
             }
         }
         (g, h)
