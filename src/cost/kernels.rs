@@ -72,7 +72,7 @@
 
 use std::f64::consts::TAU;
 
-use crate::cost::{Curve, WorkPoint, WorkPrecision, timed};
+use crate::cost::{Curve, WorkPoint, WorkPrecision, median, timed};
 use crate::kernel::{Kernel, KernelError, KernelName};
 use crate::solver::scene::uniform;
 
@@ -630,11 +630,6 @@ pub fn gradient_floor(length: f64) -> f64 {
 }
 
 /// The median of a non-empty sample (the upper one of the middle pair, as [`timed`]).
-fn median(t: &mut [f64]) -> f64 {
-    t.sort_by(f64::total_cmp);
-    t[t.len() / 2]
-}
-
 /// The leading smoothing bias `k²⟨r²⟩_W/4` of a plane wave of wavelength `length` (units of h)
 /// for the widest kernel here, the Gaussian (`⟨r²⟩_W = 1`).
 fn smoothing_bias_bound(length: f64) -> f64 {

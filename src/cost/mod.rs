@@ -119,8 +119,42 @@ pub fn timed<T>(repeat: usize, mut f: impl FnMut() -> T) -> (f64, T) {
         last = Some(std::hint::black_box(f()));
         times.push(t.elapsed().as_secs_f64());
     }
-    times.sort_by(f64::total_cmp);
-    (times[times.len() / 2], last.expect("at least one run"))
+    (median(&mut times), last.expect("at least one run"))
+}
+
+/// The median of `t` (the upper one of an even count), sorting `t` in place.
+pub fn median(t: &mut [f64]) -> f64 {
+    t.sort_by(f64::total_cmp);
+    t[t.len() / 2]
+}
+
+/// One curve per `(method, label)` of `cases`, each point the median wall time (one run) and
+/// error of `run(method, knob)` over `knobs`.
+pub fn curves_over<M: Copy, E>(
+    cases: &[(M, &str)],
+    knobs: &[f64],
+    run: impl Fn(M, f64) -> Result<f64, E>,
+) -> Result<Vec<Curve>, E> {
+    cases
+        .iter()
+        .map(|&(method, label)| {
+            let points = knobs
+                .iter()
+                .map(|&knob| {
+                    let (seconds, error) = timed(1, || run(method, knob));
+                    Ok(WorkPoint {
+                        knob,
+                        seconds,
+                        error: error?,
+                    })
+                })
+                .collect::<Result<_, E>>()?;
+            Ok(Curve {
+                method: label.into(),
+                points,
+            })
+        })
+        .collect()
 }
 
 #[cfg(test)]

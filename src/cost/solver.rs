@@ -15,7 +15,7 @@
 //!
 //! Units: h = c = 1, so the CFL number `cΔt/h` is Δt.
 
-use super::{Curve, WorkPoint, WorkPrecision, timed};
+use super::{Curve, WorkPoint, WorkPrecision, curves_over, timed};
 use crate::confirm::{ConfirmError, ConfirmSpec, confirm};
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{Lattice, LatticeName};
@@ -37,34 +37,16 @@ fn cfl_numbers(quick: bool) -> Vec<f64> {
 /// block of 8 × 8 at its fastest mode).
 pub fn dt_study(quick: bool) -> Result<WorkPrecision, ConfirmError> {
     let cases = [
-        (LatticeName::Chain, 16usize, "chain, 16 cells"),
-        (LatticeName::Square, 8, "square, 8 × 8 cells"),
+        ((LatticeName::Chain, 16usize), "chain, 16 cells"),
+        ((LatticeName::Square, 8), "square, 8 × 8 cells"),
     ];
-    let curves = cases
-        .into_iter()
-        .map(|(lattice, cells, label)| {
-            let points = cfl_numbers(quick)
-                .into_iter()
-                .map(|dt| {
-                    let spec = ConfirmSpec {
-                        dt: Some(dt),
-                        ..ConfirmSpec::fluid(KernelName::CubicSpline, lattice, 1.0, cells)
-                    };
-                    let (seconds, r) = timed(1, || confirm(&spec, 0.1));
-                    let r = r?;
-                    Ok(WorkPoint {
-                        knob: dt,
-                        seconds,
-                        error: r.relative_error.unwrap_or(f64::NAN),
-                    })
-                })
-                .collect::<Result<_, ConfirmError>>()?;
-            Ok(Curve {
-                method: label.into(),
-                points,
-            })
-        })
-        .collect::<Result<_, ConfirmError>>()?;
+    let curves = curves_over(&cases, &cfl_numbers(quick), |(lattice, cells), dt| {
+        let spec = ConfirmSpec {
+            dt: Some(dt),
+            ..ConfirmSpec::fluid(KernelName::CubicSpline, lattice, 1.0, cells)
+        };
+        Ok::<_, ConfirmError>(confirm(&spec, 0.1)?.relative_error.unwrap_or(f64::NAN))
+    })?;
     Ok(WorkPrecision {
         name: "cost_solver_dt".into(),
         title: "Measured growth rate against the time step (cubic spline, q = 1, s = 0.1)".into(),
@@ -225,29 +207,11 @@ pub fn energy_study(quick: bool) -> Result<WorkPrecision, ConfirmError> {
         }
         Ok(worst / (e0 - rest))
     };
-    let curves = [
+    let cases = [
         (DensityForm::Summation, "summation density"),
         (DensityForm::Continuity, "continuity density"),
-    ]
-    .into_iter()
-    .map(|(density, label)| {
-        let points = cfl_numbers(quick)
-            .into_iter()
-            .map(|dt| {
-                let (seconds, e) = timed(1, || run(density, dt));
-                Ok(WorkPoint {
-                    knob: dt,
-                    seconds,
-                    error: e?,
-                })
-            })
-            .collect::<Result<_, ConfirmError>>()?;
-        Ok(Curve {
-            method: label.into(),
-            points,
-        })
-    })
-    .collect::<Result<_, ConfirmError>>()?;
+    ];
+    let curves = curves_over(&cases, &cfl_numbers(quick), run)?;
     Ok(WorkPrecision {
         name: "cost_solver_energy".into(),
         title: "Leapfrog energy error against the time step (cubic spline, chain, q = 0.8)".into(),
