@@ -412,10 +412,13 @@ fn dynamical_matrix_on_breakpoint_spacings_and_stresses_up_to_10_matches_double_
                         let lib = modal.at_stress(s);
                         assert!(lib.iter().flatten().all(|x| x.is_finite()));
                         let e = scaled_error(&lib, &d, &scale);
-                        // As above, plus one rounding each in (1 + 2s), the two products and
-                        // the difference: 24ε of the scale.
+                        // The scale is the terms' evaluation condition (Horner's a-priori
+                        // bound is γ₂ₙ ≈ 2nε of it, n ≤ 12 coefficients, a worst case that
+                        // assumes every rounding aligned); the measured worst is 0.3ε, so 4ε
+                        // leaves 13× and still fails a lost or doubled lattice vector on the
+                        // breakpoint shell (O(1) of the scale unless its W'' vanishes there).
                         assert!(
-                            e <= 24.0 * f64::EPSILON,
+                            e <= 4.0 * f64::EPSILON,
                             "{name} {}D q = {q} k = {c:?}·π/16 s = {s}: error {e:.2e} of the scale",
                             dim
                         );
