@@ -447,8 +447,20 @@ fn kernel_pieces_print_exactly_as_text_latex_and_json() {
 fn reproduce_writes_the_figure_and_tables_atomically() {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("reproduce");
     let _ = std::fs::remove_dir_all(&dir);
-    let o = sphstab(&["reproduce", "--out", dir.to_str().unwrap()]);
+    // --quick (the full run is the README's main command) and the report beside the figures,
+    // so that the test leaves the committed analysis/REPORT.md alone.
+    let report = dir.join("REPORT.md");
+    let o = sphstab(&[
+        "reproduce",
+        "--quick",
+        "--out",
+        dir.to_str().unwrap(),
+        "--report",
+        report.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&report).expect("report");
+    assert!(text.starts_with("# Verification report"), "{text}");
     let png = std::fs::read(dir.join("kernels.png")).expect("png");
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "PNG signature");
     let svg = std::fs::read_to_string(dir.join("kernels.svg")).expect("svg");

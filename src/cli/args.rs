@@ -1,27 +1,51 @@
-//! Value parsers and enums shared by several subcommands.
+//! Value parsers and enums shared by several subcommands, and the cross-flag checks that need
+//! more than one flag (the neighbour shell a spacing implies, the k-point set a resolution
+//! implies).
+//!
+//! Every numeric flag is parsed by a function here (or by clap's ranged integer parsers): the
+//! value must be a finite number in the range its doc comment states, and an error is one line
+//! naming the value and the accepted range (clap adds the flag), exit code 2. The ranges are
+//! those of the scene files (`solver::scene`) where both have the quantity.
 
 use clap::ValueEnum;
 
+use super::CliError;
 use crate::kernel::KernelName;
+use crate::lattice::LatticeName;
+use crate::solver::output::num;
+
+/// Largest |s| = |σ0/(ρ0c²)| (as in scene files): a background stress of 100 bulk moduli is
+/// far past any material; the bound keeps s·ω² products far from overflow.
+pub const MAX_STRESS: f64 = 100.0;
+/// Largest spacing q = Δx/h (as in scene files). Past the largest support (3 h) every q gives
+/// the same isolated particles, so nothing is lost.
+pub const MAX_SPACING: f64 = 1000.0;
+/// Largest |k| component, units of 1/Δx. The zone boundary is π; larger k are aliases of a k in
+/// the zone, and past 1000 the phases k·R of the lattice sums lose digits for nothing.
+pub const MAX_WAVENUMBER: f64 = 1000.0;
+/// Largest leapfrog step, units h/c: far past the stability limit 2/ω of any mode a kernel of
+/// support ≤ 3 h holds at q ≤ 1000, while (ωΔt)² stays far from overflow.
+pub const MAX_DT: f64 = 1e6;
+/// Largest sound speed (as in scene files).
+pub const MAX_SOUND_SPEED: f64 = 1e6;
+/// Largest smoothing length of a snapshot or CSV (as the scene files' lengths).
+pub const MAX_LENGTH: f64 = 1e9;
+/// Largest artificial-stress ε (as in scene files; Monaghan uses 0.2–0.3).
+pub const MAX_EPSILON: f64 = 10.0;
+/// Largest number of lattice sites within the interaction radius that an analysis sums over:
+/// about 10 MB of pair terms, and a millisecond per wavevector. A spacing that puts more sites
+/// in the support (3D: q below about 0.07 for a support of 2 h) is refused before anything is
+/// allocated.
+pub const MAX_NEIGHBOURS: f64 = 1e5;
+/// Largest k-sample set of a map (2^22 wavevectors, 100 MB): `--k-samples` N gives N points on
+/// the chain, (N+1)² − 1 on the square, (N+1)³ − 1 on sc, (2N)² − 1 on the hexagonal and
+/// (2N)³ − 1 on the bcc and fcc lattices.
+pub const MAX_K_POINTS: u64 = 1 << 22;
 
 /// Parses a kernel name, listing the valid ones on failure.
 pub fn kernel_name(s: &str) -> Result<KernelName, String> {
     s.parse()
         .map_err(|e: crate::kernel::KernelError| e.to_string())
-}
-
-/// Parses a finite, non-negative number (a spacing or a q).
-pub fn non_negative(s: &str) -> Result<f64, String> {
-    let x: f64 = s
-        .trim()
-        .parse()
-        .map_err(|_| format!("'{s}' is not a number (expected a finite number >= 0)"))?;
-    if !x.is_finite() || x < 0.0 {
-        return Err(format!(
-            "{s} is out of range (expected a finite number >= 0)"
-        ));
-    }
-    Ok(x)
 }
 
 /// Output of list-like reports.
@@ -45,7 +69,7 @@ pub enum FormulaFormat {
 }
 
 /// Parses a lattice name, listing the valid ones on failure.
-pub fn lattice_name(s: &str) -> Result<crate::lattice::LatticeName, String> {
+pub fn lattice_name(s: &str) -> Result<LatticeName, String> {
     s.parse()
         .map_err(|e: crate::lattice::UnknownLattice| e.to_string())
 }
@@ -73,31 +97,98 @@ fn number(s: &str, expected: &str) -> Result<f64, String> {
     Ok(x)
 }
 
-/// Parses a finite number of either sign (a stress s = σ0/(ρ0c²)).
+/// A finite number for which `ok` holds; `expected` states the range in the error.
+fn ranged(s: &str, ok: impl Fn(f64) -> bool, expected: &str) -> Result<f64, String> {
+    let x = number(s, expected)?;
+    if !ok(x) {
+        return Err(format!("{s} is out of range (expected {expected})"));
+    }
+    Ok(x)
+}
+
+/// Parses a finite, non-negative number (a q = r/h).
+pub fn non_negative(s: &str) -> Result<f64, String> {
+    ranged(s, |x| x >= 0.0, "a finite number >= 0")
+}
+
+/// Parses a finite number of either sign.
 pub fn finite(s: &str) -> Result<f64, String> {
     number(s, "a finite number")
 }
 
-/// Parses a finite, strictly positive number (a spacing q or a step Δt).
+/// Parses a finite, strictly positive number.
 pub fn positive(s: &str) -> Result<f64, String> {
-    let x = number(s, "a finite number > 0")?;
-    if x <= 0.0 {
-        return Err(format!(
-            "{s} is out of range (expected a finite number > 0)"
-        ));
-    }
-    Ok(x)
+    ranged(s, |x| x > 0.0, "a finite number > 0")
+}
+
+/// Parses a spacing q = Δx/h in (0, [`MAX_SPACING`]]. The lower end depends on the kernel and
+/// the lattice: see [`check_neighbours`].
+pub fn spacing(s: &str) -> Result<f64, String> {
+    ranged(
+        s,
+        |x| x > 0.0 && x <= MAX_SPACING,
+        "a finite number > 0 and <= 1000",
+    )
+}
+
+/// Parses a background stress s = σ0/(ρ0c²) in [−[`MAX_STRESS`], [`MAX_STRESS`]].
+pub fn stress(s: &str) -> Result<f64, String> {
+    ranged(
+        s,
+        |x| x.abs() <= MAX_STRESS,
+        "a finite number in [-100, 100]",
+    )
+}
+
+/// Parses a leapfrog step Δt in (0, [`MAX_DT`]] (units h/c).
+pub fn time_step(s: &str) -> Result<f64, String> {
+    ranged(
+        s,
+        |x| x > 0.0 && x <= MAX_DT,
+        "a finite number > 0 and <= 1e6",
+    )
+}
+
+/// Parses a sound speed in (0, [`MAX_SOUND_SPEED`]].
+pub fn sound_speed(s: &str) -> Result<f64, String> {
+    ranged(
+        s,
+        |x| x > 0.0 && x <= MAX_SOUND_SPEED,
+        "a finite number > 0 and <= 1e6",
+    )
+}
+
+/// Parses a length (a smoothing length h) in (0, [`MAX_LENGTH`]].
+pub fn length(s: &str) -> Result<f64, String> {
+    ranged(
+        s,
+        |x| x > 0.0 && x <= MAX_LENGTH,
+        "a finite number > 0 and <= 1e9",
+    )
+}
+
+/// Parses a jitter amplitude J in [0, 0.5) (units Δx: below half a spacing no two particles
+/// can swap or meet).
+pub fn jitter(s: &str) -> Result<f64, String> {
+    ranged(
+        s,
+        |x| (0.0..0.5).contains(&x),
+        "a finite number in [0, 0.5)",
+    )
 }
 
 /// A wavevector from the command line (units of 1/Δx), 1 to 3 components.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Wavevector(pub Vec<f64>);
 
-/// Parses a wavevector `K1[,K2[,K3]]` (units of 1/Δx).
+/// Parses a wavevector `K1[,K2[,K3]]` (units of 1/Δx), each component finite and in
+/// [−[`MAX_WAVENUMBER`], [`MAX_WAVENUMBER`]]. Its dimension is checked against the lattice by
+/// the subcommand ([`check_dimension`]).
 pub fn wavevector(s: &str) -> Result<Wavevector, String> {
+    let expected = "1 to 3 comma-separated finite numbers in [-1000, 1000]";
     let k: Vec<f64> = s
         .split(',')
-        .map(|c| number(c, "1 to 3 comma-separated finite numbers"))
+        .map(|c| ranged(c, |x| x.abs() <= MAX_WAVENUMBER, expected))
         .collect::<Result<_, _>>()?;
     if k.len() > 3 {
         return Err(format!(
@@ -164,17 +255,18 @@ fn sweep_with(s: &str, check: fn(&str) -> Result<f64, String>) -> Result<Sweep, 
     Ok(Sweep { from, to, n })
 }
 
-/// Parses a spacing sweep `A:B:N` with `0 < A <= B`.
+/// Parses a spacing sweep `A:B:N` with `0 < A <= B <= 1000` ([`spacing`]).
 pub fn spacing_sweep(s: &str) -> Result<Sweep, String> {
-    sweep_with(s, positive)
+    sweep_with(s, spacing)
 }
 
-/// Parses a stress sweep `A:B:N` with finite `A <= B`.
+/// Parses a stress sweep `A:B:N` with `-100 <= A <= B <= 100` ([`stress`]).
 pub fn stress_sweep(s: &str) -> Result<Sweep, String> {
-    sweep_with(s, finite)
+    sweep_with(s, stress)
 }
 
-/// Monaghan's artificial stress `EPS[:N]` (ε ≥ 0, exponent n = 1..=16, default 4).
+/// Monaghan's artificial stress `EPS[:N]` (0 ≤ ε ≤ [`MAX_EPSILON`], exponent n = 1..=16,
+/// default 4).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ArtificialStressArg {
     /// ε.
@@ -186,7 +278,12 @@ pub struct ArtificialStressArg {
 /// Parses `EPS[:N]`.
 pub fn artificial_stress(s: &str) -> Result<ArtificialStressArg, String> {
     let (e, n) = s.split_once(':').unwrap_or((s, "4"));
-    let epsilon = non_negative(e).map_err(|m| format!("artificial stress epsilon: {m}"))?;
+    let epsilon = ranged(
+        e,
+        |x| (0.0..=MAX_EPSILON).contains(&x),
+        "a finite number in [0, 10]",
+    )
+    .map_err(|m| format!("artificial stress epsilon: {m}"))?;
     let n: i32 = n
         .trim()
         .parse()
@@ -196,4 +293,129 @@ pub fn artificial_stress(s: &str) -> Result<ArtificialStressArg, String> {
             format!("artificial stress exponent '{n}' is out of range (expected an integer 1..=16)")
         })?;
     Ok(ArtificialStressArg { epsilon, n })
+}
+
+/// Volume of the unit ball in dimension `dim` (2, π, 4π/3).
+fn unit_ball(dim: usize) -> f64 {
+    match dim {
+        1 => 2.0,
+        2 => std::f64::consts::PI,
+        _ => 4.0 * std::f64::consts::PI / 3.0,
+    }
+}
+
+/// About how many lattice sites lie within `radius` (units of h) of a site at spacing q = Δx/h
+/// in dimension `dim`: the ball's volume over the volume per site Δx^d, `V_d (radius/q)^d`.
+pub fn sites_within(radius: f64, spacing: f64, dim: usize) -> f64 {
+    unit_ball(dim) * (radius / spacing).powi(dim as i32)
+}
+
+/// `x` rounded up to three significant digits, as text (a bound the user can type back).
+fn up3(x: f64) -> String {
+    let e = x.log10().floor() as i32;
+    let p = 10f64.powi(e - 2);
+    let decimals = (2 - e).max(0) as usize;
+    format!("{:.*}", decimals, (x / p).ceil() * p)
+}
+
+/// Refuses a spacing that puts more than [`MAX_NEIGHBOURS`] lattice sites within the interaction
+/// radius `radius` (a kernel's support, or a pair potential's cut-off, units of h) on
+/// `lattice`, naming `flag`, the value and the smallest spacing accepted there.
+pub fn check_neighbours(
+    flag: &str,
+    spacing: f64,
+    radius: f64,
+    what: &str,
+    lattice: LatticeName,
+) -> Result<(), CliError> {
+    let dim = lattice.dim();
+    let n = sites_within(radius, spacing, dim);
+    if n <= MAX_NEIGHBOURS {
+        return Ok(());
+    }
+    let q_min = radius * (unit_ball(dim) / MAX_NEIGHBOURS).powf(1.0 / dim as f64);
+    Err(CliError::BadInput(format!(
+        "{flag} {} is out of range: about {n:.2e} sites of the {lattice} lattice lie within \
+         {what} ({radius} h), more than the limit {MAX_NEIGHBOURS:e} (expected {flag} >= {} \
+         here)",
+        num(spacing),
+        up3(q_min)
+    )))
+}
+
+/// Refuses a wavevector (or mode) whose number of components is not the lattice's dimension.
+pub fn check_dimension(flag: &str, k: &Wavevector, lattice: LatticeName) -> Result<(), CliError> {
+    let dim = lattice.dim();
+    if k.0.len() == dim {
+        return Ok(());
+    }
+    Err(CliError::BadInput(format!(
+        "{flag} {} has {} components; the {lattice} lattice needs {dim}",
+        k.0.iter().map(f64::to_string).collect::<Vec<_>>().join(","),
+        k.0.len()
+    )))
+}
+
+/// The number of wavevectors of a map's k-sample set (see [`MAX_K_POINTS`]), saturating.
+pub fn k_points(lattice: LatticeName, n: u32) -> u64 {
+    let n = u64::from(n);
+    let (per_axis, dim) = match lattice {
+        LatticeName::Chain => return n,
+        LatticeName::Square => (n + 1, 2),
+        LatticeName::Sc => (n + 1, 3),
+        LatticeName::Hexagonal => (2 * n, 2),
+        LatticeName::Bcc | LatticeName::Fcc => (2 * n, 3),
+    };
+    per_axis.saturating_pow(dim).saturating_sub(1)
+}
+
+/// Refuses a `--k-samples` resolution whose k-sample set on `lattice` exceeds
+/// [`MAX_K_POINTS`], naming the largest resolution accepted there.
+pub fn check_k_samples(n: u32, lattice: LatticeName) -> Result<(), CliError> {
+    let points = k_points(lattice, n);
+    if points <= MAX_K_POINTS {
+        return Ok(());
+    }
+    let largest = (1..=n)
+        .rev()
+        .find(|&m| k_points(lattice, m) <= MAX_K_POINTS)
+        .unwrap_or(1);
+    Err(CliError::BadInput(format!(
+        "--k-samples {n} is out of range: it gives {points} wavevectors on the {lattice} \
+         lattice, more than the limit {MAX_K_POINTS} (expected --k-samples <= {largest} here)"
+    )))
+}
+
+/// Particles of a periodic block of `cells` conventional cells per axis (saturating).
+pub fn block_particles(lattice: LatticeName, cells: u32) -> u64 {
+    let per_cell = match lattice {
+        LatticeName::Hexagonal | LatticeName::Bcc => 2,
+        LatticeName::Fcc => 4,
+        _ => 1,
+    };
+    u64::from(cells)
+        .saturating_pow(lattice.dim() as u32)
+        .saturating_mul(per_cell)
+}
+
+/// Refuses `--cells` whose periodic block on `lattice` would hold more than `limit` particles
+/// (`why` says where the limit comes from), naming the largest cell count accepted there.
+pub fn check_cells(
+    cells: u32,
+    lattice: LatticeName,
+    limit: u64,
+    why: &str,
+) -> Result<(), CliError> {
+    let n = block_particles(lattice, cells);
+    if n <= limit {
+        return Ok(());
+    }
+    let largest = (1..=cells)
+        .rev()
+        .find(|&c| block_particles(lattice, c) <= limit)
+        .unwrap_or(1);
+    Err(CliError::BadInput(format!(
+        "--cells {cells} is out of range: the {lattice} block would hold {n} particles, more \
+         than the limit {limit} ({why}; expected --cells <= {largest} here)"
+    )))
 }

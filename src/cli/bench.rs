@@ -53,12 +53,24 @@ pub struct Args {
     /// Repetitions (the median is reported).
     #[arg(long, default_value_t = 7, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub repeat: u32,
-    /// Also time the NumPy reference implementation and print the ratio.
+    /// Also time the NumPy reference implementation and print the ratio (bench map).
     #[arg(long)]
     pub numpy: bool,
-    /// Matrix orders (bench eigen).
-    #[arg(long, value_delimiter = ',', default_value = "500,1000,2000,4000")]
+    /// Matrix orders (bench eigen): 1 to 16 orders, each 2..=8000.
+    #[arg(long, value_delimiter = ',', default_value = "500,1000,2000,4000", value_parser = matrix_order)]
     pub sizes: Vec<usize>,
+}
+
+/// Largest matrix order of `bench eigen` (a general solve of order 8000 takes minutes).
+pub const MAX_MATRIX_ORDER: usize = 8000;
+
+/// Parses one matrix order of `--sizes`, 2..=[`MAX_MATRIX_ORDER`].
+fn matrix_order(s: &str) -> Result<usize, String> {
+    s.trim()
+        .parse::<usize>()
+        .ok()
+        .filter(|n| (2..=MAX_MATRIX_ORDER).contains(n))
+        .ok_or_else(|| format!("'{s}' is out of range (expected matrix orders 2..=8000)"))
 }
 
 /// Benchmark targets.
@@ -222,16 +234,21 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 /// Runs `sphstab bench`.
 pub fn run(a: &Args) -> Result<(), CliError> {
+    if a.numpy && a.target != Target::Map {
+        return Err(CliError::BadInput(
+            "--numpy times the NumPy maps: it goes with `bench map` only".into(),
+        ));
+    }
+    if a.sizes.len() > 16 {
+        return Err(CliError::BadInput(format!(
+            "--sizes lists {} orders, more than the limit 16",
+            a.sizes.len()
+        )));
+    }
     match a.target {
         Target::Map => bench_map(a),
         Target::Solver => bench_solver(a),
         Target::Eigen => {
-            if a.sizes.iter().any(|&n| !(2..=8000).contains(&n)) {
-                return Err(CliError::BadInput(format!(
-                    "--sizes {:?} out of range (expected orders 2..=8000)",
-                    a.sizes
-                )));
-            }
             let threads = a.threads.map_or(1, |t| t as usize);
             super::bench_eigen::bench_eigen(&a.sizes, a.repeat, threads, a.format)
         }

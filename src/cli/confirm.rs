@@ -3,8 +3,9 @@
 use serde::Serialize;
 
 use super::args::{
-    ArtificialStressArg, Sweep, Wavevector, artificial_stress, finite, kernel_name, lattice_name,
-    positive, stress_sweep, wavevector,
+    ArtificialStressArg, Sweep, Wavevector, artificial_stress, check_cells, check_dimension,
+    check_neighbours, kernel_name, lattice_name, spacing, stress, stress_sweep, time_step,
+    wavevector,
 };
 use super::dispersion::{Density, Form};
 use super::{CliError, to_json};
@@ -30,20 +31,22 @@ pub struct Args {
     /// Lattice: chain, square or sc.
     #[arg(long, value_parser = lattice_name, default_value = "chain")]
     pub lattice: LatticeName,
-    /// Spacing q = Δx/h (> 0).
-    #[arg(long, value_parser = positive, allow_hyphen_values = true)]
+    /// Spacing q = Δx/h in (0, 1000], with at most 1e5 lattice sites within the support.
+    #[arg(long, value_parser = spacing, allow_hyphen_values = true)]
     pub spacing: f64,
-    /// Background stress s = σ0/(ρ0c²) (ignored with --sweep-stress).
-    #[arg(long, value_parser = finite, default_value_t = 0.1, allow_hyphen_values = true)]
+    /// Background stress s = σ0/(ρ0c²) in [-100, 100] (not with --sweep-stress).
+    #[arg(long, value_parser = stress, default_value_t = 0.1, allow_hyphen_values = true, conflicts_with = "sweep_stress")]
     pub stress: f64,
-    /// Cells of the periodic block per axis.
+    /// Cells of the periodic block per axis (2..=4096, and at most 2e6 particles: chain 4096,
+    /// square 1414, sc 125).
     #[arg(long, default_value_t = 16, value_parser = clap::value_parser!(u32).range(2..=4096))]
     pub cells: u32,
-    /// The mode to seed, K1[,K2[,K3]] in units of 1/Δx (commensurate with the block).
+    /// The mode to seed, K1[,K2[,K3]] in units of 1/Δx (one component per dimension, each in
+    /// [-1000, 1000], commensurate with the block).
     #[arg(long, value_parser = wavevector, allow_hyphen_values = true)]
     pub mode: Option<Wavevector>,
-    /// Leapfrog step (default 0.05 / max(γ, ω_max)).
-    #[arg(long, value_parser = positive, allow_hyphen_values = true)]
+    /// Leapfrog step in (0, 1e6] (default 0.05 / max(γ, ω_max)).
+    #[arg(long, value_parser = time_step, allow_hyphen_values = true)]
     pub dt: Option<f64>,
     /// Momentum equation.
     #[arg(long, value_enum, default_value_t = Form::Symmetric)]
@@ -62,7 +65,8 @@ pub struct Args {
     /// Monaghan's artificial stress EPS[:N] (chain only).
     #[arg(long, value_parser = artificial_stress)]
     pub artificial_stress: Option<ArtificialStressArg>,
-    /// Scan the stress A:B:N across the predicted onset.
+    /// Scan the stress A:B:N across the predicted onset (-100 <= A <= B <= 100, N runs of
+    /// the solver, 1..=1000).
     #[arg(long, value_parser = stress_sweep, allow_hyphen_values = true)]
     pub sweep_stress: Option<Sweep>,
     /// Output format.
@@ -95,16 +99,35 @@ fn bad(e: crate::confirm::ConfirmError) -> CliError {
     CliError::BadInput(e.to_string())
 }
 
+/// Most solver runs of one `--sweep-stress` (each up to 50 000 steps).
+pub const MAX_SWEEP_RUNS: usize = 1000;
+
 /// Runs `sphstab confirm`.
 pub fn run(a: &Args) -> Result<(), CliError> {
     let dim = a.lattice.dim();
-    if let Some(m) = &a.mode
-        && m.0.len() != dim
+    if let Some(m) = &a.mode {
+        check_dimension("--mode", m, a.lattice)?;
+    }
+    check_cells(
+        a.cells,
+        a.lattice,
+        crate::solver::scene::MAX_PARTICLES as u64,
+        "the solver's particle limit",
+    )?;
+    check_neighbours(
+        "--spacing",
+        a.spacing,
+        crate::poly::to_f64(&a.kernel.support()),
+        &format!("the {} support", a.kernel),
+        a.lattice,
+    )?;
+    if let Some(s) = a.sweep_stress
+        && s.n > MAX_SWEEP_RUNS
     {
         return Err(CliError::BadInput(format!(
-            "--mode has {} components; the {} lattice needs {dim}",
-            m.0.len(),
-            a.lattice
+            "--sweep-stress {}:{}:{} is out of range: N = {} solver runs, more than the limit \
+             {MAX_SWEEP_RUNS} (expected N in 1..={MAX_SWEEP_RUNS})",
+            s.from, s.to, s.n, s.n
         )));
     }
     let spec = ConfirmSpec {

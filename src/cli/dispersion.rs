@@ -3,8 +3,8 @@
 use serde::Serialize;
 
 use super::args::{
-    ArtificialStressArg, FormulaFormat, Wavevector, artificial_stress, finite, kernel_name,
-    lattice_name, positive, wavevector,
+    ArtificialStressArg, FormulaFormat, Wavevector, artificial_stress, check_dimension,
+    check_neighbours, kernel_name, lattice_name, spacing, stress, time_step, wavevector,
 };
 use super::{CliError, to_json};
 use crate::kernel::{Kernel, KernelName};
@@ -34,19 +34,22 @@ use crate::stability::symbolic::chain_dispersion;
 /// spacing). It agrees with the closed form to ~1e-14 where both exist.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Kernel name (not needed with --potential).
-    #[arg(long, value_parser = kernel_name, required_unless_present = "potential")]
+    /// Kernel name (not with --potential).
+    #[arg(long, value_parser = kernel_name, required_unless_present = "potential", conflicts_with = "potential")]
     pub kernel: Option<KernelName>,
     /// Lattice: chain, square, hexagonal, sc, bcc, fcc.
     #[arg(long, value_parser = lattice_name, default_value = "chain")]
     pub lattice: LatticeName,
-    /// Spacing q = Δx/h (> 0).
-    #[arg(long, value_parser = positive, allow_hyphen_values = true)]
+    /// Spacing q = Δx/h in (0, 1000], and large enough that at most 1e5 lattice sites lie
+    /// within the kernel's support (or the potential's cut-off).
+    #[arg(long, value_parser = spacing, allow_hyphen_values = true)]
     pub spacing: f64,
-    /// Background stress s = σ0/(ρ0c²), positive in tension.
-    #[arg(long, value_parser = finite, default_value_t = 0.0, allow_hyphen_values = true)]
+    /// Background stress s = σ0/(ρ0c²) in [-100, 100], positive in tension (not with
+    /// --potential, whose spacing sets the stress).
+    #[arg(long, value_parser = stress, default_value_t = 0.0, allow_hyphen_values = true, conflicts_with = "potential")]
     pub stress: f64,
-    /// Wavevector K1[,K2[,K3]] in units of 1/Δx, one component per dimension.
+    /// Wavevector K1[,K2[,K3]] in units of 1/Δx, one component per dimension, each in
+    /// [-1000, 1000].
     #[arg(long, value_parser = wavevector, allow_hyphen_values = true)]
     pub k: Option<Wavevector>,
     /// Momentum equation: symmetric (σ_i/ρ_i² + σ_j/ρ_j²) or paper (the seed's EQ 11).
@@ -55,11 +58,12 @@ pub struct Args {
     /// Density: summation, or continuity (same D(k) plus a neutral density mode).
     #[arg(long, value_enum, default_value_t = Density::Summation)]
     pub density: Density,
-    /// Leapfrog step Δt (units h/c) for the amplification matrix.
-    #[arg(long, value_parser = positive, allow_hyphen_values = true)]
+    /// Leapfrog step Δt in (0, 1e6] (units h/c) for the amplification matrix.
+    #[arg(long, value_parser = time_step, allow_hyphen_values = true)]
     pub dt: Option<f64>,
-    /// Print the closed form (chain, polynomial kernels) instead of numbers.
-    #[arg(long)]
+    /// Print the closed form (chain, polynomial kernels) instead of numbers (not with --k or
+    /// --dt, which it does not use).
+    #[arg(long, conflicts_with_all = ["k", "dt"])]
     pub symbolic: bool,
     /// Output format (latex only with --symbolic).
     #[arg(long, value_enum, default_value_t = FormulaFormat::Text)]
@@ -68,11 +72,12 @@ pub struct Args {
     /// differentiation of the pair forces; the default, and the only method, otherwise).
     #[arg(long, value_enum)]
     pub method: Option<Method>,
-    /// Shape-function scheme of the momentum equation.
-    #[arg(long, value_enum, default_value_t = ShapeScheme::Sph)]
+    /// Shape-function scheme of the momentum equation (not with --potential).
+    #[arg(long, value_enum, default_value_t = ShapeScheme::Sph, conflicts_with = "potential")]
     pub scheme: ShapeScheme,
-    /// Monaghan's artificial stress EPS[:N] (f = W(r)/W(Δx), n = 4 by default).
-    #[arg(long, value_parser = artificial_stress)]
+    /// Monaghan's artificial stress EPS[:N] (f = W(r)/W(Δx), 0 <= EPS <= 10, N = 1..=16,
+    /// 4 by default; not with --potential).
+    #[arg(long, value_parser = artificial_stress, conflicts_with = "potential")]
     pub artificial_stress: Option<ArtificialStressArg>,
     /// A pair-potential chain instead of a kernel scheme.
     #[arg(long, value_enum)]
@@ -169,6 +174,15 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         Some(name) => Some(Kernel::new(name, dim)?),
         None => None,
     };
+    let (radius, what) = match (&kernel, a.potential) {
+        (Some(k), _) => (k.support(), format!("the {} support", k.name())),
+        (None, Some(p)) => (
+            Potential::new(p).cutoff,
+            format!("the {} cut-off", p.as_str()),
+        ),
+        (None, None) => unreachable!("clap requires --kernel unless --potential"),
+    };
+    check_neighbours("--spacing", a.spacing, radius, &what, a.lattice)?;
     if let (Some(kernel), true) = (&kernel, a.symbolic) {
         return symbolic(a, kernel);
     }
@@ -183,14 +197,7 @@ pub fn run(a: &Args) -> Result<(), CliError> {
             a.lattice
         ))
     })?;
-    if k.len() != dim {
-        return Err(CliError::BadInput(format!(
-            "--k {} has {} components; the {} lattice needs {dim}",
-            k.iter().map(f64::to_string).collect::<Vec<_>>().join(","),
-            k.len(),
-            a.lattice
-        )));
-    }
+    check_dimension("--k", &Wavevector(k.clone()), a.lattice)?;
     let kv = std::array::from_fn(|i| k.get(i).copied().unwrap_or(0.0));
     let report = match (method, &kernel) {
         (Method::ClosedForm, Some(kernel)) => closed_form(a, kernel, &lattice, k, &kv)?,

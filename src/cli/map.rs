@@ -30,7 +30,10 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
 use super::CliError;
-use super::args::{KernelList, Sweep, kernel_list, lattice_name, spacing_sweep, stress_sweep};
+use super::args::{
+    KernelList, Sweep, check_k_samples, check_neighbours, kernel_list, lattice_name, spacing_sweep,
+    stress_sweep,
+};
 use crate::io::write_atomic;
 use crate::kernel::KernelName;
 use crate::lattice::LatticeName;
@@ -57,13 +60,15 @@ pub struct Args {
     /// Lattice: chain, square, hexagonal, sc, bcc, fcc.
     #[arg(long, value_parser = lattice_name)]
     pub lattice: LatticeName,
-    /// Spacings A:B:N (N points from A to B inclusive, A > 0).
+    /// Spacings A:B:N (N = 1..=100000 points from A to B inclusive, 0 < A <= B <= 1000, with
+    /// at most 1e5 lattice sites within every kernel's support at A).
     #[arg(long, value_parser = spacing_sweep, allow_hyphen_values = true)]
     pub spacing: Sweep,
-    /// Stresses A:B:N (s = σ0/(ρ0c²), positive in tension).
+    /// Stresses A:B:N (s = σ0/(ρ0c²), positive in tension; -100 <= A <= B <= 100).
     #[arg(long, value_parser = stress_sweep, allow_hyphen_values = true)]
     pub stress: Sweep,
-    /// k-sample resolution N.
+    /// k-sample resolution N (1..=4096, and at most 2^22 wavevectors on the lattice: chain
+    /// 4096, square 2047, hexagonal 1024, sc 160, bcc and fcc 80).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub k_samples: u32,
     /// Branches kept: all, longitudinal (pairing), transverse.
@@ -279,6 +284,34 @@ impl ShardLine {
 }
 
 impl Args {
+    /// The checks across flags: no kernel twice, the k-sample set within
+    /// [`super::args::MAX_K_POINTS`], the smallest spacing within every kernel's neighbour limit.
+    fn check(&self) -> Result<(), CliError> {
+        let kernels = &self.kernel.0;
+        if let Some((i, k)) = kernels
+            .iter()
+            .enumerate()
+            .find(|(i, k)| kernels[..*i].contains(k))
+        {
+            return Err(CliError::BadInput(format!(
+                "--kernel lists {k} twice (entries {} and {}): each kernel once",
+                kernels.iter().position(|x| x == k).unwrap_or(0) + 1,
+                i + 1
+            )));
+        }
+        check_k_samples(self.k_samples, self.lattice)?;
+        for k in kernels {
+            check_neighbours(
+                "--spacing",
+                self.spacing.from,
+                crate::poly::to_f64(&k.support()),
+                &format!("the {k} support"),
+                self.lattice,
+            )?;
+        }
+        Ok(())
+    }
+
     /// The sweep the arguments describe.
     pub fn spec(&self) -> MapSpec {
         MapSpec {
@@ -293,7 +326,7 @@ impl Args {
 }
 
 /// Largest number of (kernel, spacing, stress) cells in one map.
-const MAX_CELLS: usize = 50_000_000;
+pub const MAX_CELLS: usize = 50_000_000;
 
 fn progress(rows: u64) -> ProgressBar {
     if std::io::stderr().is_terminal() {
@@ -477,6 +510,7 @@ fn run_shard(a: &Args, spec: &MapSpec, shard: Shard) -> Result<(), CliError> {
 
 /// Runs `sphstab map`.
 pub fn run(a: &Args) -> Result<(), CliError> {
+    a.check()?;
     let spec = a.spec();
     if let Some(shard) = a.shard {
         return run_shard(a, &spec, shard);

@@ -28,7 +28,8 @@ pub struct Args {
     /// Output CSV file.
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
-    /// Heatmap figure of the merged map (PNG; an SVG is written beside it).
+    /// Heatmap figure of the merged map (PNG; an SVG is written beside it; maps of at most
+    /// 5e7 rows).
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
 }
@@ -245,6 +246,15 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         by_index.insert(line.shard.index, (path, line));
     }
     let (p0, l0, spec) = first.expect("clap requires at least one part");
+    // The figure holds every cell in memory: at most as many as one unsharded map.
+    if a.plot.is_some() && l0.total > super::map::MAX_CELLS as u64 {
+        return Err(CliError::BadInput(format!(
+            "--plot: the map has {} rows, more than the limit {} of one figure (merge without \
+             --plot)",
+            l0.total,
+            super::map::MAX_CELLS
+        )));
+    }
     let n = l0.shard.count;
     if let Some(missing) = (1..=n).find(|i| !by_index.contains_key(i)) {
         let rows = super::map::shard_rows(

@@ -5,7 +5,9 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::args::{finite, kernel_name, lattice_name, positive};
+use super::args::{
+    check_cells, check_neighbours, kernel_name, lattice_name, length, sound_speed, spacing, stress,
+};
 use super::{CliError, to_json};
 use crate::io::ensure_dir;
 use crate::kernel::{Kernel, KernelName};
@@ -48,28 +50,30 @@ pub struct Args {
     /// --cells).
     #[arg(long, value_parser = lattice_name, requires_all = ["kernel", "spacing"])]
     pub from_lattice: Option<LatticeName>,
-    /// Kernel of the lattice block, snapshot or CSV.
+    /// Kernel of the lattice block, snapshot or CSV (a scene file names its own).
     #[arg(long, value_parser = kernel_name)]
     pub kernel: Option<KernelName>,
-    /// Smoothing length of a snapshot or CSV (a CSV may give it in a column `h`).
-    #[arg(long, value_parser = positive)]
+    /// Smoothing length in (0, 1e9] of a snapshot or CSV (a CSV may give it in a column `h`).
+    #[arg(long, value_parser = length, conflicts_with = "from_lattice")]
     pub h: Option<f64>,
-    /// Sound speed c of a snapshot's or CSV's fluid.
-    #[arg(long, value_parser = positive, default_value_t = 1.0)]
-    pub sound_speed: f64,
-    /// Spacing q = Δx/h of the lattice block.
-    #[arg(long, value_parser = positive)]
+    /// Sound speed c in (0, 1e6] of a snapshot's or CSV's fluid (default 1).
+    #[arg(long, value_parser = sound_speed, conflicts_with = "from_lattice")]
+    pub sound_speed: Option<f64>,
+    /// Spacing q = Δx/h in (0, 1000] of the lattice block (at most 1e5 sites within the
+    /// support).
+    #[arg(long, value_parser = spacing, conflicts_with = "input")]
     pub spacing: Option<f64>,
-    /// Background stress s of the lattice block.
-    #[arg(long, value_parser = finite, default_value_t = 0.0, allow_hyphen_values = true)]
+    /// Background stress s in [-100, 100] of the lattice block.
+    #[arg(long, value_parser = stress, default_value_t = 0.0, allow_hyphen_values = true, conflicts_with = "input")]
     pub stress: f64,
-    /// Cells per axis of the lattice block.
-    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(2..=4096))]
+    /// Cells per axis of the lattice block (2..=4096, and a matrix order d·N of at most
+    /// 12 000: chain 4096, square 77, hexagonal 54, sc 15, bcc 12, fcc 10).
+    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(2..=4096), conflicts_with = "input")]
     pub cells: u32,
     /// Shape-function scheme (overrides the scene's).
     #[arg(long, value_enum)]
     pub scheme: Option<ShapeScheme>,
-    /// How many modes to report.
+    /// How many modes to report (1..=1000).
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub top: u32,
     /// Write mode-shape figures (modes.png/.svg) into DIR.
@@ -131,6 +135,7 @@ fn from_file(a: &Args, path: &std::path::Path) -> Result<Config, CliError> {
     use crate::solver::neighbours::NeighbourList;
     use crate::solver::particles::{Domain, Particles};
     let c = crate::solver::snapshot::read_configuration(path).map_err(bad)?;
+    check_order(path, c.dim, c.x.len())?;
     let name = a.kernel.ok_or_else(|| {
         bad(format!(
             "{}: --kernel is required with a snapshot or CSV",
@@ -161,7 +166,7 @@ fn from_file(a: &Args, path: &std::path::Path) -> Result<Config, CliError> {
         kernel,
         h,
         eos: LinearEos {
-            c: a.sound_speed,
+            c: a.sound_speed.unwrap_or(1.0),
             rho0: 1.0,
             sigma0: 0.0,
         },
@@ -186,6 +191,21 @@ fn from_file(a: &Args, path: &std::path::Path) -> Result<Config, CliError> {
     })
 }
 
+/// Refuses a configuration of `n` particles whose d·n × d·n matrix exceeds the dense limit,
+/// before anything is linearised.
+fn check_order(what: &std::path::Path, dim: usize, n: usize) -> Result<(), CliError> {
+    let order = dim.saturating_mul(n);
+    if order > MAX_ORDER {
+        return Err(CliError::BadInput(format!(
+            "{}: the configuration has {n} particles, a {order} × {order} matrix: above the \
+             dense limit {MAX_ORDER} (use a smaller configuration; a sparse --top path is not \
+             available yet)",
+            what.display()
+        )));
+    }
+    Ok(())
+}
+
 /// The configuration to linearise.
 fn configuration(a: &Args) -> Result<Config, CliError> {
     if let Some(lat) = a.from_lattice {
@@ -195,16 +215,33 @@ fn configuration(a: &Args) -> Result<Config, CliError> {
         );
         let lattice = Lattice::new(lat);
         let kernel = Kernel::new(name, lattice.dim())?;
-        let rho0 = LatticeDispersion::new(&kernel, &lattice, q)
-            .map_err(bad)?
-            .rho0();
         let cells = a.cells as usize;
+        // The block's matrix order d·N (N = cells^d × sites per cell) within the dense limit.
+        check_cells(
+            a.cells,
+            lat,
+            (MAX_ORDER / lattice.dim()) as u64,
+            &format!(
+                "the dense limit: a matrix order {} × N of at most {MAX_ORDER}",
+                lattice.dim()
+            ),
+        )?;
+        check_neighbours(
+            "--spacing",
+            q,
+            kernel.support(),
+            &format!("the {name} support"),
+            lat,
+        )?;
         if (cells as f64) * q <= 2.0 * kernel.support() {
             return Err(CliError::BadInput(format!(
                 "--cells {cells} at --spacing {q} is shorter than twice the support {}: use more cells",
                 kernel.support()
             )));
         }
+        let rho0 = LatticeDispersion::new(&kernel, &lattice, q)
+            .map_err(bad)?
+            .rho0();
         let block = periodic_block(lat, [cells; 3], q);
         let eos = LinearEos {
             c: 1.0,
@@ -226,7 +263,19 @@ fn configuration(a: &Args) -> Result<Config, CliError> {
     if path.extension().and_then(|e| e.to_str()) != Some("toml") {
         return from_file(a, path);
     }
+    let ignored = [
+        ("--kernel", a.kernel.is_some()),
+        ("--h", a.h.is_some()),
+        ("--sound-speed", a.sound_speed.is_some()),
+    ];
+    if let Some((flag, _)) = ignored.iter().find(|(_, given)| *given) {
+        return Err(CliError::BadInput(format!(
+            "{}: {flag} is for a snapshot or CSV; a scene file names its kernel, h and material",
+            path.display()
+        )));
+    }
     let scene = Scene::load(path).map_err(bad)?;
+    check_order(path, scene.dim(), scene.particle_count())?;
     let mut running = scene.start().map_err(bad)?;
     if let Some(s) = a.scheme {
         running.sim.model.scheme = s;

@@ -1,6 +1,6 @@
 //! `sphstab momentum`: linear-momentum drift and Newton's-third-law defect of a scheme.
 
-use super::args::non_negative;
+use super::args::jitter;
 use super::{CliError, to_json};
 use crate::scheme::shape::ShapeScheme;
 use crate::seed::momentum::{DT, MomentumError, MomentumSpec, SPACING, STRESS, run_momentum};
@@ -25,7 +25,7 @@ pub struct Args {
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(1..=3))]
     pub dim: u8,
     /// Jitter J: random displacement up to ±J Δx per axis (0 ≤ J < 0.5).
-    #[arg(long, default_value_t = 0.2, value_parser = non_negative)]
+    #[arg(long, default_value_t = 0.2, value_parser = jitter)]
     pub jitter: f64,
     /// Steps of Δt = 0.1 (1 ..= 100000). MLS without boundary treatment ejects corner
     /// particles of a free body after ~100 steps (its moment matrix then fails, reported).

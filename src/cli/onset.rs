@@ -9,6 +9,7 @@ use crate::kernel::{Kernel, KernelName};
 use crate::lattice::LatticeName;
 use crate::poly::RealPoint;
 use crate::scheme::potential::{Potential, PotentialName};
+use crate::solver::output::num;
 use crate::stability::chain_potential::critical_spacing;
 use crate::stability::onset::{critical_stress, onset_intervals};
 
@@ -37,13 +38,19 @@ pub struct Args {
     #[arg(long, value_parser = lattice_name, default_value = "chain")]
     pub lattice: LatticeName,
     /// Spacings A:B:N for the intervals' range and the critical-stress curve (default: the
-    /// intervals on (1/4, support), no curve).
-    #[arg(long, value_parser = spacing_sweep, allow_hyphen_values = true)]
+    /// intervals on (1/4, support), no curve): 0 < A < B <= 1000, A >= support/16 (16 lattice
+    /// shells within the support: A >= 0.125 for a support of 2 h), N = 1..=100000. Not with
+    /// --potential.
+    #[arg(long, value_parser = spacing_sweep, allow_hyphen_values = true, conflicts_with = "potential")]
     pub spacing: Option<Sweep>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = TableFormat::Table)]
     pub format: TableFormat,
 }
+
+/// Most lattice shells within the support at the smallest spacing A (R/A ≤ 16: A ≥ 0.125 for
+/// a support of 2 h, 0.1875 for 3 h).
+pub const MAX_SHELLS: f64 = 16.0;
 
 #[derive(Debug, Serialize)]
 struct CurveRow {
@@ -98,6 +105,22 @@ pub fn run(a: &Args) -> Result<(), CliError> {
     if lo >= hi {
         return Err(CliError::BadInput(format!(
             "--spacing {lo}:{hi}:N is empty (expected A < B)"
+        )));
+    }
+    // The exact analysis isolates the roots of Σ W''(nq) over the shells n ≤ R/q inside the
+    // support; its cost grows steeply with their number (here the quintic spline takes about
+    // 20 s at R/q = 15 and 90 s at R/q = 20), so the smallest spacing keeps R/A ≤ 16.
+    let support = kernel.support();
+    if support / lo > MAX_SHELLS {
+        return Err(CliError::BadInput(format!(
+            "--spacing {}:{hi}:N is out of range: at A = {} the support {support} h of {} \
+             spans {:.0} lattice shells, more than the limit {MAX_SHELLS} of the exact \
+             analysis (expected A >= {} for this kernel)",
+            num(lo),
+            num(lo),
+            kernel.name(),
+            support / lo,
+            support / MAX_SHELLS
         )));
     }
     let iv = onset_intervals(&kernel, lo, hi);

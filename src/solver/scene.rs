@@ -4,6 +4,20 @@
 //! Every key, its unit and default are listed in README ("Scene files"). Unknown keys, wrong
 //! types and out-of-range values are refused with `FILE:LINE: key: message` naming the
 //! accepted range.
+//!
+//! What is validated, before anything is allocated:
+//! - the file: at most [`MAX_SCENE_BYTES`], UTF-8 (the line and key of the first bad byte),
+//!   TOML (syntax errors, duplicate keys, numbers that overflow f64 or i64, wrong types and
+//!   unknown keys name their line and dotted key), and not empty;
+//! - every number: finite (`nan` and `inf` are TOML floats and are refused) and in the range
+//!   its message states; every vector: one component per dimension;
+//! - consistency: one of spacing and h_over_dx, one of dt and cfl, a block or bodies, keys a
+//!   shape or material does not take, a seeded mode that fits the periodic box, effects the
+//!   material and scheme take, `grow` and `amplitude` only with a mode, `seed` only with
+//!   jitter, a box longer than twice the support;
+//! - size: at most [`MAX_PARTICLES`] particles, [`MAX_NEIGHBOURS`] neighbours per particle,
+//!   [`MAX_PAIRS`] neighbour pairs, [`MAX_BODIES`] bodies, and at most [`MAX_STEPS`] steps (a
+//!   fixed step: end/dt; a CFL step: a lower bound from Δt ≤ cfl·h/c).
 
 use std::ops::Range;
 use std::path::Path;
@@ -25,10 +39,28 @@ use crate::scheme::{
 use crate::stability::dispersion::LatticeDispersion;
 use crate::stability::eigen::{eigenvalues_small, eigenvector_2x2, growth_rate};
 
-/// Largest number of particles a scene may create (about 1 GiB of state and neighbour lists).
+/// Largest number of particles a scene may create (about 0.5 GiB of particle state; the
+/// neighbour lists are bounded by [`MAX_PAIRS`]).
 pub const MAX_PARTICLES: usize = 2_000_000;
 /// Largest number of steps a scene may ask for.
 pub const MAX_STEPS: f64 = 1e8;
+/// Largest number of lattice sites within a particle's kernel support, V_d (R/q)^d for the
+/// support R and spacing q = Δx/h (the periodic block's lattice sums hold half of them).
+pub const MAX_NEIGHBOURS: f64 = 1e5;
+/// Largest estimated number of neighbour pairs, particles × min(neighbours, particles − 1):
+/// at 48 bytes per neighbour and 4 per Verlet candidate, about 10 GiB of neighbour lists
+/// (2e6 particles with 100 neighbours each, a 3D block at h/Δx = 1.3).
+pub const MAX_PAIRS: f64 = 2e8;
+/// Largest number of `[[body]]` tables.
+pub const MAX_BODIES: usize = 1000;
+/// Largest number of lattice cells covering the bodies (their sites are generated and cut
+/// to shape; four times [`MAX_PARTICLES`] leaves room for round shapes and several sites per
+/// cell).
+pub const MAX_BODY_CELLS: u64 = 4 * MAX_PARTICLES as u64;
+/// Largest scene file: a scene is a few hundred bytes, [`MAX_BODIES`] bodies some 200 kB.
+pub const MAX_SCENE_BYTES: u64 = 1 << 20;
+/// Longest message of a [`SceneError`] (a value quoted in it is cut short beyond this).
+const MAX_MESSAGE: usize = 400;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -95,9 +127,9 @@ struct MaterialSection {
 struct InitialSection {
     mode: Option<Spanned<Vec<f64>>>,
     amplitude: Option<Spanned<f64>>,
-    grow: Option<bool>,
+    grow: Option<Spanned<bool>>,
     jitter: Option<Spanned<f64>>,
-    seed: Option<u64>,
+    seed: Option<Spanned<u64>>,
     velocity: Option<Spanned<Vec<f64>>>,
 }
 
@@ -297,12 +329,147 @@ pub struct Running {
     pub probe: Option<(Mode, Vec<[f64; 3]>)>,
 }
 
+/// The 1-based line of byte `at` (clamped to the text; any byte offset, not only a character
+/// boundary): at most the text's `'\n'` count plus one.
 fn line_of(text: &str, at: usize) -> usize {
-    text[..at.min(text.len())]
-        .bytes()
-        .filter(|&b| b == b'\n')
+    text.as_bytes()[..at.min(text.len())]
+        .iter()
+        .filter(|&&b| b == b'\n')
         .count()
         + 1
+}
+
+/// `message` on one line and of bounded length: control characters (newlines included) and
+/// the Unicode line separators are escaped, and text past [`MAX_MESSAGE`] characters is cut.
+fn one_line(message: &str) -> String {
+    let mut out = String::with_capacity(message.len().min(4 * MAX_MESSAGE));
+    for (n, c) in message.chars().enumerate() {
+        if n == MAX_MESSAGE {
+            out.push_str(" …");
+            break;
+        }
+        if c.is_control() || matches!(c, '\u{2028}' | '\u{2029}') {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// A key as quoted in a message: without quotes, on one line, at most 64 characters.
+fn clean_key(k: &str) -> String {
+    let k = one_line(k.trim().trim_matches(|c| c == '"' || c == '\''));
+    match k.char_indices().nth(64) {
+        Some((i, _)) => format!("{}…", &k[..i]),
+        None => k,
+    }
+}
+
+/// The dotted key that byte `at` of the text belongs to, as far as its lines tell: the last
+/// `[table]` or `[[array]]` header at or above it (array entries numbered from 0, as
+/// `body[1]`) and the key left of `=` on the last line at or above it in that table (so a
+/// value continued over lines keeps its key). `None` before the first key or header. Used for
+/// the TOML errors that carry no key path (syntax errors, duplicate keys, overflowing
+/// numbers); never panics, whatever the text.
+fn key_at(text: &str, at: usize) -> Option<String> {
+    let mut table: Option<String> = None;
+    let mut arrays: Vec<(String, usize)> = Vec::new();
+    let mut key: Option<String> = None;
+    let mut start = 0;
+    for line in text.split('\n') {
+        if start > at {
+            break;
+        }
+        start += line.len() + 1;
+        let t = line.trim();
+        if t.starts_with('#') {
+            continue;
+        }
+        if let Some(inner) = t.strip_prefix('[') {
+            let array = inner.starts_with('[');
+            let name = clean_key(
+                inner
+                    .trim_start_matches('[')
+                    .split(']')
+                    .next()
+                    .unwrap_or(""),
+            );
+            table = Some(if array {
+                let i = match arrays.iter_mut().find(|(n, _)| *n == name) {
+                    Some((_, count)) => {
+                        *count += 1;
+                        *count - 1
+                    }
+                    None => {
+                        arrays.push((name.clone(), 1));
+                        0
+                    }
+                };
+                format!("{name}[{i}]")
+            } else {
+                name
+            });
+            key = None;
+        } else if let Some(eq) = t.find('=') {
+            let k = clean_key(&t[..eq]);
+            if !k.is_empty() {
+                key = Some(k);
+            }
+        }
+    }
+    match (table, key) {
+        (Some(t), Some(k)) => Some(format!("{t}.{k}")),
+        (t, k) => k.or(t),
+    }
+}
+
+/// A TOML error as a [`SceneError`]: its line, and its dotted key (the deserialiser's key path
+/// where it has one, an array entry numbered as [`key_at`] does; else [`key_at`] of its span),
+/// unless the message already names the key (`missing field`, `unknown field`).
+fn toml_error(text: &str, file: &str, e: &toml::de::Error) -> SceneError {
+    let message = e.message().trim().replace('\n', " ");
+    let at = e.span().map_or(0, |s| s.start);
+    // Without its input the error's Display ends with the key path: "in `lattice.spacing`".
+    let mut bare = e.clone();
+    bare.set_input(None);
+    let path = bare.to_string().lines().rev().find_map(|l| {
+        l.strip_prefix("in `")?
+            .strip_suffix('`')
+            .map(str::to_string)
+    });
+    let near = key_at(text, at);
+    // The deserialiser names `body.radius`; the lines tell which body.
+    let path = path.map(|p| match (&near, p.split_once('.')) {
+        (Some(n), Some((head, rest))) if n.starts_with(&format!("{head}[")) => {
+            let entry = n.split('.').next().unwrap_or(head);
+            format!("{entry}.{rest}")
+        }
+        (Some(n), None) if n.starts_with(&format!("{p}[")) => {
+            n.split('.').next().unwrap_or(&p).to_string()
+        }
+        _ => p,
+    });
+    let names_its_key =
+        message.starts_with("missing field") || message.starts_with("unknown field");
+    let key = if names_its_key { path } else { path.or(near) };
+    SceneError {
+        file: file.to_string(),
+        line: line_of(text, at),
+        message: one_line(&match key {
+            Some(k) => format!("{k}: {message}"),
+            None => message,
+        }),
+    }
+}
+
+/// At most four numbers of a list, for messages (a hostile list can be long).
+fn short_list<T: std::fmt::Debug>(v: &[T]) -> String {
+    if v.len() <= 4 {
+        format!("{v:?}")
+    } else {
+        format!("[{:?}, {:?}, … ({} numbers)]", v[0], v[1], v.len())
+    }
 }
 
 /// Validation helpers bound to one file's text.
@@ -316,7 +483,7 @@ impl Check<'_> {
         SceneError {
             file: self.file.to_string(),
             line: line_of(self.text, span.start),
-            message,
+            message: one_line(&message),
         }
     }
 
@@ -364,7 +531,8 @@ impl Check<'_> {
             return Err(self.at(
                 v.span(),
                 format!(
-                    "{key} = {x:?}: expected {dim} finite numbers in [-{bound:e}, {bound:e}] ({unit})"
+                    "{key} = {}: expected {dim} finite numbers in [-{bound:e}, {bound:e}] ({unit})",
+                    short_list(x)
                 ),
             ));
         }
@@ -378,19 +546,44 @@ impl Scene {
         Scene::parse(&Scene::read_text(path)?, &path.display().to_string())
     }
 
-    /// A scene file's text (UTF-8), not yet parsed.
+    /// A scene file's text, not yet parsed: at most [`MAX_SCENE_BYTES`] (read no further, so
+    /// a device or a huge file is refused without reading it all) and UTF-8 (the line and key
+    /// of the first invalid byte are named).
     pub fn read_text(path: &Path) -> Result<String, SceneError> {
+        use std::io::Read as _;
+        let file = path.display().to_string();
         let whole = |message: String| SceneError {
-            file: path.display().to_string(),
+            file: file.clone(),
             line: 0,
-            message,
+            message: one_line(&message),
         };
-        let bytes = std::fs::read(path).map_err(|e| whole(format!("cannot read: {e}")))?;
+        let mut bytes = Vec::new();
+        std::fs::File::open(path)
+            .and_then(|f| f.take(MAX_SCENE_BYTES + 1).read_to_end(&mut bytes))
+            .map_err(|e| whole(format!("cannot read: {e}")))?;
+        if bytes.len() as u64 > MAX_SCENE_BYTES {
+            return Err(whole(format!(
+                "the file is larger than {MAX_SCENE_BYTES} bytes (a scene is a few hundred)"
+            )));
+        }
         String::from_utf8(bytes).map_err(|e| {
-            whole(format!(
-                "not UTF-8 text (invalid byte at offset {})",
-                e.utf8_error().valid_up_to()
-            ))
+            let at = e.utf8_error().valid_up_to();
+            let bytes = e.as_bytes();
+            let text = String::from_utf8_lossy(&bytes[..at]);
+            let line = text.bytes().filter(|&b| b == b'\n').count() + 1;
+            let column = text[text.rfind('\n').map_or(0, |i| i + 1)..]
+                .chars()
+                .count()
+                + 1;
+            let key = key_at(&text, at).map_or(String::new(), |k| format!("{k}: "));
+            SceneError {
+                file: file.clone(),
+                line,
+                message: one_line(&format!(
+                    "{key}not UTF-8 text (invalid byte 0x{:02x} at column {column})",
+                    bytes[at]
+                )),
+            }
         })
     }
 
@@ -415,17 +608,38 @@ impl Scene {
         s
     }
 
-    /// Parses and validates scene text (`file` names it in messages).
+    /// Parses and validates scene text (`file` names it in messages). Any text gives a scene
+    /// or one [`SceneError`] (one line, its line number at most the text's line count), never
+    /// a panic.
     pub fn parse(text: &str, file: &str) -> Result<Scene, SceneError> {
         let ck = Check { text, file };
-        let raw: SceneFile = toml::from_str(text).map_err(|e| {
-            let line = e.span().map_or(0, |s| line_of(text, s.start));
-            SceneError {
-                file: file.to_string(),
-                line,
-                message: e.message().trim().replace('\n', " "),
-            }
-        })?;
+        if text.len() as u64 > MAX_SCENE_BYTES {
+            return Err(ck.at(
+                0..0,
+                format!(
+                    "the text is larger than {MAX_SCENE_BYTES} bytes (a scene is a few hundred)"
+                ),
+            ));
+        }
+        if text.lines().all(|l| {
+            let t = l.trim();
+            t.is_empty() || t.starts_with('#')
+        }) {
+            return Err(ck.at(
+                0..0,
+                "missing field `kernel`: the file has no keys (it is empty, or only comments and blank lines); a scene needs kernel, [lattice] and [time]".into(),
+            ));
+        }
+        let raw: SceneFile = toml::from_str(text).map_err(|e| toml_error(text, file, &e))?;
+        if raw.body.len() > MAX_BODIES {
+            return Err(ck.at(
+                raw.body[MAX_BODIES].span(),
+                format!(
+                    "body: {} [[body]] tables, more than the limit {MAX_BODIES}",
+                    raw.body.len()
+                ),
+            ));
+        }
         let kernel: KernelName =
             raw.kernel
                 .get_ref()
@@ -468,8 +682,8 @@ impl Scene {
             &lat.dx,
             "lattice.dx",
             spacing,
-            |x| x > 0.0 && x <= 1e6,
-            "a number in (0, 1e6], the spacing in length units",
+            |x| (1e-9..=1e6).contains(&x),
+            "a number in [1e-9, 1e6], the spacing in length units",
         )?;
         let geometry = Scene::geometry(&ck, &raw, dim)?;
         let density = ck.opt(
@@ -507,15 +721,18 @@ impl Scene {
             Some(v) => ck.vector(v, "initial.velocity", dim, 1e9, "velocity units")?,
         };
         let (step, end) = Scene::time(&ck, &raw.time)?;
+        // An interval longer than the longest run would never fire: at most MAX_STEPS.
         let every = |v: &Option<Spanned<i64>>, key: &str, default: i64, min: i64| {
             v.as_ref().map_or(Ok(default as u64), |v| {
                 let x = *v.get_ref();
-                if x >= min {
+                if x >= min && x as f64 <= MAX_STEPS {
                     Ok(x as u64)
                 } else {
                     Err(ck.at(
                         v.span(),
-                        format!("{key} = {x} is out of range (expected an integer >= {min})"),
+                        format!(
+                            "{key} = {x} is out of range (expected an integer in {min}..={MAX_STEPS:e})"
+                        ),
                     ))
                 }
             })
@@ -529,17 +746,15 @@ impl Scene {
         let snapshot_every = every(&raw.output.snapshot_every, "output.snapshot_every", 0, 0)?;
         let mode = match &raw.initial.mode {
             None => None,
-            Some(m) => {
-                let k = m.get_ref();
-                if k.len() != dim || !k.iter().all(|x| x.is_finite()) {
-                    return Err(ck.at(
-                        m.span(),
-                        format!("initial.mode = {k:?}: expected {dim} finite numbers (units 1/Δx)"),
-                    ));
-                }
-                Some(std::array::from_fn(|a| k.get(a).copied().unwrap_or(0.0)))
-            }
+            // |k| ≤ 1000: the zone boundary is π, larger k are aliases whose phases lose digits.
+            Some(m) => Some(ck.vector(m, "initial.mode", dim, 1e3, "units 1/Δx")?),
         };
+        if let (Some(v), Geometry::Bodies(_)) = (&raw.initial.velocity, &geometry) {
+            return Err(ck.at(
+                v.span(),
+                "initial.velocity: bodies take their own velocity (body[i].velocity); initial.velocity is for a lattice block".into(),
+            ));
+        }
         let fx = &raw.effects;
         let viscosity = match &fx.viscosity {
             None => None,
@@ -646,9 +861,9 @@ impl Scene {
             stress,
             mode,
             amplitude,
-            grow: raw.initial.grow.unwrap_or(false),
+            grow: raw.initial.grow.as_ref().is_some_and(|g| *g.get_ref()),
             jitter,
-            seed: raw.initial.seed.unwrap_or(1),
+            seed: raw.initial.seed.as_ref().map_or(1, |s| *s.get_ref()),
             velocity,
             density_form: fx.density.unwrap_or(DensityForm::Summation),
             momentum,
@@ -905,7 +1120,13 @@ impl Scene {
         let end = ck.number(&t.end, "time.end", |x| x > 0.0, "a number > 0, time units")?;
         let step = match (&t.dt, &t.cfl) {
             (Some(dt), None) => {
-                let dt = ck.number(dt, "time.dt", |x| x > 0.0, "a number > 0, time units")?;
+                // A step longer than the run would overshoot time.end in its one step.
+                let dt = ck.number(
+                    dt,
+                    "time.dt",
+                    |x| x > 0.0 && x <= end,
+                    &format!("a number > 0 and <= time.end = {}, time units", num(end)),
+                )?;
                 if end / dt > MAX_STEPS {
                     return Err(ck.at(
                         t.end.span(),
@@ -939,11 +1160,31 @@ impl Scene {
             .cells
             .as_ref()
             .map_or(raw.lattice.name.span(), |c| c.span());
+        // Bodies: the lattice cells covering them are bounded before any site is generated.
+        if let Geometry::Bodies(bodies) = &self.geometry {
+            let mut total = 0u64;
+            for (i, b) in bodies.iter().enumerate() {
+                total = total.saturating_add(self.body_cells(b).unwrap_or(u64::MAX));
+                if total > MAX_BODY_CELLS {
+                    return Err(ck.at(
+                        raw.body[i].span(),
+                        format!(
+                            "body[{i}]: the bodies up to and including this one span more than {MAX_BODY_CELLS} lattice cells of side lattice.dx (smaller bodies or a larger lattice.dx)"
+                        ),
+                    ));
+                }
+            }
+        }
         let count = self.particle_count();
         if count > MAX_PARTICLES {
+            let what = if raw.body.is_empty() {
+                "lattice.cells gives"
+            } else {
+                "the bodies hold"
+            };
             return Err(ck.at(
                 where_,
-                format!("lattice.cells gives {count} particles; the limit is {MAX_PARTICLES}"),
+                format!("{what} {count} particles; the limit is {MAX_PARTICLES}"),
             ));
         }
         if count == 0 {
@@ -955,6 +1196,60 @@ impl Scene {
         let support = Kernel::new(self.kernel, dim)
             .expect("dimension 1..=3")
             .support();
+        // Neighbours per particle, V_d (R/q)^d, and pairs, before any neighbour list is built.
+        let spacing_key = match (&raw.lattice.spacing, &raw.lattice.h_over_dx) {
+            (Some(q), _) => ("lattice.spacing", q.span()),
+            (_, Some(r)) => ("lattice.h_over_dx", r.span()),
+            _ => ("lattice", raw.lattice.name.span()),
+        };
+        let ball = [2.0, std::f64::consts::PI, 4.0 * std::f64::consts::PI / 3.0][dim - 1];
+        let neighbours = ball * (support / self.spacing).powi(dim as i32);
+        if neighbours > MAX_NEIGHBOURS {
+            // The bound, a little inside so that the value shown is accepted.
+            let q_min = support * (ball / MAX_NEIGHBOURS).powf(1.0 / dim as f64) * (1.0 + 1e-3);
+            let expected = if spacing_key.0 == "lattice.h_over_dx" {
+                format!("h_over_dx <= {:.4}", 1.0 / q_min)
+            } else {
+                format!("spacing >= {:.4e}", q_min)
+            };
+            return Err(ck.at(
+                spacing_key.1,
+                format!(
+                    "{}: spacing Δx/h = {} puts about {neighbours:.2e} lattice sites within the kernel support {support} h, more than the limit {MAX_NEIGHBOURS:e} (expected {expected})",
+                    spacing_key.0,
+                    num(self.spacing),
+                ),
+            ));
+        }
+        let pairs = count as f64 * neighbours.min(count as f64 - 1.0);
+        if pairs > MAX_PAIRS {
+            return Err(ck.at(
+                where_,
+                format!(
+                    "{count} particles with about {neighbours:.0} neighbours each make {pairs:.2e} neighbour pairs, more than the limit {MAX_PAIRS:e} (fewer particles or a larger spacing Δx/h)"
+                ),
+            ));
+        }
+        if let Step::Cfl(cfl) = self.step {
+            // Every step is at most cfl·h/c (the signal term of the CFL step, velocities
+            // aside), so the run takes at least end·c/(cfl·h) steps.
+            let c = match self.material {
+                Material::Fluid { sound_speed } => sound_speed,
+                Material::Solid(e) => e.wave_speed(dim, self.density),
+            };
+            let steps = self.end * c / (cfl * self.h());
+            if steps > MAX_STEPS {
+                return Err(ck.at(
+                    raw.time.end.span(),
+                    format!(
+                        "time.end = {} with time.cfl = {} takes at least {steps:.3e} steps (Δt <= cfl·h/c = {}), more than {MAX_STEPS:e}",
+                        num(self.end),
+                        num(cfl),
+                        num(cfl * self.h() / c)
+                    ),
+                ));
+            }
+        }
         // The block is built once for the box and mode checks (not for bodies).
         let block = matches!(self.geometry, Geometry::Block { .. }).then(|| self.block());
         if let (Geometry::Block { periodic, .. }, Some(block)) = (&self.geometry, &block) {
@@ -1000,6 +1295,36 @@ impl Scene {
                 ));
             }
         }
+        // Keys that only mean something together with another.
+        let init = &raw.initial;
+        let lonely = [
+            (
+                "initial.grow",
+                init.grow.as_ref().map(Spanned::span),
+                "initial.mode",
+                self.mode.is_some(),
+            ),
+            (
+                "initial.amplitude",
+                init.amplitude.as_ref().map(Spanned::span),
+                "initial.mode",
+                self.mode.is_some(),
+            ),
+            (
+                "initial.seed",
+                init.seed.as_ref().map(Spanned::span),
+                "initial.jitter > 0",
+                self.jitter > 0.0,
+            ),
+        ];
+        for (key, span, needs, with) in lonely {
+            if let (Some(span), false) = (span, with) {
+                return Err(ck.at(
+                    span,
+                    format!("{key}: only with {needs} (it has no effect without it)"),
+                ));
+            }
+        }
         if self.artificial_stress.is_some() && self.spacing >= support {
             return Err(ck.at(
                 raw.lattice.name.span(),
@@ -1025,6 +1350,36 @@ impl Scene {
             }
             Geometry::Bodies(bodies) => bodies.iter().map(|b| self.body_sites(b).len()).sum(),
         }
+    }
+
+    /// A body's extent from its lower corner (length units).
+    fn body_extent(&self, body: &Body) -> Vec3 {
+        match body.shape {
+            Shape::Box { lo, hi } => std::array::from_fn(|a| hi[a] - lo[a]),
+            Shape::Bar { lo, hi } => [hi - lo, 0.0, 0.0],
+            Shape::Disc { radius, .. } => [2.0 * radius; 3],
+            Shape::Ring { outer, .. } => [2.0 * outer; 3],
+        }
+    }
+
+    /// Conventional cells per axis covering `extent` (saturating: a huge extent gives
+    /// `usize::MAX`, refused by [`Scene::body_cells`]).
+    fn body_axes(&self, extent: &Vec3) -> [usize; 3] {
+        let (side, _) = super::lattice_block::conventional_cell(self.lattice);
+        std::array::from_fn(|a| {
+            if a < self.dim() {
+                ((extent[a] / (side[a] * self.dx)).ceil() as usize).saturating_add(1)
+            } else {
+                1
+            }
+        })
+    }
+
+    /// The conventional cells covering a body, `None` past `u64::MAX`.
+    fn body_cells(&self, body: &Body) -> Option<u64> {
+        self.body_axes(&self.body_extent(body))
+            .iter()
+            .try_fold(1u64, |acc, &c| acc.checked_mul(c as u64))
     }
 
     /// The periodic block of a block scene (units: Δx = dx).
@@ -1072,19 +1427,8 @@ impl Scene {
             ),
         };
         // Enough conventional cells to cover the extent; sites past it are dropped.
-        let (side, _) = super::lattice_block::conventional_cell(self.lattice);
-        let cells = std::array::from_fn(|a| {
-            if a < dim {
-                (extent[a] / (side[a] * self.dx)).ceil() as usize + 1
-            } else {
-                1
-            }
-        });
-        if cells
-            .iter()
-            .try_fold(1usize, |acc, &c| acc.checked_mul(c))
-            .is_none_or(|n| n > 4 * MAX_PARTICLES)
-        {
+        let cells = self.body_axes(&extent);
+        if self.body_cells(body).is_none_or(|n| n > MAX_BODY_CELLS) {
             return Vec::new();
         }
         let block = periodic_block(self.lattice, cells, self.dx);
