@@ -1111,3 +1111,47 @@ fn merging_a_map_too_large_for_one_figure_is_refused_before_writing() {
     );
     assert_eq!(entries(&dir), 1, "only the part is there");
 }
+
+/// `--coarse` checks the coarsened scene again: a body that holds no particle at twice the
+/// spacing, and a fixed step that doubles past `time.end`, are refused in one line (exit 2)
+/// with nothing written; the same scenes run without `--coarse` are valid.
+#[test]
+fn coarse_runs_are_validated_after_coarsening() {
+    let dir = fresh("coarse");
+    // A disc of radius 0.11 alone: sites every 0.1 from its lower corner put (−0.01, −0.01)
+    // inside it; every 0.2 they fall at ±0.09, ±0.11 from the centre, all outside.
+    let tiny = edit(
+        &edit(DISC, "radius = 1.0", "radius = 0.11"),
+        "[[body]]\nshape = \"box\"\nlo = [2.0, 0.0]\nhi = [3.0, 1.0]\n",
+        "",
+    );
+    let long_step = edit(CHAIN, "end = 2.0", "end = 0.03");
+    for (name, text, fragment) in [
+        ("tiny.toml", tiny, "no particles at twice the spacing"),
+        (
+            "step.toml",
+            long_step,
+            "time.dt = 0.04 exceeds time.end = 0.03",
+        ),
+    ] {
+        let file = dir.join(name);
+        std::fs::write(&file, &text).unwrap();
+        assert!(Scene::parse(&text, name).is_ok_and(|s| s.particle_count() > 0));
+        let out = dir.join(format!("{name}.out"));
+        let o = sphstab(&[
+            "simulate",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--coarse",
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{name}: {err}");
+        assert_eq!(err.lines().count(), 1, "{name}: {err}");
+        assert!(
+            err.contains("--coarse") && err.contains(fragment),
+            "{name}: {err}"
+        );
+        assert!(!out.exists(), "{name}: output written");
+    }
+}

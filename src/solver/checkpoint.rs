@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::output::Diagnostics;
-use super::scene::{Scene, SceneError};
+use super::scene::{Scene, SceneError, Step};
 use super::simulation::SimState;
 use crate::io::{OutputError, write_atomic};
 use crate::lattice::Vec3;
@@ -42,14 +42,34 @@ impl SceneSource {
         Ok((source, scene))
     }
 
-    /// The scene it describes.
+    /// The scene it describes. With `coarse`, the coarsened scene is checked again: it must
+    /// still hold particles and its doubled fixed step must not pass `time.end`.
     pub fn scene(&self) -> Result<Scene, SceneError> {
         let scene = Scene::parse(&self.text, &self.file)?;
-        Ok(if self.coarse {
-            scene.coarsened()
-        } else {
-            scene
-        })
+        if !self.coarse {
+            return Ok(scene);
+        }
+        let coarse = scene.coarsened();
+        let refuse = |message: String| SceneError {
+            file: self.file.clone(),
+            line: 0,
+            message,
+        };
+        if coarse.particle_count() == 0 {
+            return Err(refuse(format!(
+                "--coarse: no particles at twice the spacing (lattice.dx = {}); \
+                 run without --coarse or enlarge the bodies",
+                coarse.dx
+            )));
+        }
+        match coarse.step {
+            Step::Fixed(dt) if dt > coarse.end => Err(refuse(format!(
+                "--coarse: the doubled step time.dt = {dt} exceeds time.end = {} \
+                 (expected dt <= end); run without --coarse or lengthen the run",
+                coarse.end
+            ))),
+            _ => Ok(coarse),
+        }
     }
 }
 
