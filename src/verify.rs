@@ -22,6 +22,7 @@ use crate::stability::dispersion::{LatticeDispersion, Sym3};
 use crate::stability::eigen::eigenvalues_faer;
 use crate::stability::leapfrog::{amplification_matrix, stable_dt};
 use crate::stability::linearised::{LinearisedDispersion, SchemeChoice};
+use crate::stability::tridiagonal::symmetric_eigenvalues;
 
 /// One family of checks.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -187,7 +188,7 @@ pub fn verify() -> Result<Vec<Check>, OracleError> {
     ));
     // 4. Finite-configuration matrices: a jittered periodic block, SPH (mass-weighted,
     //    symmetric) and corrected SPH (general).
-    let (sym_worst, gen_worst) = configuration_checks()?;
+    let (sym_worst, gen_worst, toolkit_worst) = configuration_checks()?;
     out.push(check(
         "finite configuration, SPH, self-adjoint",
         1,
@@ -200,7 +201,37 @@ pub fn verify() -> Result<Vec<Check>, OracleError> {
         gen_worst,
         1e-8,
     ));
-    // 5. Kernel polynomials: the exact real roots of every piece of W'' against numpy.roots.
+    // 5. The toolkit's blocked self-adjoint path (`stability::tridiagonal`) on random
+    //    symmetric matrices around its panel width, a graded one, and the configuration
+    //    matrix of family 4.
+    let mut worst = toolkit_worst;
+    let mut state = 41u64;
+    let orders = [1usize, 2, 31, 32, 33, 65, 200, 400];
+    for (i, &n) in orders.iter().enumerate() {
+        let m = Mat::<f64>::from_fn(n, n, |_, _| crate::solver::scene::uniform(&mut state));
+        // The last matrix is graded: rows and columns scaled over eight decades.
+        let g = |r: usize| {
+            if i + 1 == orders.len() {
+                10f64.powf(-8.0 * r as f64 / n as f64)
+            } else {
+                1.0
+            }
+        };
+        let a = Mat::<f64>::from_fn(n, n, |r, c| 0.5 * (m[(r, c)] + m[(c, r)]) * g(r) * g(c));
+        let ours = symmetric_eigenvalues(a.as_ref(), faer::Par::Seq)
+            .map_err(|_| OracleError::Call("the blocked path did not converge".into()))?;
+        worst = worst.max(spectrum_distance(
+            &real(&ours),
+            &real(&oracle::eigvalsh(&a)?),
+        ));
+    }
+    out.push(check(
+        "dense symmetric, blocked tridiagonal path, self-adjoint",
+        orders.len() + 1,
+        worst,
+        1e-10,
+    ));
+    // 6. Kernel polynomials: the exact real roots of every piece of W'' against numpy.roots.
     let mut worst = 0.0f64;
     let mut n = 0;
     for name in KernelName::ALL
@@ -245,7 +276,9 @@ pub fn verify() -> Result<Vec<Check>, OracleError> {
     Ok(out)
 }
 
-fn configuration_checks() -> Result<(f64, f64), OracleError> {
+/// Worst discrepancies on the configuration matrix: faer self-adjoint, faer general (corrected
+/// SPH), and the toolkit's blocked path (self-adjoint).
+fn configuration_checks() -> Result<(f64, f64, f64), OracleError> {
     use crate::solver::lattice_block::periodic_block;
     use crate::solver::neighbours::NeighbourList;
     use crate::solver::simulation::links_of;
@@ -261,7 +294,7 @@ fn configuration_checks() -> Result<(f64, f64), OracleError> {
     let nl = NeighbourList::build_for(&block.particles, &block.domain, &kernel, 1.0);
     let links = links_of(&block.particles, &nl);
     let p = &block.particles;
-    let mut worsts = [0.0f64; 2];
+    let mut worsts = [0.0f64; 3];
     for (slot, scheme) in [ShapeScheme::Sph, ShapeScheme::Corrected]
         .into_iter()
         .enumerate()
@@ -290,10 +323,14 @@ fn configuration_checks() -> Result<(f64, f64), OracleError> {
             let ours = sym
                 .self_adjoint_eigenvalues(Side::Lower)
                 .map_err(|_| OracleError::Call("faer did not converge".into()))?;
-            spectrum_distance(&real(&ours), &real(&oracle::eigvalsh(&sym)?))
+            let theirs = real(&oracle::eigvalsh(&sym)?);
+            let blocked = symmetric_eigenvalues(sym.as_ref(), faer::Par::Seq)
+                .map_err(|_| OracleError::Call("the blocked path did not converge".into()))?;
+            worsts[2] = spectrum_distance(&real(&blocked), &theirs);
+            spectrum_distance(&real(&ours), &theirs)
         } else {
             spectrum_distance(&faer_general(&s), &oracle::eigvals(&s)?)
         };
     }
-    Ok((worsts[0], worsts[1]))
+    Ok((worsts[0], worsts[1], worsts[2]))
 }

@@ -30,6 +30,10 @@
 mod common;
 
 use common::Rng;
+use common::lattice::{
+    dispersion, dot, frobenius, kernel, max_diff, nalgebra_eigenvalues, norm, primitive,
+    reciprocal, shell,
+};
 use num_complex::Complex64;
 use proptest::prelude::*;
 use proptest::sample::Index;
@@ -42,7 +46,7 @@ use sphstab::scheme::{ArtificialStress, ArtificialViscosity, DensityForm, Moment
 use sphstab::solver::lattice_block::{Mode, conventional_cell, periodic_block};
 use sphstab::solver::particles::{Domain, Particles};
 use sphstab::solver::simulation::{Simulation, links_of};
-use sphstab::stability::dispersion::{LatticeDispersion, Sym3};
+use sphstab::stability::dispersion::Sym3;
 use sphstab::stability::eigen::eigenvalues_faer;
 use sphstab::stability::linearised::{LinearisedDispersion, SchemeChoice};
 
@@ -78,22 +82,6 @@ fn density_forms() -> impl Strategy<Value = DensityForm> {
     prop::sample::select(vec![DensityForm::Summation, DensityForm::Continuity])
 }
 
-fn kernel(name: KernelName, dim: usize) -> Kernel {
-    Kernel::new(name, dim).expect("valid kernel and dimension")
-}
-
-fn dispersion(kern: &Kernel, lattice: LatticeName, q: f64) -> LatticeDispersion {
-    LatticeDispersion::new(kern, &Lattice::new(lattice), q).expect("valid spacing")
-}
-
-fn dot(a: &Vec3, b: &Vec3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn norm(a: &Vec3) -> f64 {
-    dot(a, a).sqrt()
-}
-
 /// A wavevector with the components past the dimension zeroed.
 fn in_dim(k: [f64; 3], dim: usize) -> Vec3 {
     std::array::from_fn(|a| if a < dim { k[a] } else { 0.0 })
@@ -111,95 +99,9 @@ fn spacing_for(dim: usize, u: f64) -> f64 {
     lo + u * (hi - lo)
 }
 
-fn max_diff(a: &Sym3, b: &Sym3, d: usize) -> f64 {
-    (0..d)
-        .flat_map(|i| (0..d).map(move |j| (i, j)))
-        .fold(0.0, |m, (i, j)| m.max((a[i][j] - b[i][j]).abs()))
-}
-
-fn frobenius(a: &Sym3, d: usize) -> f64 {
-    (0..d)
-        .flat_map(|i| (0..d).map(move |j| a[i][j] * a[i][j]))
-        .sum::<f64>()
-        .sqrt()
-}
-
-/// Eigenvalues of the symmetric part of the leading `d × d` block, ascending, by nalgebra
-/// (independent of the crate's solvers).
-fn nalgebra_eigenvalues(a: &Sym3, d: usize) -> Vec<f64> {
-    let m = nalgebra::DMatrix::from_fn(d, d, |i, j| 0.5 * (a[i][j] + a[j][i]));
-    let mut e: Vec<f64> = m.symmetric_eigen().eigenvalues.iter().copied().collect();
-    e.sort_by(f64::total_cmp);
-    e
-}
-
 // ---------------------------------------------------------------------------------------------
-// Own lattices and lattice sums (DESIGN.md)
+// Lattice sums over the own lattice description (DESIGN.md; tests/common/lattice.rs)
 // ---------------------------------------------------------------------------------------------
-
-/// DESIGN.md's primitive vectors, rescaled here to unit volume per particle.
-fn own_primitive(l: LatticeName) -> Vec<Vec3> {
-    let r3 = 3f64.sqrt();
-    let raw: Vec<Vec3> = match l {
-        LatticeName::Chain => vec![[1.0, 0.0, 0.0]],
-        LatticeName::Square => vec![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
-        LatticeName::Hexagonal => vec![[1.0, 0.0, 0.0], [0.5, r3 / 2.0, 0.0]],
-        LatticeName::Sc => vec![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
-        LatticeName::Bcc => vec![[-0.5, 0.5, 0.5], [0.5, -0.5, 0.5], [0.5, 0.5, -0.5]],
-        LatticeName::Fcc => vec![[0.0, 0.5, 0.5], [0.5, 0.0, 0.5], [0.5, 0.5, 0.0]],
-    };
-    let d = raw.len();
-    let m = nalgebra::DMatrix::from_fn(d, d, |i, j| raw[i][j]);
-    let scale = m.determinant().abs().powf(-1.0 / d as f64);
-    raw.iter().map(|v| v.map(|x| x * scale)).collect()
-}
-
-/// Reciprocal vectors `b_j` with `a_i · b_j = 2π δ_ij`: the columns of `2π A⁻¹` for the matrix
-/// `A` whose rows are the primitive vectors.
-fn own_reciprocal(a: &[Vec3]) -> Vec<Vec3> {
-    let d = a.len();
-    let m = nalgebra::DMatrix::from_fn(d, d, |i, j| a[i][j]);
-    let inv = m.try_inverse().expect("primitive vectors are independent");
-    (0..d)
-        .map(|j| std::array::from_fn(|c| if c < d { TAU * inv[(c, j)] } else { 0.0 }))
-        .collect()
-}
-
-/// Every lattice vector `R ≠ 0` (both of each ±R) with `|R| < radius`, units of Δx, by trying
-/// every integer vector with `|n_i| ≤ |b_i| radius / 2π` (the bound `|n_i| = |b_i·R|/2π`).
-fn own_shell(l: LatticeName, radius: f64) -> Vec<Vec3> {
-    let a = own_primitive(l);
-    let b = own_reciprocal(&a);
-    let bound: Vec<i64> = b
-        .iter()
-        .map(|bi| (norm(bi) * radius / TAU).ceil() as i64)
-        .collect();
-    let range = |i: usize| {
-        let m = bound.get(i).copied().unwrap_or(0);
-        -m..=m
-    };
-    let mut out = Vec::new();
-    for n0 in range(0) {
-        for n1 in range(1) {
-            for n2 in range(2) {
-                let n = [n0, n1, n2];
-                if n == [0, 0, 0] {
-                    continue;
-                }
-                let mut r = [0.0; 3];
-                for (ni, ai) in n.iter().zip(&a) {
-                    for c in 0..3 {
-                        r[c] += *ni as f64 * ai[c];
-                    }
-                }
-                if norm(&r) < radius {
-                    out.push(r);
-                }
-            }
-        }
-    }
-    out
-}
 
 /// Own `D(k) = (1 + 2s) μ² g gᵀ − 4 s μ Σ_R H(R) sin²(k·R/2)` over the full shell, with
 /// `g = Σ_R sin(k·R) ∇W(R)`, `μ = m/ρ0 = 1/(W(0) + Σ_R W(|R|q))`, `H = ∇∇W`; and the scales of
@@ -219,7 +121,7 @@ struct OwnD {
 
 fn own_dynamical(kern: &Kernel, l: LatticeName, q: f64, k: &Vec3, s: f64) -> OwnD {
     let dim = l.dim();
-    let shell = own_shell(l, kern.support() / q);
+    let shell = shell(l, kern.support() / q);
     let mut wsum = kern.radial(0.0, 1.0).w;
     let (mut g, mut h) = ([0.0; 3], [[0.0; 3]; 3]);
     let (mut g_abs, mut h_abs, mut g0, mut h0) = (0.0, 0.0, 0.0, 0.0);
@@ -595,7 +497,7 @@ proptest! {
             max_diff(&d, &minus, dim) <= 4.0 * EPS * own.scale,
             "{name} {lattice} q={q} k={k:?}: D(k) {d:?} vs D(−k) {minus:?}"
         );
-        let b = own_reciprocal(&own_primitive(lattice));
+        let b = reciprocal(&primitive(lattice));
         let mut g = [0.0; 3];
         for (ni, bi) in n.iter().zip(&b) {
             for c in 0..3 {
@@ -1012,7 +914,7 @@ fn breakpoints(name: KernelName) -> &'static [f64] {
 /// The smallest distance of a lattice pair distance `|R| q` from a breakpoint.
 fn breakpoint_clearance(name: KernelName, lattice: LatticeName, q: f64) -> f64 {
     let support = *breakpoints(name).last().expect("a support");
-    own_shell(lattice, (support + 0.5) / q)
+    shell(lattice, (support + 0.5) / q)
         .iter()
         .flat_map(|r| {
             breakpoints(name)

@@ -7,7 +7,8 @@
 //!   (summation density with self term, linear equation of state with background stress,
 //!   symmetric momentum equation or the seed's EQ 11 form, minimum-image pair search), their
 //!   force-constant matrix by finite differences, and its Bloch transform;
-//! - lattice sums written here (own primitive vectors from DESIGN.md, own shell enumeration);
+//! - lattice sums written here over the tests' own lattices (primitive vectors from DESIGN.md and
+//!   shell enumeration, tests/common/lattice.rs);
 //! - hand derivations (worked in the comments), Poisson summation of the cubic B-spline's Fourier
 //!   transform, closed-form leapfrog roots, brute-force bisections over the stress.
 //!
@@ -20,6 +21,12 @@
 use std::f64::consts::{PI, TAU};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+mod common;
+
+use common::Rng;
+use common::lattice::{
+    dispersion, dot, frobenius, kernel, max_abs, max_diff, nalgebra_eigenvalues, norm, shell,
+};
 use proptest::prelude::*;
 use sphstab::kernel::{Kernel, KernelName};
 use sphstab::lattice::{Lattice, LatticeName, Vec3};
@@ -34,79 +41,10 @@ const EPS: f64 = f64::EPSILON;
 // Shared helpers
 // ---------------------------------------------------------------------------------------------
 
-fn kernel(name: KernelName, dim: usize) -> Kernel {
-    Kernel::new(name, dim).expect("valid kernel and dimension")
-}
-
-fn dispersion(k: &Kernel, lattice: LatticeName, q: f64) -> LatticeDispersion {
-    LatticeDispersion::new(k, &Lattice::new(lattice), q).expect("valid spacing")
-}
-
 fn polynomial_kernels() -> impl Iterator<Item = KernelName> {
     KernelName::ALL
         .into_iter()
         .filter(|k| *k != KernelName::Gaussian)
-}
-
-/// SplitMix64: a small deterministic generator, so every run tests the same points.
-struct Rng(u64);
-
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1).
-    fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * 2f64.powi(-53)
-    }
-
-    /// Uniform in [lo, hi).
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-}
-
-fn max_abs(a: &Sym3, d: usize) -> f64 {
-    let mut m: f64 = 0.0;
-    for i in 0..d {
-        for j in 0..d {
-            m = m.max(a[i][j].abs());
-        }
-    }
-    m
-}
-
-fn frobenius(a: &Sym3, d: usize) -> f64 {
-    let mut s = 0.0;
-    for i in 0..d {
-        for j in 0..d {
-            s += a[i][j] * a[i][j];
-        }
-    }
-    s.sqrt()
-}
-
-fn max_diff(a: &Sym3, b: &Sym3, d: usize) -> f64 {
-    let mut m: f64 = 0.0;
-    for i in 0..d {
-        for j in 0..d {
-            m = m.max((a[i][j] - b[i][j]).abs());
-        }
-    }
-    m
-}
-
-/// Eigenvalues of the leading `d × d` block, ascending, by nalgebra (independent of the crate).
-fn nalgebra_eigenvalues(a: &Sym3, d: usize) -> Vec<f64> {
-    let m = nalgebra::DMatrix::from_fn(d, d, |i, j| 0.5 * (a[i][j] + a[j][i]));
-    let mut e: Vec<f64> = m.symmetric_eigen().eigenvalues.iter().copied().collect();
-    e.sort_by(f64::total_cmp);
-    e
 }
 
 fn faer_eigenvalues(a: &Sym3, d: usize) -> Vec<f64> {
@@ -116,64 +54,8 @@ fn faer_eigenvalues(a: &Sym3, d: usize) -> Vec<f64> {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Own description of the lattices (DESIGN.md) and lattice sums
+// Lattice sums over the own lattice description (DESIGN.md; tests/common/lattice.rs)
 // ---------------------------------------------------------------------------------------------
-
-/// DESIGN.md's primitive vectors, rescaled here to unit volume per particle (|det| = 1).
-fn primitive(l: LatticeName) -> Vec<Vec3> {
-    let r3 = 3f64.sqrt();
-    let raw: Vec<Vec3> = match l {
-        LatticeName::Chain => vec![[1.0, 0.0, 0.0]],
-        LatticeName::Square => vec![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
-        LatticeName::Hexagonal => vec![[1.0, 0.0, 0.0], [0.5, r3 / 2.0, 0.0]],
-        LatticeName::Sc => vec![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
-        LatticeName::Bcc => vec![[-0.5, 0.5, 0.5], [0.5, -0.5, 0.5], [0.5, 0.5, -0.5]],
-        LatticeName::Fcc => vec![[0.0, 0.5, 0.5], [0.5, 0.0, 0.5], [0.5, 0.5, 0.0]],
-    };
-    let d = raw.len();
-    let vol: f64 = match d {
-        1 => raw[0][0].abs(),
-        2 => (raw[0][0] * raw[1][1] - raw[0][1] * raw[1][0]).abs(),
-        _ => {
-            let (a, b, c) = (raw[0], raw[1], raw[2]);
-            (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
-                + a[2] * (b[0] * c[1] - b[1] * c[0]))
-                .abs()
-        }
-    };
-    let scale = vol.powf(-1.0 / d as f64);
-    raw.iter().map(|v| v.map(|x| x * scale)).collect()
-}
-
-/// Every lattice vector `R ≠ 0` (both of each ±R) with `|R| < radius`, units of Δx. The
-/// integer coordinates are bounded generously: every primitive set here has `|n_i| ≤ 1.2 |R|`.
-fn shell(l: LatticeName, radius: f64) -> Vec<Vec3> {
-    let a = primitive(l);
-    let d = a.len();
-    let m = (2.0 * radius).ceil() as i64 + 1;
-    let mut out = Vec::new();
-    let range = |on: bool| if on { -m..=m } else { 0..=0 };
-    for i in range(true) {
-        for j in range(d > 1) {
-            for k in range(d > 2) {
-                let n = [i, j, k];
-                if n == [0, 0, 0] {
-                    continue;
-                }
-                let mut r = [0.0; 3];
-                for (ni, ai) in n.iter().zip(&a) {
-                    for c in 0..3 {
-                        r[c] += *ni as f64 * ai[c];
-                    }
-                }
-                if (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt() < radius {
-                    out.push(r);
-                }
-            }
-        }
-    }
-    out
-}
 
 /// One lattice vector's data for the sums: `R` (units of Δx), `∇W`, `∇∇W`.
 struct Term {
@@ -225,14 +107,6 @@ fn sums(kern: &Kernel, l: LatticeName, q: f64) -> Sums {
         r_max,
         terms,
     }
-}
-
-fn dot(a: &Vec3, b: &Vec3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn norm(a: &Vec3) -> f64 {
-    dot(a, a).sqrt()
 }
 
 impl Sums {

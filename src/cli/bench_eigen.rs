@@ -1,6 +1,8 @@
 //! `sphstab bench eigen`: faer's eigenvalue solves against scipy's LAPACK (feature `scipy`) on
 //! the same matrices, in the same process, both on the same number of threads (one by
-//! default).
+//! default). Self-adjoint rows also time the toolkit's own path
+//! ([`crate::stability::tridiagonal`]: blocked tridiagonalisation on faer's matrix product and
+//! the root-free QL), which is what `verify` and large configuration spectra use.
 
 use std::time::Instant;
 
@@ -9,6 +11,7 @@ use serde::Serialize;
 
 use super::{CliError, to_json};
 use crate::solver::scene::uniform;
+use crate::stability::tridiagonal::symmetric_eigenvalues;
 
 /// One timed size and kind (JSON keys are a contract).
 #[derive(Debug, Serialize)]
@@ -23,6 +26,11 @@ pub struct EigenRow {
     pub scipy_seconds: Option<f64>,
     /// `faer_seconds / scipy_seconds`.
     pub ratio: Option<f64>,
+    /// Median time of the toolkit's blocked self-adjoint path (null for general rows, where
+    /// the toolkit uses faer's).
+    pub toolkit_seconds: Option<f64>,
+    /// `toolkit_seconds / scipy_seconds`.
+    pub toolkit_ratio: Option<f64>,
 }
 
 /// Repetitions at order n: `repeat`, at most 3 from n = 2000 and 1 from n = 4000 (a general
@@ -55,23 +63,16 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-fn faer_time(m: &Mat<f64>, symmetric: bool, repeat: usize) -> Result<f64, CliError> {
-    let mut times = Vec::new();
-    for _ in 0..repeat {
-        let t = Instant::now();
-        let ok = if symmetric {
-            m.self_adjoint_eigenvalues(Side::Lower).is_ok()
-        } else {
-            m.eigenvalues().is_ok()
-        };
-        times.push(t.elapsed().as_secs_f64());
-        if !ok {
-            return Err(CliError::Failed(
-                "faer's eigen-solver did not converge".into(),
-            ));
-        }
+/// Wall time of one call of `solve`, which reports convergence.
+fn timed_once(solve: impl Fn() -> bool) -> Result<f64, CliError> {
+    let t = Instant::now();
+    let ok = solve();
+    let seconds = t.elapsed().as_secs_f64();
+    if ok {
+        Ok(seconds)
+    } else {
+        Err(CliError::Failed("an eigen-solver did not converge".into()))
     }
-    Ok(median(times))
 }
 
 #[cfg(feature = "scipy")]
@@ -96,11 +97,12 @@ pub fn bench_eigen(
 ) -> Result<(), CliError> {
     // The same thread count for both: faer's global parallelism, and OpenBLAS told before
     // Python loads numpy.
-    faer::set_global_parallelism(if threads == 1 {
+    let par = if threads == 1 {
         faer::Par::Seq
     } else {
         faer::Par::rayon(threads)
-    });
+    };
+    faer::set_global_parallelism(par);
     for var in ["OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"] {
         // SAFETY: set before any other thread of this process reads the environment (rayon's
         // pool has not been used by this command yet, Python starts later).
@@ -112,14 +114,36 @@ pub fn bench_eigen(
             let m = matrix(n, symmetric, n as u64);
             let r = repeats(n, repeat);
             eprintln!("n = {n}, {kind}: {r} run(s) each ...");
-            let faer_seconds = faer_time(&m, symmetric, r)?;
-            let scipy_seconds = scipy_time(&m, kind, r)?;
+            // Interleaved (faer, toolkit, scipy, faer, ...) so that the machine's drift
+            // during the run falls on all three alike; medians of each.
+            let (mut faer, mut toolkit, mut scipy) = (Vec::new(), Vec::new(), Vec::new());
+            for _ in 0..r {
+                faer.push(timed_once(|| {
+                    if symmetric {
+                        m.self_adjoint_eigenvalues(Side::Lower).is_ok()
+                    } else {
+                        m.eigenvalues().is_ok()
+                    }
+                })?);
+                if symmetric {
+                    toolkit.push(timed_once(|| {
+                        symmetric_eigenvalues(m.as_ref(), par).is_ok()
+                    })?);
+                }
+                scipy.extend(scipy_time(&m, kind, 1)?);
+            }
+            let faer_seconds = median(faer);
+            let toolkit_seconds = (!toolkit.is_empty()).then(|| median(toolkit));
+            let scipy_seconds = (!scipy.is_empty()).then(|| median(scipy));
+            let over = |t: f64| scipy_seconds.map(|s| t / s);
             rows.push(EigenRow {
                 n,
                 kind,
                 faer_seconds,
                 scipy_seconds,
-                ratio: scipy_seconds.map(|s| faer_seconds / s),
+                ratio: over(faer_seconds),
+                toolkit_seconds,
+                toolkit_ratio: toolkit_seconds.and_then(over),
             });
         }
     }
@@ -127,7 +151,7 @@ pub fn bench_eigen(
         super::args::TableFormat::Json => println!("{}", to_json(&rows)),
         super::args::TableFormat::Table => {
             println!(
-                "| n | kind | faer [s] | scipy [s] | faer/scipy | faer growth exponent |\n|---|---|---|---|---|---|"
+                "| n | kind | faer [s] | scipy [s] | faer/scipy | faer growth exponent | toolkit [s] | toolkit/scipy |\n|---|---|---|---|---|---|---|---|"
             );
             for (i, r) in rows.iter().enumerate() {
                 // t ∝ n^p between this size and the previous one of the same kind.
@@ -136,13 +160,15 @@ pub fn bench_eigen(
                 });
                 let opt = |x: Option<f64>, f: &dyn Fn(f64) -> String| x.map_or("-".into(), f);
                 println!(
-                    "| {} | {} | {:.4} | {} | {} | {} |",
+                    "| {} | {} | {:.4} | {} | {} | {} | {} | {} |",
                     r.n,
                     r.kind,
                     r.faer_seconds,
                     opt(r.scipy_seconds, &|x| format!("{x:.4}")),
                     opt(r.ratio, &|x| format!("{x:.2}")),
-                    opt(p, &|x| format!("{x:.2}"))
+                    opt(p, &|x| format!("{x:.2}")),
+                    opt(r.toolkit_seconds, &|x| format!("{x:.4}")),
+                    opt(r.toolkit_ratio, &|x| format!("{x:.2}"))
                 );
             }
         }

@@ -15,3 +15,4 @@ pub mod onset;
 pub mod pairing;
 pub mod scheme_map;
 pub mod symbolic;
+pub mod tridiagonal;

@@ -10,6 +10,8 @@ use sphstab::scheme::shape::ShapeScheme;
 use sphstab::scheme::{ArtificialStress, MomentumName};
 use sphstab::solver::model::Model;
 
+pub mod lattice;
+
 /// SplitMix64 (Steele, Lea & Flood 2014): a small reproducible generator for test data.
 pub struct Rng(pub u64);
 
@@ -26,6 +28,16 @@ impl Rng {
     /// Uniform in [−1, 1).
     pub fn symmetric(&mut self) -> f64 {
         (self.next_u64() >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+
+    /// Uniform in [0, 1).
+    pub fn unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * 2f64.powi(-53)
+    }
+
+    /// Uniform in [lo, hi).
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
     }
 }
 
