@@ -1,14 +1,11 @@
 //! The `sphstab` binary: reports, their JSON contracts, and its behaviour on bad input.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+mod common;
 
-fn sphstab(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sphstab"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
+use std::path::PathBuf;
+use std::process::Output;
+
+use common::binary::{assert_no_temporaries, sphstab};
 
 fn stdout(o: &Output) -> String {
     String::from_utf8(o.stdout.clone()).expect("UTF-8 output")
@@ -471,12 +468,7 @@ fn reproduce_writes_the_figure_and_tables_atomically() {
     assert_eq!(table.as_array().map(Vec::len), Some(21));
     let md = std::fs::read_to_string(dir.join("kernel_table.md")).unwrap();
     assert!(md.contains("| cubic-spline   | 2   |"), "{md}");
-    let leftovers: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .filter_map(Result::ok)
-        .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
-        .collect();
-    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+    assert_no_temporaries(&dir);
 }
 
 #[test]

@@ -4,10 +4,13 @@
 //! and inconsistent flags and scene keys with exit code 2, one stderr line naming the flag or
 //! `FILE:LINE:` and key, and no output written.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use common::binary::{fresh, sphstab};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed, TestCaseError, TestRunner};
 use sphstab::cli::args;
@@ -484,21 +487,9 @@ fn the_smallest_spacing_named_is_accepted_and_one_percent_less_is_not() {
 // ---------------------------------------------------------------------------------------------
 // Through the binary.
 
-fn sphstab(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sphstab"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
 /// A fresh, empty directory for one case.
-fn fresh(name: &str) -> PathBuf {
-    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
-        .join("hostile_input")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn scratch(name: &str) -> PathBuf {
+    fresh("hostile_input", name)
 }
 
 /// Exit code 2, nothing on stdout, one stderr line holding every fragment, no panic.
@@ -763,7 +754,7 @@ fn hostile_flags_are_refused_naming_the_flag_and_range_without_output() {
         ),
     ];
     for (n, (args, fragments)) in cases.iter().enumerate() {
-        let dir = fresh(&format!("flag_{n}"));
+        let dir = scratch(&format!("flag_{n}"));
         let mut args = args.clone();
         let out = match args[0] {
             "map" => Some(dir.join("map.csv")),
@@ -837,7 +828,7 @@ fn edit(template: &str, line: &str, with: &str) -> String {
 /// fragments (the key), and DIR not created.
 fn assert_scenes_refused(cases: &[(Vec<u8>, usize, Vec<&str>)]) {
     for (n, (text, line, fragments)) in cases.iter().enumerate() {
-        let dir = fresh(&format!("scene_{n}"));
+        let dir = scratch(&format!("scene_{n}"));
         let path = dir.join("scene.toml");
         std::fs::write(&path, text).unwrap();
         let out = dir.join("out");
@@ -1044,7 +1035,7 @@ fn hostile_scene_values_are_refused_naming_file_line_and_key_without_output() {
 
 #[test]
 fn a_scene_file_that_is_too_large_or_a_device_is_refused_without_reading_it_all() {
-    let dir = fresh("large");
+    let dir = scratch("large");
     let path = dir.join("large.toml");
     // A valid scene padded with comments past the 1 MiB limit.
     let padding = "# padding\n".repeat(110_000);
@@ -1074,7 +1065,7 @@ fn the_disc_template_is_valid_so_its_cases_test_one_key_each() {
 
 #[test]
 fn merging_a_map_too_large_for_one_figure_is_refused_before_writing() {
-    let dir = fresh("merge");
+    let dir = scratch("merge");
     let part = dir.join("part_1.csv");
     // 10^8 rows in 10^5 shards of 1000 (a map only sharding makes possible): shard 1 is quick.
     let o = sphstab(&[
@@ -1117,7 +1108,7 @@ fn merging_a_map_too_large_for_one_figure_is_refused_before_writing() {
 /// with nothing written; the same scenes run without `--coarse` are valid.
 #[test]
 fn coarse_runs_are_validated_after_coarsening() {
-    let dir = fresh("coarse");
+    let dir = scratch("coarse");
     // A disc of radius 0.11 alone: sites every 0.1 from its lower corner put (−0.01, −0.01)
     // inside it; every 0.2 they fall at ±0.09, ±0.11 from the centre, all outside.
     let tiny = edit(

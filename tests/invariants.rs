@@ -40,7 +40,6 @@ use proptest::sample::Index;
 use proptest::test_runner::RngSeed;
 use sphstab::kernel::{Kernel, KernelName};
 use sphstab::lattice::{Lattice, LatticeName, Vec3};
-use sphstab::scheme::forces::Cloud;
 use sphstab::scheme::shape::ShapeScheme;
 use sphstab::scheme::{ArtificialStress, ArtificialViscosity, DensityForm, MomentumName};
 use sphstab::solver::lattice_block::{Mode, conventional_cell, periodic_block};
@@ -338,12 +337,7 @@ fn momentum_balance(sim: &Simulation) -> Balance {
     let p = &sim.particles;
     let nl = sim.neighbours();
     let links = links_of(p, nl);
-    let cloud = Cloud {
-        dim: p.dim,
-        x: &p.x,
-        m: &p.m,
-        links: &links,
-    };
+    let cloud = p.cloud(&links);
     let all: Vec<usize> = (0..p.len()).collect();
     let forces = sim
         .model

@@ -1,15 +1,11 @@
 //! Scene files and `sphstab simulate`: malformed scenes are refused with exit code 2 and one
 //! line naming file:line and the key; a good scene writes complete, readable outputs.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+mod common;
 
-fn sphstab(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sphstab"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
+use std::path::PathBuf;
+
+use common::binary::{assert_no_temporaries, sphstab};
 
 fn tmp(name: &str) -> PathBuf {
     let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("scenes");
@@ -272,12 +268,7 @@ fn a_scene_writes_diagnostics_snapshots_and_a_summary() {
         };
         assert_eq!(piece.num_points(), 16);
     }
-    let leftovers: Vec<_> = std::fs::read_dir(&out)
-        .unwrap()
-        .filter_map(Result::ok)
-        .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
-        .collect();
-    assert!(leftovers.is_empty(), "{leftovers:?}");
+    assert_no_temporaries(&out);
 }
 
 /// A valid solid-body scene; the cases below replace one line of it.

@@ -2,28 +2,20 @@
 //! unsharded CSV byte for byte, and every bad shard or bad set of parts is refused in one line
 //! (exit code 2) without writing anything.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn sphstab(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sphstab"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
+use std::path::{Path, PathBuf};
+use std::process::Output;
+
+use common::binary::{assert_no_temporaries, fresh, sphstab};
 
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
-/// A fresh directory under the target's temporary directory.
+/// A fresh directory for one test.
 fn dir(name: &str) -> PathBuf {
-    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
-        .join("shard")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    fresh("shard", name)
 }
 
 fn s(p: &Path) -> &str {
@@ -167,12 +159,7 @@ fn refused(parts: &[&Path], out: &Path, names: &str, problem: &str) {
     assert!(err.contains(names), "'{err}' should name {names}");
     assert!(err.contains(problem), "'{err}' should say {problem}");
     assert!(!out.exists(), "{parts:?}: nothing may be written");
-    let leftovers: Vec<_> = std::fs::read_dir(out.parent().unwrap())
-        .unwrap()
-        .filter_map(Result::ok)
-        .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
-        .collect();
-    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+    assert_no_temporaries(out.parent().unwrap());
 }
 
 #[test]

@@ -20,7 +20,7 @@ use serde::Serialize;
 
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{LatticeName, Vec3};
-use crate::scheme::forces::{Cloud, Interaction, reverse_link};
+use crate::scheme::forces::{Interaction, reverse_link};
 use crate::scheme::shape::{ShapeError, ShapeScheme};
 use crate::scheme::{DensityForm, LinearEos};
 use crate::solver::lattice_block::periodic_block;
@@ -182,12 +182,7 @@ fn norm(v: &Vec3) -> f64 {
 pub fn newton_defect(sim: &Simulation) -> Result<(f64, f64), ShapeError> {
     let p = &sim.particles;
     let links = links_of(p, sim.neighbours());
-    let cloud = Cloud {
-        dim: p.dim,
-        x: &p.x,
-        m: &p.m,
-        links: &links,
-    };
+    let cloud = p.cloud(&links);
     let all: Vec<usize> = (0..p.len()).collect();
     let inter: Interaction = sim.model.interaction();
     let f = inter.forces(&cloud, &p.rho, &all)?;

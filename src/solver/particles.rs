@@ -1,6 +1,7 @@
 //! Particles and the periodic or open box they live in.
 
 use crate::lattice::Vec3;
+use crate::scheme::forces::{Cloud, Link};
 
 /// The particles' state, as structure of arrays (components past the dimension are zero).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -32,6 +33,16 @@ impl Particles {
             rho: Vec::new(),
             sigma: Vec::new(),
             dev: Vec::new(),
+        }
+    }
+
+    /// The positions and masses as the pair forces' [`Cloud`] over `links`.
+    pub fn cloud<'a>(&'a self, links: &'a [Vec<Link>]) -> Cloud<'a, f64> {
+        Cloud {
+            dim: self.dim,
+            x: &self.x,
+            m: &self.m,
+            links,
         }
     }
 

@@ -18,7 +18,7 @@ use super::rhs::{
     volumes,
 };
 use crate::lattice::Vec3;
-use crate::scheme::forces::{Cloud, Link};
+use crate::scheme::forces::Link;
 use crate::scheme::shape::ShapeError;
 use crate::scheme::{DensityForm, Mat3, MomentumForm, MomentumName, Paper, Symmetric};
 
@@ -97,12 +97,7 @@ fn generic_acceleration(
 ) -> Result<Vec<Vec3>, ShapeError> {
     const BLOCK: usize = 256;
     let links = links_of(p, nl);
-    let cloud = Cloud {
-        dim: p.dim,
-        x: &p.x,
-        m: &p.m,
-        links: &links,
-    };
+    let cloud = p.cloud(&links);
     let interaction = model.interaction();
     let targets: Vec<usize> = (0..p.len()).collect();
     let blocks: Vec<Vec<Vec3>> = targets

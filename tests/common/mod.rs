@@ -10,6 +10,7 @@ use sphstab::scheme::shape::ShapeScheme;
 use sphstab::scheme::{ArtificialStress, MomentumName};
 use sphstab::solver::model::Model;
 
+pub mod binary;
 pub mod lattice;
 
 /// SplitMix64 (Steele, Lea & Flood 2014): a small reproducible generator for test data.
