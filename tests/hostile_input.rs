@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::Output;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use common::binary::{fresh, sphstab};
+use common::binary::{CHAIN_SCENE, fresh, sphstab};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed, TestCaseError, TestRunner};
 use sphstab::cli::args;
@@ -771,29 +771,7 @@ fn hostile_flags_are_refused_naming_the_flag_and_range_without_output() {
 }
 
 /// A valid chain scene; the cases replace one line of it (line numbers as in the text).
-const CHAIN: &str = r#"kernel = "cubic-spline"
-
-[lattice]
-name = "chain"
-cells = [16]
-spacing = 1.0
-
-[material]
-stress = 0.1
-
-[initial]
-mode = [3.141592653589793]
-amplitude = 1e-7
-grow = true
-
-[time]
-dt = 0.02
-end = 2.0
-
-[output]
-diagnostics_every = 5
-snapshot_every = 50
-"#;
+const CHAIN: &str = CHAIN_SCENE;
 
 /// A valid body scene (a 2D fluid disc); the cases replace one line of it.
 const DISC: &str = r#"kernel = "cubic-spline"

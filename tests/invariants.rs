@@ -31,8 +31,8 @@ mod common;
 
 use common::Rng;
 use common::lattice::{
-    dispersion, dot, frobenius, kernel, max_diff, nalgebra_eigenvalues, norm, primitive,
-    reciprocal, shell,
+    cubic_point_group, dispersion, dot, frobenius, kernel, max_diff, nalgebra_eigenvalues, norm,
+    primitive, reciprocal, shell,
 };
 use num_complex::Complex64;
 use proptest::prelude::*;
@@ -211,27 +211,7 @@ fn point_group(l: LatticeName) -> Vec<Sym3> {
                 (0.5, -r3),
             ][m]
         }),
-        _ => {
-            let perms = [
-                [0, 1, 2],
-                [0, 2, 1],
-                [1, 0, 2],
-                [1, 2, 0],
-                [2, 0, 1],
-                [2, 1, 0],
-            ];
-            let mut out = Vec::new();
-            for p in perms {
-                for signs in 0..8 {
-                    let mut m = [[0.0; 3]; 3];
-                    for i in 0..3 {
-                        m[i][p[i]] = if signs >> i & 1 == 1 { -1.0 } else { 1.0 };
-                    }
-                    out.push(m);
-                }
-            }
-            out
-        }
+        _ => cubic_point_group(),
     }
 }
 

@@ -5,7 +5,7 @@ mod common;
 
 use std::path::PathBuf;
 
-use common::binary::{assert_no_temporaries, sphstab};
+use common::binary::{CHAIN_SCENE, assert_no_temporaries, sphstab};
 
 fn tmp(name: &str) -> PathBuf {
     let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("scenes");
@@ -14,29 +14,7 @@ fn tmp(name: &str) -> PathBuf {
 }
 
 /// A valid chain scene; cases below replace one line of it.
-const GOOD: &str = r#"kernel = "cubic-spline"
-
-[lattice]
-name = "chain"
-cells = [16]
-spacing = 1.0
-
-[material]
-stress = 0.1
-
-[initial]
-mode = [3.141592653589793]
-amplitude = 1e-7
-grow = true
-
-[time]
-dt = 0.02
-end = 2.0
-
-[output]
-diagnostics_every = 5
-snapshot_every = 50
-"#;
+const GOOD: &str = CHAIN_SCENE;
 
 fn replace(line: &str, with: &str) -> String {
     assert!(GOOD.contains(line), "{line} not in the template");

@@ -25,7 +25,8 @@ mod common;
 
 use common::Rng;
 use common::lattice::{
-    dispersion, dot, frobenius, kernel, max_abs, max_diff, nalgebra_eigenvalues, norm, shell,
+    cubic_point_group, dispersion, dot, frobenius, kernel, max_abs, max_diff, nalgebra_eigenvalues,
+    norm, shell,
 };
 use proptest::prelude::*;
 use sphstab::kernel::{Kernel, KernelName};
@@ -948,27 +949,7 @@ fn point_group(lattice: LatticeName) -> Vec<Sym3> {
             [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0; 3]],
             [[-c, -s, 0.0], [s, -c, 0.0], [0.0; 3]],
         ],
-        _ => {
-            let perms = [
-                [0, 1, 2],
-                [0, 2, 1],
-                [1, 0, 2],
-                [1, 2, 0],
-                [2, 0, 1],
-                [2, 1, 0],
-            ];
-            let mut out = Vec::new();
-            for p in perms {
-                for signs in 0..8 {
-                    let mut m = [[0.0; 3]; 3];
-                    for i in 0..3 {
-                        m[i][p[i]] = if signs >> i & 1 == 1 { -1.0 } else { 1.0 };
-                    }
-                    out.push(m);
-                }
-            }
-            out
-        }
+        _ => cubic_point_group(),
     }
 }
 

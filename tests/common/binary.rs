@@ -1,4 +1,5 @@
-//! Running the `sphstab` binary from the integration tests, and their scratch directories.
+//! Running the `sphstab` binary from the integration tests, their scratch directories, and the
+//! valid chain scene that the bad-scene tables edit one line of.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -30,3 +31,29 @@ pub fn assert_no_temporaries(dir: &Path) {
         .collect();
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
 }
+
+/// A valid periodic chain scene; the bad-scene tables replace one line of it (line numbers as
+/// in this text).
+pub const CHAIN_SCENE: &str = r#"kernel = "cubic-spline"
+
+[lattice]
+name = "chain"
+cells = [16]
+spacing = 1.0
+
+[material]
+stress = 0.1
+
+[initial]
+mode = [3.141592653589793]
+amplitude = 1e-7
+grow = true
+
+[time]
+dt = 0.02
+end = 2.0
+
+[output]
+diagnostics_every = 5
+snapshot_every = 50
+"#;

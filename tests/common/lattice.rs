@@ -117,3 +117,27 @@ pub fn shell(l: LatticeName, radius: f64) -> Vec<Vec3> {
     }
     out
 }
+
+/// The 48 orthogonal matrices of the cubic point group O_h: every signed permutation matrix
+/// (the point group of sc, bcc and fcc).
+pub fn cubic_point_group() -> Vec<Sym3> {
+    let perms = [
+        [0, 1, 2],
+        [0, 2, 1],
+        [1, 0, 2],
+        [1, 2, 0],
+        [2, 0, 1],
+        [2, 1, 0],
+    ];
+    let mut out = Vec::new();
+    for p in perms {
+        for signs in 0..8 {
+            let mut m = [[0.0; 3]; 3];
+            for i in 0..3 {
+                m[i][p[i]] = if signs >> i & 1 == 1 { -1.0 } else { 1.0 };
+            }
+            out.push(m);
+        }
+    }
+    out
+}
