@@ -1,6 +1,6 @@
 //! Independent checks by scipy and numpy (feature `scipy`): eigenvalues by
-//! `scipy.linalg.eigvalsh` / `eigvals` (LAPACK), polynomial roots by `numpy.roots`, and their
-//! timings, through an embedded Python interpreter (pyo3). Matrices cross as raw f64 bytes
+//! `scipy.linalg.eigvalsh` / `eigvals` (LAPACK), the lowest eigenvectors by `eigh`, polynomial
+//! roots by `numpy.roots`, and their timings, through an embedded Python interpreter (pyo3). Matrices cross as raw f64 bytes
 //! (`numpy.frombuffer`), so even n = 4000 costs milliseconds to pass.
 //!
 //! A Python without scipy gives [`OracleError::Missing`] with the install command, never a
@@ -24,6 +24,10 @@ def _mat(b, n):
 
 def eigvalsh(b, n):
     return sl.eigvalsh(_mat(b, n)).tolist()
+
+def eigh_lowest(b, n, count):
+    w, v = sl.eigh(_mat(b, n), subset_by_index=[0, count - 1])
+    return w.tolist(), v.T.ravel().tolist()
 
 def eigvals(b, n):
     w = sl.eigvals(_mat(b, n))
@@ -112,6 +116,21 @@ pub fn eigvalsh(m: &Mat<f64>) -> Result<Vec<f64>, OracleError> {
             .and_then(|f| f.call1((b, m.nrows())))
             .and_then(|r| r.extract())
             .map_err(call)
+    })
+}
+
+/// The `count` lowest eigenvalues of a symmetric matrix and their unit eigenvectors, by
+/// `scipy.linalg.eigh(..., subset_by_index=[0, count − 1])`.
+pub fn eigh_lowest(m: &Mat<f64>, count: usize) -> Result<(Vec<f64>, Vec<Vec<f64>>), OracleError> {
+    let n = m.nrows();
+    Python::attach(|py| {
+        let b = PyBytes::new(py, &bytes(m));
+        let (w, v): (Vec<f64>, Vec<f64>) = helpers(py)?
+            .getattr("eigh_lowest")
+            .and_then(|f| f.call1((b, n, count)))
+            .and_then(|r| r.extract())
+            .map_err(call)?;
+        Ok((w, v.chunks(n.max(1)).map(<[f64]>::to_vec).collect()))
     })
 }
 

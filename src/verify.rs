@@ -20,6 +20,7 @@ use crate::scheme::shape::ShapeScheme;
 use crate::stability::configuration::dynamical_matrix;
 use crate::stability::dispersion::{LatticeDispersion, Sym3};
 use crate::stability::eigen::eigenvalues_faer;
+use crate::stability::inverse_iteration::lowest_eigenpairs;
 use crate::stability::leapfrog::{amplification_matrix, stable_dt};
 use crate::stability::linearised::{LinearisedDispersion, SchemeChoice};
 use crate::stability::tridiagonal::symmetric_eigenvalues;
@@ -188,7 +189,7 @@ pub fn verify() -> Result<Vec<Check>, OracleError> {
     ));
     // 4. Finite-configuration matrices: a jittered periodic block, SPH (mass-weighted,
     //    symmetric) and corrected SPH (general).
-    let (sym_worst, gen_worst, toolkit_worst) = configuration_checks()?;
+    let [sym_worst, gen_worst, toolkit_worst, shape_worst] = configuration_checks()?;
     out.push(check(
         "finite configuration, SPH, self-adjoint",
         1,
@@ -231,7 +232,22 @@ pub fn verify() -> Result<Vec<Check>, OracleError> {
         worst,
         1e-10,
     ));
-    // 6. Kernel polynomials: the exact real roots of every piece of W'' against numpy.roots.
+    // 6. The few-modes path (`stability::inverse_iteration`): the eigenvectors of the lowest
+    //    eigenvalues against scipy's eigh, on the configuration matrix of family 4 and random
+    //    symmetric matrices around the panel width.
+    let mut worst = shape_worst;
+    for n in [3usize, 32, 33, 65, 200] {
+        let m = Mat::<f64>::from_fn(n, n, |_, _| crate::solver::scene::uniform(&mut state));
+        let a = Mat::<f64>::from_fn(n, n, |r, c| 0.5 * (m[(r, c)] + m[(c, r)]));
+        worst = worst.max(mode_shape_distance(&a, n.min(MODE_SHAPES))?);
+    }
+    out.push(check(
+        "lowest eigenvectors, inverse iteration vs eigh, self-adjoint",
+        6,
+        worst,
+        1e-10,
+    ));
+    // 7. Kernel polynomials: the exact real roots of every piece of W'' against numpy.roots.
     let mut worst = 0.0f64;
     let mut n = 0;
     for name in KernelName::ALL
@@ -276,9 +292,45 @@ pub fn verify() -> Result<Vec<Check>, OracleError> {
     Ok(out)
 }
 
+/// Eigenvectors compared per matrix in [`mode_shape_distance`].
+const MODE_SHAPES: usize = 8;
+
+/// The toolkit's eigenvectors of the `count` lowest eigenvalues of the symmetric `a` against
+/// scipy's: the largest `‖x − ±y‖₂ · gap / ‖A‖` over the modes separated from the rest of the
+/// spectrum by `gap > 10⁻⁸ ‖A‖` (`‖x − ±y‖₂ = 2 sin(θ/2)`, θ the angle between them). By the
+/// Davis–Kahan theorem `sin θ ≤ ‖r‖₂ / gap` for a residual `r`, so a backward-stable pair
+/// keeps this measure at the relative residuals, a few `n ε`, whatever the gap.
+fn mode_shape_distance(a: &Mat<f64>, count: usize) -> Result<f64, OracleError> {
+    let (values, ours) = lowest_eigenpairs(a.as_ref(), count, faer::Par::Seq)
+        .map_err(|_| OracleError::Call("inverse iteration did not converge".into()))?;
+    let (_, theirs) = oracle::eigh_lowest(a, count)?;
+    let norm = values.iter().fold(1e-300_f64, |m, x| m.max(x.abs()));
+    let mut worst = 0.0f64;
+    for (k, (x, y)) in ours.iter().zip(&theirs).enumerate() {
+        let gap = values
+            .iter()
+            .enumerate()
+            .filter(|&(m, _)| m != k)
+            .map(|(_, v)| (v - values[k]).abs())
+            .fold(f64::INFINITY, f64::min);
+        if gap <= 1e-8 * norm {
+            continue;
+        }
+        let sign = x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>().signum();
+        let distance = x
+            .iter()
+            .zip(y)
+            .map(|(p, q)| (p - sign * q).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        worst = worst.max(distance * gap.min(norm) / norm);
+    }
+    Ok(worst)
+}
+
 /// Worst discrepancies on the configuration matrix: faer self-adjoint, faer general (corrected
-/// SPH), and the toolkit's blocked path (self-adjoint).
-fn configuration_checks() -> Result<(f64, f64, f64), OracleError> {
+/// SPH), the toolkit's blocked path (self-adjoint) and its lowest eigenvectors.
+fn configuration_checks() -> Result<[f64; 4], OracleError> {
     use crate::solver::lattice_block::periodic_block;
     use crate::solver::neighbours::NeighbourList;
     use crate::solver::simulation::links_of;
@@ -294,7 +346,7 @@ fn configuration_checks() -> Result<(f64, f64, f64), OracleError> {
     let nl = NeighbourList::build_for(&block.particles, &block.domain, &kernel, 1.0);
     let links = links_of(&block.particles, &nl);
     let p = &block.particles;
-    let mut worsts = [0.0f64; 3];
+    let mut worsts = [0.0f64; 4];
     for (slot, scheme) in [ShapeScheme::Sph, ShapeScheme::Corrected]
         .into_iter()
         .enumerate()
@@ -327,10 +379,11 @@ fn configuration_checks() -> Result<(f64, f64, f64), OracleError> {
             let blocked = symmetric_eigenvalues(sym.as_ref(), faer::Par::Seq)
                 .map_err(|_| OracleError::Call("the blocked path did not converge".into()))?;
             worsts[2] = spectrum_distance(&real(&blocked), &theirs);
+            worsts[3] = mode_shape_distance(&sym, MODE_SHAPES)?;
             spectrum_distance(&real(&ours), &theirs)
         } else {
             spectrum_distance(&faer_general(&s), &oracle::eigvals(&s)?)
         };
     }
-    Ok((worsts[0], worsts[1], worsts[2]))
+    Ok(worsts)
 }

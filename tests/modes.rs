@@ -1,4 +1,6 @@
-//! `sphstab modes`: the finite-configuration modes against the solver.
+//! `sphstab modes`: the finite-configuration modes against the solver, and its two self-adjoint
+//! paths (inverse iteration for a few modes, faer's full decomposition for many) against each
+//! other.
 
 mod common;
 
@@ -8,7 +10,7 @@ use sphstab::scheme::shape::ShapeScheme;
 use sphstab::solver::growth::fit_growth;
 use sphstab::solver::lattice_block::periodic_block;
 use sphstab::solver::simulation::{Simulation, links_of};
-use sphstab::stability::configuration::{boundary_particles, dynamical_matrix, modes};
+use sphstab::stability::configuration::{FEW_MODES, boundary_particles, dynamical_matrix, modes};
 use sphstab::stability::dispersion::LatticeDispersion;
 
 /// The fastest mode of a 10 × 10 periodic square block in tension (cubic spline, q = 1,
@@ -121,4 +123,69 @@ fn a_free_body_shows_boundary_modes_and_the_bulk_tension_instability() {
         gaps[0] < 0.04 && gaps[1] < 0.02 && gaps[1] < gaps[0],
         "{gaps:?}"
     );
+}
+
+/// A free rectangular body in tension (12 × 9 particles, so no x ↔ y symmetry doubles its
+/// modes): the few-modes path (the toolkit's tridiagonalisation and inverse iteration) and
+/// faer's full decomposition give the same spectrum within 16 n ε ‖A‖ (each within 8 n ε ‖A‖
+/// of the truth), and the same mode shapes up to sign where a mode is separated from the rest
+/// of the spectrum, within 16 n ε ‖A‖ over that gap (Davis–Kahan, both sides' errors).
+#[test]
+fn the_few_modes_path_agrees_with_faers_full_decomposition() {
+    use sphstab::solver::scene::Scene;
+    let text = "kernel = \"cubic-spline\"\n[lattice]\nname = \"square\"\ndx = 1.0\nh_over_dx = 1.3\n\n[[body]]\nshape = \"box\"\nlo = [0.0, 0.0]\nhi = [12.0, 9.0]\n\n[material]\nsound_speed = 1.0\nstress = 0.1\n\n[time]\ndt = 0.02\nend = 1.0\n";
+    let sim = Scene::parse(text, "free.toml")
+        .unwrap()
+        .start()
+        .unwrap()
+        .sim;
+    let p = &sim.particles;
+    let links = links_of(p, sim.neighbours());
+    let a = dynamical_matrix(&sim.model.interaction(), 2, &p.x, &p.m, &links).unwrap();
+    let order = a.nrows();
+    let few = 4;
+    assert!(few <= order / FEW_MODES, "the few-modes path");
+    let boundary = boundary_particles(&links);
+    let toolkit = modes(&a, 2, &p.m, &boundary, few).unwrap();
+    let faer = modes(&a, 2, &p.m, &boundary, order).unwrap();
+    assert!(toolkit.self_adjoint && faer.self_adjoint);
+    let norm = faer.omega2.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    let tol = 16.0 * order as f64 * f64::EPSILON * norm;
+    for (x, y) in toolkit.omega2.iter().zip(&faer.omega2) {
+        assert!((x - y).abs() <= tol, "ω² {x} vs {y}");
+    }
+    assert_eq!(toolkit.modes.len(), few);
+    for (k, (t, f)) in toolkit.modes.iter().zip(&faer.modes).enumerate() {
+        assert!((t.omega2 - f.omega2).abs() <= tol);
+        let gap = faer
+            .omega2
+            .iter()
+            .enumerate()
+            .filter(|&(m, _)| m != k)
+            .map(|(_, w)| (w - f.omega2).abs())
+            .fold(f64::INFINITY, f64::min);
+        if gap < 1e-6 * norm {
+            continue;
+        }
+        // Unit shapes in the displacement norm: compare up to sign.
+        let d: f64 = t
+            .shape
+            .iter()
+            .zip(&f.shape)
+            .map(|(u, v)| u[0] * v[0] + u[1] * v[1])
+            .sum();
+        let err = t
+            .shape
+            .iter()
+            .zip(&f.shape)
+            .flat_map(|(u, v)| (0..2).map(move |c| (u[c] - d.signum() * v[c]).abs()))
+            .fold(0.0, f64::max);
+        let bound = 4.0 * tol / gap;
+        assert!(
+            err <= bound,
+            "mode {k}: shape {err:e} > {bound:e} (gap {gap:e})"
+        );
+        assert!((t.participation - f.participation).abs() <= 4.0 * bound);
+        eprintln!("mode {k}: ω² {} gap {gap:e} shape error {err:e}", t.omega2);
+    }
 }

@@ -1,6 +1,7 @@
-//! The toolkit's dense symmetric eigenvalue path (`stability::tridiagonal`: blocked Householder
-//! tridiagonalisation and the root-free QL) against closed-form spectra, exact invariances and
-//! faer.
+//! The toolkit's dense symmetric eigen path (`stability::tridiagonal`: blocked Householder
+//! tridiagonalisation and the root-free QL; `stability::inverse_iteration`: eigenvectors of the
+//! few wanted modes, carried back through the reflectors) against closed-form spectra and
+//! eigenvectors, exact invariances and faer.
 //!
 //! Tolerances: Householder tridiagonalisation and the QL are backward stable, the computed
 //! eigenvalues being exact for `A + E` with `‖E‖₂ ≤ c n ε ‖A‖₂` (Higham, *Accuracy and
@@ -8,11 +9,19 @@
 //! Problem*, §8.9), and Weyl's theorem bounds each eigenvalue's error by `‖E‖₂`. Forming the
 //! test matrices `Q Λ Qᵀ` in floating point adds an error of the same kind. The tests allow
 //! `8 n ε ‖A‖₂`; a wrong reflector, panel update or shift gives errors of order ‖A‖.
+//!
+//! Eigenvectors: each computed `x` is an exact eigenvector of a matrix within `8 n ε ‖A‖₂`
+//! (inverse iteration stops once the residual is of that order; the back-transformation is
+//! orthogonal), so `‖A x − λ x‖₂ ≤ 8 n ε ‖A‖₂`, and by the Davis–Kahan sin θ theorem its angle
+//! to the true eigenvector is at most that residual over the gap to the rest of the spectrum.
+//! Vectors of different clusters (gaps above 10⁻³ ‖T‖₁ ≥ 10⁻³ ‖A‖₂) are then orthogonal to
+//! `2 · 8 n ε · 10³`; inside a cluster, Gram–Schmidt makes them orthogonal to a few ε.
 
 mod common;
 
 use common::Rng;
 use faer::{Mat, Par, Side};
+use sphstab::stability::inverse_iteration::{lowest_eigenpairs, tridiagonal_eigenvectors};
 use sphstab::stability::tridiagonal::{symmetric_eigenvalues, tridiagonal_eigenvalues};
 
 const EPS: f64 = f64::EPSILON;
@@ -218,4 +227,88 @@ fn non_finite_entries_are_refused_and_empty_input_is_empty() {
         symmetric_eigenvalues(one.as_ref(), Par::Seq).expect("1 × 1"),
         vec![-3.5]
     );
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+#[test]
+fn second_difference_eigenvectors_match_their_closed_form() {
+    // T = tridiag(−1, 2, −1): x_k(j) = √(2/(n+1)) sin(jkπ/(n+1)), λ_k = 4 sin²(kπ/2(n+1)).
+    // Directly on T (no reduction), each within 8nε‖T‖/gap_k (‖T‖ ≤ 4) of the closed form.
+    for n in [1usize, 2, 3, 5, 31, 64, 200] {
+        let lambda = |k: usize| {
+            let s = (k as f64 * std::f64::consts::PI / (2.0 * (n as f64 + 1.0))).sin();
+            4.0 * s * s
+        };
+        let count = n.min(6);
+        let exact: Vec<f64> = (1..=count).map(lambda).collect();
+        let d = vec![2.0; n];
+        let e = vec![-1.0; n - 1];
+        let x = tridiagonal_eigenvectors(&d, &e, &exact).expect("converges");
+        for (k, v) in x.iter().enumerate() {
+            let mut closed: Vec<f64> = (1..=n)
+                .map(|j| {
+                    let arg = (j * (k + 1)) as f64 * std::f64::consts::PI / (n as f64 + 1.0);
+                    (2.0 / (n as f64 + 1.0)).sqrt() * arg.sin()
+                })
+                .collect();
+            if dot(&closed, v) < 0.0 {
+                closed.iter_mut().for_each(|c| *c = -*c);
+            }
+            // The gap of λ_{k+1} to its neighbours λ_k and λ_{k+2}.
+            let gap = [k, k + 2]
+                .into_iter()
+                .filter(|&m| (1..=n).contains(&m))
+                .map(|m| (lambda(m) - lambda(k + 1)).abs())
+                .fold(f64::INFINITY, f64::min);
+            let err = max_distance(v, &closed);
+            let tol = 8.0 * n as f64 * EPS * 4.0 / gap.min(4.0);
+            assert!(err <= tol, "n = {n}, k = {}: {err:e} > {tol:e}", k + 1);
+        }
+    }
+}
+
+#[test]
+fn eigenvectors_through_the_reduction_have_small_residuals_and_are_orthonormal() {
+    // Random spectra, a triple eigenvalue and a near-double one (clusters: Gram–Schmidt), a
+    // graded run; the eight lowest modes of each at orders around the panel width.
+    let mut rng = Rng(31);
+    for (case, n) in ORDERS.into_iter().chain([40, 90]).enumerate() {
+        let lambda: Vec<f64> = (0..n)
+            .map(|i| match (case % 3, i) {
+                (0, _) => rng.symmetric(),
+                (1, 0..3) => -1.0,
+                (1, 3) => -0.5,
+                (1, 4) => -0.5 + 1e-13,
+                (1, _) => rng.unit(),
+                (_, i) => -(10f64.powi(-(i as i32 % 12))),
+            })
+            .collect();
+        let a = with_spectrum(&lambda, &mut rng);
+        let norm = lambda.iter().fold(0.0_f64, |m, l| m.max(l.abs()));
+        let count = n.min(8);
+        let (mut vals, x) = lowest_eigenpairs(a.as_ref(), count, Par::Seq).expect("converges");
+        vals.truncate(count);
+        for (k, (l, v)) in vals.iter().zip(&x).enumerate() {
+            let residual = (0..n)
+                .map(|r| {
+                    let av: f64 = (0..n).map(|c| a[(r, c)] * v[c]).sum();
+                    (av - l * v[r]).powi(2)
+                })
+                .sum::<f64>()
+                .sqrt();
+            let tol = 8.0 * n as f64 * EPS * norm;
+            assert!(
+                residual <= tol,
+                "n = {n}, mode {k}: residual {residual:e} > {tol:e}"
+            );
+            for (m, w) in x.iter().enumerate().take(k + 1) {
+                let g = dot(v, w) - if m == k { 1.0 } else { 0.0 };
+                let tol = 2.0 * 8.0 * n as f64 * EPS * 1e3;
+                assert!(g.abs() <= tol, "n = {n}, modes {k}, {m}: {g:e} > {tol:e}");
+            }
+        }
+    }
 }

@@ -10,7 +10,9 @@ use faer::{Mat, Side};
 use serde::Serialize;
 
 use super::{CliError, to_json};
+use crate::cost::median;
 use crate::solver::scene::uniform;
+use crate::stability::inverse_iteration::lowest_eigenpairs;
 use crate::stability::tridiagonal::symmetric_eigenvalues;
 
 /// One timed size and kind (JSON keys are a contract).
@@ -31,7 +33,16 @@ pub struct EigenRow {
     pub toolkit_seconds: Option<f64>,
     /// `toolkit_seconds / scipy_seconds`.
     pub toolkit_ratio: Option<f64>,
+    /// What `sphstab modes --top 5` costs on faer's path (every eigenvalue and eigenvector,
+    /// `self_adjoint_eigen`); null on general rows.
+    pub modes_faer_seconds: Option<f64>,
+    /// ... and on the toolkit's (every eigenvalue, the [`MODES_TOP`] lowest eigenvectors by
+    /// inverse iteration: [`lowest_eigenpairs`]), which `modes` takes; null on general rows.
+    pub modes_toolkit_seconds: Option<f64>,
 }
+
+/// Eigenvectors wanted in the `modes` timings (`sphstab modes`' default `--top`).
+pub const MODES_TOP: usize = 5;
 
 /// Repetitions at order n: `repeat`, at most 3 from n = 2000 and 1 from n = 4000 (a general
 /// solve of order 4000 takes tens of seconds on one core).
@@ -56,11 +67,6 @@ fn matrix(n: usize, symmetric: bool, seed: u64) -> Mat<f64> {
     } else {
         m
     }
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
 }
 
 /// Wall time of one call of `solve`, which reports convergence.
@@ -117,6 +123,7 @@ pub fn bench_eigen(
             // Interleaved (faer, toolkit, scipy, faer, ...) so that the machine's drift
             // during the run falls on all three alike; medians of each.
             let (mut faer, mut toolkit, mut scipy) = (Vec::new(), Vec::new(), Vec::new());
+            let (mut modes_faer, mut modes_toolkit) = (Vec::new(), Vec::new());
             for _ in 0..r {
                 faer.push(timed_once(|| {
                     if symmetric {
@@ -129,12 +136,17 @@ pub fn bench_eigen(
                     toolkit.push(timed_once(|| {
                         symmetric_eigenvalues(m.as_ref(), par).is_ok()
                     })?);
+                    modes_faer.push(timed_once(|| m.self_adjoint_eigen(Side::Lower).is_ok())?);
+                    modes_toolkit.push(timed_once(|| {
+                        lowest_eigenpairs(m.as_ref(), MODES_TOP, par).is_ok()
+                    })?);
                 }
                 scipy.extend(scipy_time(&m, kind, 1)?);
             }
-            let faer_seconds = median(faer);
-            let toolkit_seconds = (!toolkit.is_empty()).then(|| median(toolkit));
-            let scipy_seconds = (!scipy.is_empty()).then(|| median(scipy));
+            let of = |mut v: Vec<f64>| (!v.is_empty()).then(|| median(&mut v));
+            let faer_seconds = median(&mut faer);
+            let toolkit_seconds = of(toolkit);
+            let scipy_seconds = of(scipy);
             let over = |t: f64| scipy_seconds.map(|s| t / s);
             rows.push(EigenRow {
                 n,
@@ -144,6 +156,8 @@ pub fn bench_eigen(
                 ratio: over(faer_seconds),
                 toolkit_seconds,
                 toolkit_ratio: toolkit_seconds.and_then(over),
+                modes_faer_seconds: of(modes_faer),
+                modes_toolkit_seconds: of(modes_toolkit),
             });
         }
     }
@@ -151,7 +165,7 @@ pub fn bench_eigen(
         super::args::TableFormat::Json => println!("{}", to_json(&rows)),
         super::args::TableFormat::Table => {
             println!(
-                "| n | kind | faer [s] | scipy [s] | faer/scipy | faer growth exponent | toolkit [s] | toolkit/scipy |\n|---|---|---|---|---|---|---|---|"
+                "| n | kind | faer [s] | scipy [s] | faer/scipy | faer growth exponent | toolkit [s] | toolkit/scipy | modes, faer [s] | modes, toolkit [s] |\n|---|---|---|---|---|---|---|---|---|---|"
             );
             for (i, r) in rows.iter().enumerate() {
                 // t ∝ n^p between this size and the previous one of the same kind.
@@ -160,7 +174,7 @@ pub fn bench_eigen(
                 });
                 let opt = |x: Option<f64>, f: &dyn Fn(f64) -> String| x.map_or("-".into(), f);
                 println!(
-                    "| {} | {} | {:.4} | {} | {} | {} | {} | {} |",
+                    "| {} | {} | {:.4} | {} | {} | {} | {} | {} | {} | {} |",
                     r.n,
                     r.kind,
                     r.faer_seconds,
@@ -168,7 +182,9 @@ pub fn bench_eigen(
                     opt(r.ratio, &|x| format!("{x:.2}")),
                     opt(p, &|x| format!("{x:.2}")),
                     opt(r.toolkit_seconds, &|x| format!("{x:.4}")),
-                    opt(r.toolkit_ratio, &|x| format!("{x:.2}"))
+                    opt(r.toolkit_ratio, &|x| format!("{x:.2}")),
+                    opt(r.modes_faer_seconds, &|x| format!("{x:.4}")),
+                    opt(r.modes_toolkit_seconds, &|x| format!("{x:.4}"))
                 );
             }
         }

@@ -1,6 +1,6 @@
 //! Unstable modes of a finite particle configuration: the full `dN × dN` linearisation of the
 //! solver's own pair forces ([`crate::scheme::forces`]) about the configuration, by the same
-//! dual-number differentiation as [`super::linearised`], and its eigen-solve with faer.
+//! dual-number differentiation as [`super::linearised`], and its eigen-solve.
 //!
 //! Column `(j, b)` of the Jacobian `J = ∂a/∂x` seeds `x_j[b]` as a dual number; only the
 //! particles within the scheme's reach of j (link distance 2, or 3 for the symmetrised MLS, 1
@@ -9,8 +9,10 @@
 //! `x = u e^{st}` with `s² = −ω²`, `ω² ∈ eig(A)`, `A = −J`; growth rate `Re √(−ω²)`.
 //!
 //! Where the scheme conserves energy (SPH with summation density), `m_i J_ij` is the negative
-//! Hessian of the energy and the mass-weighted `S = M^{1/2} A M^{−1/2}` is symmetric: faer's
-//! self-adjoint solver then gives real ω² and orthogonal modes. Otherwise (corrected SPH, MLS)
+//! Hessian of the energy and the mass-weighted `S = M^{1/2} A M^{−1/2}` is symmetric, with real
+//! ω² and orthogonal modes: the toolkit's blocked tridiagonalisation ([`super::tridiagonal`])
+//! gives every ω² and inverse iteration the few wanted modes ([`super::inverse_iteration`]);
+//! faer's self-adjoint solver is used when many are wanted. Otherwise (corrected SPH, MLS)
 //! faer's general solver is used. The choice is made by measuring the asymmetry of S.
 //!
 //! A periodic configuration's spectrum is the union of the lattice D(k) spectra over the
@@ -21,12 +23,18 @@ use num_dual::Dual64;
 use rayon::prelude::*;
 
 use super::dispersion::StabilityError;
+use super::inverse_iteration::lowest_eigenpairs;
 use crate::lattice::Vec3;
 use crate::scheme::forces::{Cloud, Interaction, Link};
 
 /// Largest matrix order the dense path accepts (10 000 × 10 000 f64 is 800 MB; faer needs a few
 /// copies): 2D configurations of 6000 particles.
 pub const MAX_ORDER: usize = 12_000;
+
+/// The self-adjoint path computes eigenvectors by inverse iteration when at most `order /
+/// FEW_MODES` are wanted (`2n²` flops each, against faer's `O(n³)` for all of them), and takes
+/// faer's full decomposition otherwise.
+pub const FEW_MODES: usize = 8;
 
 /// Relative asymmetry of the mass-weighted matrix below which it is treated as symmetric
 /// (round-off of the dual-number columns is ~1e-15 of the largest entry).
@@ -189,6 +197,17 @@ pub fn modes(
     };
     if self_adjoint {
         let sym = Mat::<f64>::from_fn(order, order, |r, c| 0.5 * (s[(r, c)] + s[(c, r)]));
+        let wanted = order.min(top.max(1));
+        if wanted <= order / FEW_MODES {
+            // Every ω² from the tridiagonal, and only the wanted eigenvectors (inverse
+            // iteration, carried back through the reflectors).
+            let (vals, vectors) =
+                lowest_eigenpairs(sym.as_ref(), wanted, faer::get_global_parallelism())?;
+            for (k, v) in vectors.iter().enumerate() {
+                all.push((vals[k], 0.0, shape_of(&|r| v[r])));
+            }
+            return Ok(finish(n, order, true, asymmetry, all, vals, boundary));
+        }
         let evd = sym.self_adjoint_eigen(Side::Lower)?;
         let (u, vals) = (evd.U(), evd.S());
         for k in 0..order.min(top.max(1)) {

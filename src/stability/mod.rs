@@ -7,6 +7,7 @@ pub mod chain_potential;
 pub mod configuration;
 pub mod dispersion;
 pub mod eigen;
+pub mod inverse_iteration;
 pub mod ksamples;
 pub mod leapfrog;
 pub mod linearised;

@@ -34,24 +34,75 @@ const MAX_ITERATIONS: usize = 30;
 /// parallelism of the panel updates. Non-finite entries, or a QL/QR that fails to converge in
 /// 30 n iterations, give `EvdError::NoConvergence`.
 pub fn symmetric_eigenvalues(a: MatRef<'_, f64>, par: Par) -> Result<Vec<f64>, EvdError> {
-    assert_eq!(a.nrows(), a.ncols(), "a symmetric matrix is square");
-    let n = a.nrows();
-    if (0..n).any(|j| (j..n).any(|i| !a[(i, j)].is_finite())) {
-        return Err(EvdError::NoConvergence);
+    let mut t = Tridiagonal::reduce(a, par)?;
+    tridiagonal_eigenvalues(&mut t.d, &mut t.e)?;
+    Ok(t.d)
+}
+
+/// The tridiagonal `T = Qᵀ A Q` of a symmetric `A` and the Householder reflectors whose product
+/// is `Q = H₀ H₁ ⋯ H_{n−2}`, `H_c = I − τ_c v_c v_cᵀ` acting on rows `c+1..n`.
+#[derive(Clone, Debug)]
+pub struct Tridiagonal {
+    /// Diagonal of `T`.
+    pub d: Vec<f64>,
+    /// Off-diagonal of `T`: `e[i]` couples rows `i` and `i + 1`.
+    pub e: Vec<f64>,
+    /// Column-major `n × n`: column `c` holds `v_c` in rows `c+1..n` (first entry 1).
+    reflectors: Vec<f64>,
+    /// `τ_c`.
+    tau: Vec<f64>,
+}
+
+impl Tridiagonal {
+    /// Reduces the symmetric `a` (lower triangle read) by the blocked Householder reduction;
+    /// non-finite entries give `EvdError::NoConvergence`.
+    pub fn reduce(a: MatRef<'_, f64>, par: Par) -> Result<Self, EvdError> {
+        assert_eq!(a.nrows(), a.ncols(), "a symmetric matrix is square");
+        let n = a.nrows();
+        if (0..n).any(|j| (j..n).any(|i| !a[(i, j)].is_finite())) {
+            return Err(EvdError::NoConvergence);
+        }
+        Ok(reduce(a, par))
     }
-    let (mut d, mut e) = tridiagonalise(a, par);
-    tridiagonal_eigenvalues(&mut d, &mut e)?;
-    Ok(d)
+
+    /// Matrix order.
+    pub fn order(&self) -> usize {
+        self.d.len()
+    }
+
+    /// `x ← Q x`: an eigenvector of `T` becomes the matching eigenvector of `A` (the reflectors
+    /// applied last to first, `2n²` flops).
+    pub fn back_transform(&self, x: &mut [f64]) {
+        let n = self.order();
+        assert_eq!(x.len(), n);
+        for c in (0..n.saturating_sub(1)).rev() {
+            let v = &self.reflectors[c * n + c + 1..(c + 1) * n];
+            let tail = &mut x[c + 1..];
+            let s = self.tau[c] * v.iter().zip(tail.iter()).map(|(a, b)| a * b).sum::<f64>();
+            tail.iter_mut().zip(v).for_each(|(x, v)| *x -= s * v);
+        }
+    }
 }
 
 /// Reduces the symmetric `a` (lower triangle) to the tridiagonal `Qᵀ A Q`, returned as
 /// (diagonal, off-diagonal) with `e[i]` coupling rows `i` and `i + 1`.
 pub fn tridiagonalise(a: MatRef<'_, f64>, par: Par) -> (Vec<f64>, Vec<f64>) {
+    let t = reduce(a, par);
+    (t.d, t.e)
+}
+
+fn reduce(a: MatRef<'_, f64>, par: Par) -> Tridiagonal {
     let n = a.nrows();
     let mut d = vec![0.0; n];
     let mut e = vec![0.0; n.saturating_sub(1)];
+    let mut tau = vec![0.0; n.saturating_sub(1)];
     if n == 0 {
-        return (d, e);
+        return Tridiagonal {
+            d,
+            e,
+            reflectors: Vec::new(),
+            tau,
+        };
     }
     // Column-major copy of the lower triangle; entry (i, j) at i + j n.
     let mut w = vec![0.0; n * n];
@@ -74,8 +125,11 @@ pub fn tridiagonalise(a: MatRef<'_, f64>, par: Par) -> (Vec<f64>, Vec<f64>) {
             &mut panel_w,
             &mut y,
             &mut t,
-            &mut d,
-            &mut e,
+            Output {
+                d: &mut d,
+                e: &mut e,
+                tau: &mut tau,
+            },
         );
         let rest = k + nb;
         if rest < n {
@@ -92,7 +146,19 @@ pub fn tridiagonalise(a: MatRef<'_, f64>, par: Par) -> (Vec<f64>, Vec<f64>) {
         k = rest;
     }
     d[n - 1] = w[(n - 1) * (n + 1)];
-    (d, e)
+    Tridiagonal {
+        d,
+        e,
+        reflectors: w,
+        tau,
+    }
+}
+
+/// Where a panel writes the tridiagonal and the reflectors' τ.
+struct Output<'a> {
+    d: &'a mut [f64],
+    e: &'a mut [f64],
+    tau: &'a mut [f64],
 }
 
 /// `dst ← dst − V Wᵀ − W Vᵀ` on the lower triangle of `dst`.
@@ -125,9 +191,9 @@ fn reduce_panel(
     pw: &mut [f64],
     y: &mut [f64],
     t: &mut [f64],
-    d: &mut [f64],
-    e: &mut [f64],
+    out: Output<'_>,
 ) {
+    let Output { d, e, tau: taus } = out;
     for i in 0..nb {
         let c = k + i;
         let (left, right) = w.split_at_mut(c * n);
@@ -169,6 +235,7 @@ fn reduce_panel(
             e[c] = beta;
             (beta - alpha) / beta
         };
+        taus[c] = tau;
         col[c + 1] = 1.0;
         let m = n - c - 1;
         let v = &col[c + 1..];
