@@ -5,7 +5,20 @@ use clap::Parser;
 use clap::error::ErrorKind;
 use sphstab::cli::{Cli, one_line, run};
 
+/// A closed pipe downstream (`sphstab kernels | head -1`) ends the process quietly, as it ends
+/// any Unix filter, instead of a panic in `println!` (Rust starts programs ignoring SIGPIPE).
+#[cfg(unix)]
+fn default_sigpipe() {
+    // SAFETY: first thing in main, before any other thread exists; it only restores the
+    // default disposition of one signal.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() {
+    #[cfg(unix)]
+    default_sigpipe();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) => {

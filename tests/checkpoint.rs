@@ -218,6 +218,78 @@ fn resume_refuses_a_missing_or_damaged_checkpoint_in_one_line() {
     std::fs::remove_dir_all(&root).ok();
 }
 
+/// A checkpoint that parses but cannot be its run's (a truncated file, a neighbour index past
+/// the particles, row starts out of order, a field one entry short) is refused with exit 2 and
+/// one line naming what is wrong, before anything is written: the run's diagnostics and the
+/// damaged checkpoint itself are left as they were. Without the checks the first two would
+/// panic on an index out of bounds in the neighbour filter.
+#[test]
+fn resume_refuses_a_checkpoint_inconsistent_with_its_particles() {
+    let root = scratch("inconsistent");
+    let file = scene_file(&root, FLUID);
+    let (source, scene) = SceneSource::read(&file, false).unwrap();
+    let run = root.join("run");
+    let control = RunControl {
+        interrupt: None,
+        max_steps: Some(23),
+        source: Some(&source),
+    };
+    run_controlled(&scene, &source.file, &run, control).unwrap();
+    let good = Checkpoint::load(&run).unwrap();
+    let diagnostics = std::fs::read(run.join("diagnostics.csv")).unwrap();
+    let text = std::fs::read_to_string(Checkpoint::path(&run)).unwrap();
+    let n = good.sim.particles.len();
+    let edited = |edit: &dyn Fn(&mut Checkpoint)| {
+        let mut c = Checkpoint::load(&run).unwrap();
+        edit(&mut c);
+        serde_json::to_string(&c).unwrap()
+    };
+    let cases: Vec<(&str, String, String)> = vec![
+        (
+            "truncated",
+            text[..text.len() / 2].to_string(),
+            "not a sphstab checkpoint".into(),
+        ),
+        (
+            "index past the particles",
+            edited(&|c| c.sim.verlet.candidates[0].1[0] = n as u32 + 5),
+            format!("name particle {} of {n}", n + 5),
+        ),
+        (
+            "row starts out of order",
+            edited(&|c| c.sim.verlet.candidates[0].0[1] = usize::MAX / 2),
+            "malformed row starts in chunk 0".into(),
+        ),
+        (
+            "a short field",
+            edited(&|c| {
+                c.sim.particles.rho.pop();
+            }),
+            format!("`rho` has {} entries, not {n}", n - 1),
+        ),
+    ];
+    for (name, damaged, expect) in cases {
+        std::fs::write(Checkpoint::path(&run), &damaged).unwrap();
+        let (code, err) = resume_cli(&run);
+        assert_eq!(code, Some(2), "{name}: {err}");
+        assert!(
+            err.contains(&expect) && err.lines().count() == 1,
+            "{name}: {err}"
+        );
+        assert_eq!(
+            std::fs::read(run.join("diagnostics.csv")).unwrap(),
+            diagnostics,
+            "{name}: the diagnostics are untouched"
+        );
+        assert_eq!(
+            std::fs::read_to_string(Checkpoint::path(&run)).unwrap(),
+            damaged,
+            "{name}: the checkpoint is untouched"
+        );
+    }
+    std::fs::remove_dir_all(&root).ok();
+}
+
 /// SIGTERM through the binary: the run finishes its step, writes the checkpoint and exits with
 /// 130; resumed, it is the run that was not interrupted (both stopped at the same step by
 /// --max-steps, so the comparison does not wait for the whole scene).

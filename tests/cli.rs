@@ -831,3 +831,23 @@ fn modes_reads_snapshots_and_csv_like_the_scene() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--kernel"));
 }
+
+/// Output into a pipe whose reader has gone (`sphstab kernels | head -1`) ends the process by
+/// SIGPIPE, quietly, like any Unix filter: no panic message, no exit code 101. The pipe's read
+/// end is closed before the binary starts, so its first write fails whatever its size.
+#[cfg(unix)]
+#[test]
+fn a_closed_pipe_downstream_ends_the_process_quietly() {
+    use std::os::unix::process::ExitStatusExt;
+    let (reader, writer) = std::io::pipe().expect("a pipe");
+    drop(reader);
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_sphstab"))
+        .args(["kernels", "--dim", "2"])
+        .stdout(writer)
+        .stderr(std::process::Stdio::piped())
+        .output()
+        .expect("runs");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(out.status.signal(), Some(libc::SIGPIPE), "{:?}", out.status);
+}

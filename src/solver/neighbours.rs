@@ -317,6 +317,41 @@ pub struct VerletState {
     pub rebuilds: u64,
 }
 
+impl VerletState {
+    /// Refuses a state that cannot belong to `n` particles (a damaged or edited checkpoint):
+    /// one chunk of rows per [`CHUNK`] particles, row starts from 0 to the chunk's length in
+    /// order, neighbour indices below `n`, a finite non-negative skin and `n` reference
+    /// positions.
+    pub fn check(&self, n: usize) -> Result<(), String> {
+        let bad = |what: String| Err(format!("its neighbour candidates {what}"));
+        if self.candidates.len() != n.div_ceil(CHUNK) || self.reference.len() != n {
+            return bad(format!(
+                "cover {} chunks and {} positions, not {n} particles",
+                self.candidates.len(),
+                self.reference.len()
+            ));
+        }
+        for (c, (offsets, items)) in self.candidates.iter().enumerate() {
+            let rows = CHUNK.min(n - c * CHUNK);
+            let ordered = offsets.windows(2).all(|w| w[0] <= w[1]);
+            if offsets.len() != rows + 1
+                || offsets.first() != Some(&0)
+                || offsets.last() != Some(&items.len())
+                || !ordered
+            {
+                return bad(format!("have malformed row starts in chunk {c}"));
+            }
+            if let Some(j) = items.iter().find(|&&j| j as usize >= n) {
+                return bad(format!("name particle {j} of {n} in chunk {c}"));
+            }
+        }
+        if !(self.skin.is_finite() && self.skin >= 0.0) {
+            return bad(format!("have the skin {}", self.skin));
+        }
+        Ok(())
+    }
+}
+
 /// A Verlet list: candidates within `R + skin`, filtered every step to the neighbours within
 /// the kernel support `R`.
 #[derive(Clone, Debug, Default)]

@@ -345,14 +345,11 @@ impl Simulation {
 
     /// Continues from a checkpoint's `state` with this simulation's model and box (those of the
     /// same scene): the next step is the one the checkpointed run would have taken, bit for bit.
-    /// Refuses a state whose particle count or dimension differs.
+    /// Refuses a state whose particle count or dimension differs, whose per-particle fields
+    /// are not all of one length, or whose neighbour candidates cannot be its particles'.
     pub fn restore(&mut self, state: SimState) -> Result<(), String> {
         let n = state.particles.len();
-        if state.particles.dim != self.particles.dim
-            || n != self.particles.len()
-            || state.accel.len() != n
-            || state.verlet.reference.len() != n
-        {
+        if state.particles.dim != self.particles.dim || n != self.particles.len() {
             return Err(format!(
                 "the checkpoint has {n} particles in {}D, the scene {} in {}D",
                 state.particles.dim,
@@ -360,6 +357,24 @@ impl Simulation {
                 self.particles.dim
             ));
         }
+        let q = &state.particles;
+        let lengths = [
+            ("v", q.v.len(), n),
+            ("m", q.m.len(), n),
+            ("rho", q.rho.len(), n),
+            ("sigma", q.sigma.len(), n),
+            ("dev", q.dev.len(), self.particles.dev.len()),
+            ("accel", state.accel.len(), n),
+        ];
+        if let Some((key, len, want)) = lengths.iter().find(|(_, len, want)| len != want) {
+            return Err(format!(
+                "the checkpoint's `{key}` has {len} entries, not {want}"
+            ));
+        }
+        state
+            .verlet
+            .check(n)
+            .map_err(|e| format!("the checkpoint is inconsistent: {e}"))?;
         self.time = state.time;
         self.step = state.step;
         self.counts = state.counts;

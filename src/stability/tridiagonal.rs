@@ -536,7 +536,6 @@ fn root_free_ql(
     } else {
         (0, last)
     };
-    let (dd, ee) = (d, e2);
     // Signed indices: the QR sweep counts down past the block's first row.
     let at = |i: isize| i as usize;
     if lend >= l {
@@ -544,24 +543,24 @@ fn root_free_ql(
         while l <= lend {
             let mut m = l;
             while m < lend {
-                if ee[at(m)].abs() <= eps2 * (dd[at(m)] * dd[at(m + 1)]).abs() {
+                if e2[at(m)].abs() <= eps2 * (d[at(m)] * d[at(m + 1)]).abs() {
                     break;
                 }
                 m += 1;
             }
             if m < lend {
-                ee[at(m)] = 0.0;
+                e2[at(m)] = 0.0;
             }
-            let p = dd[at(l)];
+            let p = d[at(l)];
             if m == l {
                 l += 1;
                 continue;
             }
             if m == l + 1 {
-                let (rt1, rt2) = eig_2x2(dd[at(l)], ee[at(l)].sqrt(), dd[at(l + 1)]);
-                dd[at(l)] = rt1;
-                dd[at(l + 1)] = rt2;
-                ee[at(l)] = 0.0;
+                let (rt1, rt2) = eig_2x2(d[at(l)], e2[at(l)].sqrt(), d[at(l + 1)]);
+                d[at(l)] = rt1;
+                d[at(l + 1)] = rt2;
+                e2[at(l)] = 0.0;
                 l += 2;
                 continue;
             }
@@ -569,16 +568,16 @@ fn root_free_ql(
                 return false;
             }
             *iterations += 1;
-            let rte = ee[at(l)].sqrt();
-            let sigma = wilkinson_shift(p, dd[at(l + 1)], rte);
+            let rte = e2[at(l)].sqrt();
+            let sigma = wilkinson_shift(p, d[at(l + 1)], rte);
             let (mut c, mut s) = (1.0, 0.0);
-            let mut gamma = dd[at(m)] - sigma;
+            let mut gamma = d[at(m)] - sigma;
             let mut p = gamma * gamma;
             for i in (l..m).rev() {
-                let bb = ee[at(i)];
+                let bb = e2[at(i)];
                 let r = p + bb;
                 if i != m - 1 {
-                    ee[at(i + 1)] = s * r;
+                    e2[at(i + 1)] = s * r;
                 }
                 let oldc = c;
                 // 1/c = r/p is divided out alongside c, off the recurrence's critical path
@@ -587,41 +586,41 @@ fn root_free_ql(
                 c = p / r;
                 s = bb / r;
                 let oldgam = gamma;
-                let alpha = dd[at(i)];
+                let alpha = d[at(i)];
                 gamma = c * (alpha - sigma) - s * oldgam;
-                dd[at(i + 1)] = oldgam + (alpha - gamma);
+                d[at(i + 1)] = oldgam + (alpha - gamma);
                 p = if c != 0.0 {
                     gamma * gamma * inv_c
                 } else {
                     oldc * bb
                 };
             }
-            ee[at(l)] = s * p;
-            dd[at(l)] = sigma + gamma;
+            e2[at(l)] = s * p;
+            d[at(l)] = sigma + gamma;
         }
     } else {
         // QR: deflate from the bottom.
         while l >= lend {
             let mut m = l;
             while m > lend {
-                if ee[at(m - 1)].abs() <= eps2 * (dd[at(m)] * dd[at(m - 1)]).abs() {
+                if e2[at(m - 1)].abs() <= eps2 * (d[at(m)] * d[at(m - 1)]).abs() {
                     break;
                 }
                 m -= 1;
             }
             if m > lend {
-                ee[at(m - 1)] = 0.0;
+                e2[at(m - 1)] = 0.0;
             }
-            let p = dd[at(l)];
+            let p = d[at(l)];
             if m == l {
                 l -= 1;
                 continue;
             }
             if m == l - 1 {
-                let (rt1, rt2) = eig_2x2(dd[at(l)], ee[at(l - 1)].sqrt(), dd[at(l - 1)]);
-                dd[at(l)] = rt1;
-                dd[at(l - 1)] = rt2;
-                ee[at(l - 1)] = 0.0;
+                let (rt1, rt2) = eig_2x2(d[at(l)], e2[at(l - 1)].sqrt(), d[at(l - 1)]);
+                d[at(l)] = rt1;
+                d[at(l - 1)] = rt2;
+                e2[at(l - 1)] = 0.0;
                 l -= 2;
                 continue;
             }
@@ -629,16 +628,16 @@ fn root_free_ql(
                 return false;
             }
             *iterations += 1;
-            let rte = ee[at(l - 1)].sqrt();
-            let sigma = wilkinson_shift(p, dd[at(l - 1)], rte);
+            let rte = e2[at(l - 1)].sqrt();
+            let sigma = wilkinson_shift(p, d[at(l - 1)], rte);
             let (mut c, mut s) = (1.0, 0.0);
-            let mut gamma = dd[at(m)] - sigma;
+            let mut gamma = d[at(m)] - sigma;
             let mut p = gamma * gamma;
             for i in m..l {
-                let bb = ee[at(i)];
+                let bb = e2[at(i)];
                 let r = p + bb;
                 if i != m {
-                    ee[at(i - 1)] = s * r;
+                    e2[at(i - 1)] = s * r;
                 }
                 let oldc = c;
                 // 1/c = r/p is divided out alongside c, off the recurrence's critical path
@@ -647,17 +646,17 @@ fn root_free_ql(
                 c = p / r;
                 s = bb / r;
                 let oldgam = gamma;
-                let alpha = dd[at(i + 1)];
+                let alpha = d[at(i + 1)];
                 gamma = c * (alpha - sigma) - s * oldgam;
-                dd[at(i)] = oldgam + (alpha - gamma);
+                d[at(i)] = oldgam + (alpha - gamma);
                 p = if c != 0.0 {
                     gamma * gamma * inv_c
                 } else {
                     oldc * bb
                 };
             }
-            ee[at(l - 1)] = s * p;
-            dd[at(l)] = sigma + gamma;
+            e2[at(l - 1)] = s * p;
+            d[at(l)] = sigma + gamma;
         }
     }
     true
