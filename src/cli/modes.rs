@@ -1,8 +1,10 @@
 //! `sphstab modes`: the fastest-growing modes of a finite particle configuration.
 
+use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Instant;
 
+use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 
 use super::args::{
@@ -290,6 +292,19 @@ fn configuration(a: &Args) -> Result<Config, CliError> {
     Ok(Config::of(&running.sim))
 }
 
+/// A spinner with the elapsed time while the eigen-solve runs (minutes at order 10 000), on
+/// stderr when it is a terminal; hidden otherwise (logs keep the one line above it).
+fn solve_ticker() -> ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new_spinner().with_style(
+        ProgressStyle::with_template("eigen-solve {spinner} {elapsed}").expect("valid template"),
+    );
+    bar.enable_steady_tick(std::time::Duration::from_millis(500));
+    bar
+}
+
 /// Runs `sphstab modes`.
 pub fn run(a: &Args) -> Result<(), CliError> {
     let t = Instant::now();
@@ -311,8 +326,11 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         t.elapsed().as_secs_f64()
     );
     let boundary = boundary_particles(&conf.links);
+    let ticker = solve_ticker();
     let m = modes(&matrix, conf.dim, &conf.m, &boundary, a.top as usize)
-        .map_err(|e| CliError::Failed(e.to_string()))?;
+        .map_err(|e| CliError::Failed(e.to_string()));
+    ticker.finish_and_clear();
+    let m = m?;
     let report = Report {
         n_particles: m.n_particles,
         matrix_size: m.matrix_size,
