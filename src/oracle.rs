@@ -1,7 +1,8 @@
 //! Independent checks by scipy and numpy (feature `scipy`): eigenvalues by
 //! `scipy.linalg.eigvalsh` / `eigvals` (LAPACK), the lowest eigenvectors by `eigh`, polynomial
-//! roots by `numpy.roots`, and their timings, through an embedded Python interpreter (pyo3). Matrices cross as raw f64 bytes
-//! (`numpy.frombuffer`), so even n = 4000 costs milliseconds to pass.
+//! roots by `numpy.roots`, and their timings, through an embedded Python interpreter (pyo3).
+//! Matrices cross as raw f64 bytes (`numpy.frombuffer`), so even n = 4000 costs milliseconds
+//! to pass.
 //!
 //! A Python without scipy gives [`OracleError::Missing`] with the install command, never a
 //! panic.

@@ -15,6 +15,9 @@
 //! 2. **Root-free QL/QR** on the tridiagonal (Pal, Walker & Kahan; LAPACK `dsterf`), which
 //!    works on the squares of the off-diagonal and takes no square root per rotation.
 //!
+//! [`Tridiagonal`] keeps the reduction's Householder reflectors, so that eigenvectors of the
+//! tridiagonal ([`super::inverse_iteration`]) can be carried back to the matrix's.
+//!
 //! The reduction is orthogonal, so the eigenvalues are backward stable (errors of a few
 //! ε‖A‖, checked against faer, closed forms and scipy in the tests).
 
@@ -84,13 +87,7 @@ impl Tridiagonal {
     }
 }
 
-/// Reduces the symmetric `a` (lower triangle) to the tridiagonal `Qᵀ A Q`, returned as
-/// (diagonal, off-diagonal) with `e[i]` coupling rows `i` and `i + 1`.
-pub fn tridiagonalise(a: MatRef<'_, f64>, par: Par) -> (Vec<f64>, Vec<f64>) {
-    let t = reduce(a, par);
-    (t.d, t.e)
-}
-
+/// The blocked reduction behind [`Tridiagonal::reduce`] (input already checked finite).
 fn reduce(a: MatRef<'_, f64>, par: Par) -> Tridiagonal {
     let n = a.nrows();
     let mut d = vec![0.0; n];
