@@ -256,6 +256,11 @@ fn resume_refuses_a_checkpoint_inconsistent_with_its_particles() {
             format!("name particle {} of {n}", n + 5),
         ),
         (
+            "a pair in the row of its later particle",
+            edited(&|c| c.sim.verlet.candidates[0].1[0] = 0),
+            "pair particle 0 with 0, not with a later one".into(),
+        ),
+        (
             "row starts out of order",
             edited(&|c| c.sim.verlet.candidates[0].0[1] = usize::MAX / 2),
             "malformed row starts in chunk 0".into(),

@@ -316,7 +316,7 @@ impl Balance {
 fn momentum_balance(sim: &Simulation) -> Balance {
     let p = &sim.particles;
     let nl = sim.neighbours();
-    let links = links_of(p, nl);
+    let links = links_of(p, &nl);
     let cloud = p.cloud(&links);
     let all: Vec<usize> = (0..p.len()).collect();
     let forces = sim

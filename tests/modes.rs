@@ -30,7 +30,7 @@ fn a_seeded_mode_grows_at_its_predicted_rate() {
     let sim0 =
         Simulation::new(block.particles.clone(), block.domain.clone(), model.clone()).unwrap();
     let p = &sim0.particles;
-    let links = links_of(p, sim0.neighbours());
+    let links = links_of(p, &sim0.neighbours());
     let a = dynamical_matrix(&model.interaction(), 2, &p.x, &p.m, &links).unwrap();
     let m = modes(&a, 2, &p.m, &boundary_particles(&links), 1).unwrap();
     let top = &m.modes[0];
@@ -98,7 +98,7 @@ fn a_free_body_shows_boundary_modes_and_the_bulk_tension_instability() {
         let scene = Scene::parse(&text, "free.toml").unwrap();
         let sim = scene.start().unwrap().sim;
         let p = &sim.particles;
-        let links = links_of(p, sim.neighbours());
+        let links = links_of(p, &sim.neighbours());
         let a = dynamical_matrix(&sim.model.interaction(), 2, &p.x, &p.m, &links).unwrap();
         let m = modes(&a, 2, &p.m, &boundary_particles(&links), 2 * p.len()).unwrap();
         assert!(
@@ -140,7 +140,7 @@ fn the_few_modes_path_agrees_with_faers_full_decomposition() {
         .unwrap()
         .sim;
     let p = &sim.particles;
-    let links = links_of(p, sim.neighbours());
+    let links = links_of(p, &sim.neighbours());
     let a = dynamical_matrix(&sim.model.interaction(), 2, &p.x, &p.m, &links).unwrap();
     let order = a.nrows();
     let few = 4;

@@ -301,11 +301,11 @@ fn generic_sph_forces_equal_the_solvers_sph_loop() {
                 .unwrap();
             let p = &sim.particles;
             let solver =
-                acceleration(p, sim.neighbours(), &model, &mut EffectCounts::default()).unwrap();
+                acceleration(p, sim.pairs(), &model, &mut EffectCounts::default()).unwrap();
             let mut generic_model = model.clone();
             generic_model.scheme = ShapeScheme::Sph;
             let inter = generic_model.interaction();
-            let links = links_of(p, sim.neighbours());
+            let links = links_of(p, &sim.neighbours());
             let all: Vec<usize> = (0..p.len()).collect();
             let generic = inter
                 .accelerations(&cloud(2, &p.x, &p.m, &links), &p.rho, &all)

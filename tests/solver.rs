@@ -411,13 +411,8 @@ fn momentum_drift(periodic: bool, form: MomentumName, density: DensityForm, seed
     let (_, scale) = brute_acceleration(p, &p.rho, &sim.domain, &sim.model, form);
     let net = net_force(
         p,
-        &acceleration(
-            p,
-            sim.neighbours(),
-            &sim.model,
-            &mut EffectCounts::default(),
-        )
-        .expect("sph has no shape error"),
+        &acceleration(p, sim.pairs(), &sim.model, &mut EffectCounts::default())
+            .expect("sph has no shape error"),
         &scale,
     );
     let control = one_sided_acceleration(p, &sim.domain, &sim.model);
@@ -1051,7 +1046,7 @@ fn the_verlet_list_equals_a_fresh_search_after_every_move() {
                 dom.wrap(x);
             }
             verlet.update(&p, &dom, &kern, h);
-            let nl = verlet.list();
+            let nl = verlet.list().full();
             let brute = brute_pairs(&p.x, &dom, radius);
             let tol = 4.0 * EPS * 6.0;
             for (i, want) in brute.iter().enumerate() {
@@ -1290,8 +1285,10 @@ fn runs_are_bit_identical_when_repeated_and_for_any_number_of_threads() {
         (DensityForm::Summation, MomentumName::Symmetric),
         (DensityForm::Continuity, MomentumName::Paper),
     ] {
+        // 40 × 40 particles: four chunks of rows, so both phases of the pair sums and their
+        // far terms (the periodic images) take part.
         let run = || {
-            let (p, dom) = jittered_square(16, 1.0, 0.1, 0.02, true, rho0, &mut Rng(33));
+            let (p, dom) = jittered_square(40, 1.0, 0.1, 0.02, true, rho0, &mut Rng(33));
             let m = model(kern.clone(), rho0, -0.05, density, momentum);
             let mut sim = Simulation::new(p, dom, m).expect("finite");
             for _ in 0..50 {
@@ -1420,7 +1417,7 @@ fn check_named_forms(density: DensityForm) {
         };
         let a_solver = acceleration(
             &sim0.particles,
-            sim0.neighbours(),
+            sim0.pairs(),
             &sim0.model,
             &mut EffectCounts::default(),
         )
@@ -1833,7 +1830,7 @@ fn xsph_leaves_a_uniform_flow_unchanged_and_keeps_the_centre_of_mass_drift() {
         // The drift uses the half-step velocities v + ½Δt a.
         let a = acceleration(
             &sim.particles,
-            sim.neighbours(),
+            sim.pairs(),
             &m,
             &mut EffectCounts::default(),
         )
@@ -1844,7 +1841,7 @@ fn xsph_leaves_a_uniform_flow_unchanged_and_keeps_the_centre_of_mass_drift() {
                 v[k] += 0.005 * ai[k];
             }
         }
-        let c = fluid::xsph_correction(&half, sim.neighbours(), 0.5);
+        let c = fluid::xsph_correction(&half, &sim.neighbours(), 0.5);
         sim.step(0.01).expect("finite");
         (sim.particles.x, c)
     };

@@ -123,7 +123,7 @@ impl Config {
         let p = &sim.particles;
         Config {
             dim: p.dim,
-            links: links_of(p, sim.neighbours()),
+            links: links_of(p, &sim.neighbours()),
             x: p.x.clone(),
             m: p.m.clone(),
             interaction: sim.model.interaction(),

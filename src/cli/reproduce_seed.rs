@@ -746,7 +746,7 @@ pub fn free_body_modes_study(out: &Path, quick: bool) -> Result<Outcome, CliErro
         let scene = Scene::parse(&text, STUDIES).map_err(failed)?;
         let sim = scene.start().map_err(failed)?.sim;
         let p = &sim.particles;
-        let links = links_of(p, sim.neighbours());
+        let links = links_of(p, &sim.neighbours());
         let a =
             dynamical_matrix(&sim.model.interaction(), 2, &p.x, &p.m, &links).map_err(failed)?;
         let m = modes(&a, 2, &p.m, &boundary_particles(&links), 2 * p.len()).map_err(failed)?;

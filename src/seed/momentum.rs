@@ -181,7 +181,7 @@ fn norm(v: &Vec3) -> f64 {
 /// generic pair forces (which equal the solver's SPH loop for `sph`).
 pub fn newton_defect(sim: &Simulation) -> Result<(f64, f64), ShapeError> {
     let p = &sim.particles;
-    let links = links_of(p, sim.neighbours());
+    let links = links_of(p, &sim.neighbours());
     let cloud = p.cloud(&links);
     let all: Vec<usize> = (0..p.len()).collect();
     let inter: Interaction = sim.model.interaction();

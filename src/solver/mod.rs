@@ -4,6 +4,7 @@
 //! - [`particles`]: particle state and the periodic/open box;
 //! - [`neighbours`]: cell-list neighbour search, rebuilt every step;
 //! - [`model`]: what a simulation computes (material, effects) and the effect counters;
+//! - [`pair_sum`]: sums over pairs, each pair evaluated once, deterministic in parallel;
 //! - [`rhs`]: the density, velocity-gradient and acceleration passes;
 //! - [`simulation`]: the kick-drift-kick step and the conserved quantities;
 //! - [`lattice_block`]: periodic blocks of the six lattices with a seeded mode;
@@ -19,6 +20,7 @@ pub mod lattice_block;
 pub mod model;
 pub mod neighbours;
 pub mod output;
+pub mod pair_sum;
 pub mod particles;
 pub mod rhs;
 pub mod run;

@@ -9,9 +9,12 @@
 //! step, filters them to the pairs within `R` with fresh separations and kernel values; it
 //! rebuilds the candidates once a particle has moved more than `skin/2` since the last build
 //! (no pair can then have crossed into `R` unseen: their distance changed by at most `skin`).
+//! It keeps each pair once, in the row of its lower index (a [`PairList`]): half the
+//! separations, kernel values and stores of a full list, summed with [`super::pair_sum`].
 
 use rayon::prelude::*;
 
+use super::pair_sum::{self, FarTerms, PairPass};
 use super::particles::{Domain, Particles};
 use crate::kernel::{Kernel, KernelAt};
 use crate::lattice::Vec3;
@@ -98,6 +101,16 @@ impl NeighbourList {
         self.chunks.iter().map(|c| c.items.len()).sum()
     }
 
+    /// Number of particles (rows).
+    pub fn len(&self) -> usize {
+        self.chunks.iter().map(|c| c.offsets.len() - 1).sum()
+    }
+
+    /// Whether the list has no particles.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
     /// The smallest pair distance, if any pair exists: `(r, i, j)`.
     pub fn min_distance(&self) -> Option<(f64, usize, usize)> {
         self.chunks
@@ -160,6 +173,108 @@ impl NeighbourList {
             .collect();
         NeighbourList { chunks }
     }
+}
+
+/// Every pair within the search radius once, in the row of its lower index (`j > i`), with the
+/// separation `x_i − x_j` and the kernel values: what the solver's passes sum over
+/// ([`pair_sum::symmetric_sum`]).
+#[derive(Clone, Debug, Default)]
+pub struct PairList(NeighbourList);
+
+impl PairList {
+    /// The pairs `(i, j > i)` of particle `i`.
+    #[inline]
+    pub fn of(&self, i: usize) -> &[Neighbour] {
+        self.0.of(i)
+    }
+
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+
+    /// Whether the list has no particles.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    /// Number of (unordered) pairs.
+    pub fn pairs(&self) -> usize {
+        self.0.pairs()
+    }
+
+    /// The smallest pair distance, if any pair exists: `(r, i, j)` with `i < j`.
+    pub fn min_distance(&self) -> Option<(f64, usize, usize)> {
+        self.0.min_distance()
+    }
+
+    /// Number of chunks of [`CHUNK`] rows.
+    pub fn chunk_count(&self) -> usize {
+        self.0.chunks.len()
+    }
+
+    /// The rows `(i, pairs of i)` of chunk `c`.
+    pub fn rows(&self, c: usize) -> impl Iterator<Item = (usize, &[Neighbour])> {
+        chunk_rows(&self.0.chunks[c], c)
+    }
+
+    /// The full list: every pair in the rows of both its particles (the mirrored entry with
+    /// `x_j − x_i`). Row `i` holds the pairs of lower particles first, in their order, then
+    /// its own.
+    pub fn full(&self) -> NeighbourList {
+        let n = self.len();
+        let mut degree = vec![0usize; n];
+        for i in 0..n {
+            degree[i] += self.of(i).len();
+            for nb in self.of(i) {
+                degree[nb.j as usize] += 1;
+            }
+        }
+        let mut chunks: Vec<Chunk<Neighbour>> = degree
+            .chunks(CHUNK)
+            .map(|d| {
+                let mut offsets = Vec::with_capacity(d.len() + 1);
+                offsets.push(0);
+                for k in d {
+                    offsets.push(offsets.last().unwrap() + k);
+                }
+                let blank = Neighbour {
+                    j: 0,
+                    dx: [0.0; 3],
+                    w: 0.0,
+                    dwr: 0.0,
+                };
+                Chunk {
+                    items: vec![blank; *offsets.last().unwrap()],
+                    offsets,
+                }
+            })
+            .collect();
+        let mut cursor: Vec<usize> = (0..n)
+            .map(|i| chunks[i / CHUNK].offsets[i % CHUNK])
+            .collect();
+        let mut put = |chunks: &mut [Chunk<Neighbour>], row: usize, nb: Neighbour| {
+            chunks[row / CHUNK].items[cursor[row]] = nb;
+            cursor[row] += 1;
+        };
+        for i in 0..n {
+            for nb in self.of(i) {
+                put(&mut chunks, i, *nb);
+                let mirrored = Neighbour {
+                    j: i as u32,
+                    dx: nb.dx.map(|d| -d),
+                    ..*nb
+                };
+                put(&mut chunks, nb.j as usize, mirrored);
+            }
+        }
+        NeighbourList { chunks }
+    }
+}
+
+/// The rows `(i, row of i)` of chunk `c`.
+fn chunk_rows<T>(chunk: &Chunk<T>, c: usize) -> impl Iterator<Item = (usize, &[T])> {
+    (0..chunk.offsets.len() - 1).map(move |k| (c * CHUNK + k, chunk.row(k)))
 }
 
 /// `(W, W'/r)` at distance `r`.
@@ -302,7 +417,7 @@ impl<'a> CellGrid<'a> {
 }
 
 /// What a [`VerletList`] carries from step to step, for a checkpoint: the candidates (rows of
-/// each chunk: row starts and neighbour indices, in their order), the positions of their last
+/// each chunk: row starts and the indices of the later neighbours, in their order), the positions of their last
 /// build, the skin and the rebuild count. The filtered list is not part of it: it is the
 /// candidates filtered at the current positions, recomputed on restore.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -320,8 +435,8 @@ pub struct VerletState {
 impl VerletState {
     /// Refuses a state that cannot belong to `n` particles (a damaged or edited checkpoint):
     /// one chunk of rows per [`CHUNK`] particles, row starts from 0 to the chunk's length in
-    /// order, neighbour indices below `n`, a finite non-negative skin and `n` reference
-    /// positions.
+    /// order, neighbour indices above the row's particle and below `n`, a finite non-negative
+    /// skin and `n` reference positions.
     pub fn check(&self, n: usize) -> Result<(), String> {
         let bad = |what: String| Err(format!("its neighbour candidates {what}"));
         if self.candidates.len() != n.div_ceil(CHUNK) || self.reference.len() != n {
@@ -344,6 +459,16 @@ impl VerletState {
             if let Some(j) = items.iter().find(|&&j| j as usize >= n) {
                 return bad(format!("name particle {j} of {n} in chunk {c}"));
             }
+            // Each pair is kept once, in the row of its lower index.
+            for k in 0..rows {
+                let i = c * CHUNK + k;
+                if let Some(j) = items[offsets[k]..offsets[k + 1]]
+                    .iter()
+                    .find(|&&j| j as usize <= i)
+                {
+                    return bad(format!("pair particle {i} with {j}, not with a later one"));
+                }
+            }
         }
         if !(self.skin.is_finite() && self.skin >= 0.0) {
             return bad(format!("have the skin {}", self.skin));
@@ -352,14 +477,14 @@ impl VerletState {
     }
 }
 
-/// A Verlet list: candidates within `R + skin`, filtered every step to the neighbours within
-/// the kernel support `R`.
+/// A Verlet list: candidates within `R + skin` (each pair once, in the row of its lower
+/// index), filtered every step to the pairs within the kernel support `R`.
 #[derive(Clone, Debug, Default)]
 pub struct VerletList {
     candidates: Vec<Chunk<u32>>,
     reference: Vec<Vec3>,
     skin: f64,
-    list: NeighbourList,
+    list: PairList,
     rebuilds: u64,
 }
 
@@ -377,7 +502,7 @@ impl VerletList {
             ..VerletList::default()
         };
         v.rebuild(p, domain, radius);
-        v.filter(p, domain, kernel, h, |_, _| ());
+        v.filter(p, domain, kernel, h);
         v
     }
 
@@ -412,15 +537,15 @@ impl VerletList {
                 .collect(),
             reference: state.reference,
             skin: state.skin,
-            list: NeighbourList::default(),
+            list: PairList::default(),
             rebuilds: state.rebuilds,
         };
-        v.filter(p, domain, kernel, h, |_, _| ());
+        v.filter(p, domain, kernel, h);
         v
     }
 
-    /// The neighbours within the support for the positions of the last update.
-    pub fn list(&self) -> &NeighbourList {
+    /// The pairs within the support for the positions of the last update.
+    pub fn list(&self) -> &PairList {
         &self.list
     }
 
@@ -437,19 +562,39 @@ impl VerletList {
     /// Updates the list for the current positions: rebuilds the candidates if a particle moved
     /// more than half the skin since the last build, then filters them.
     pub fn update(&mut self, p: &Particles, domain: &Domain, kernel: &Kernel, h: f64) {
-        self.update_with(p, domain, kernel, h, |_, _| ());
+        self.refresh(p, domain, kernel.support() * h);
+        self.filter(p, domain, kernel, h);
     }
 
-    /// [`Self::update`], calling `visit(i, neighbours of i)` on every row as soon as it is
-    /// filtered (while it is in cache): a pass over the pairs fused with the search.
-    pub fn update_with<T: Send>(
+    /// [`Self::update`] fused with the sums of `pass` ([`pair_sum::symmetric_sum`]): each chunk's
+    /// rows are summed as soon as they are filtered, while they are in cache.
+    pub fn update_with<P: PairPass>(
         &mut self,
         p: &Particles,
         domain: &Domain,
         kernel: &Kernel,
         h: f64,
-        visit: impl Fn(usize, &[Neighbour]) -> T + Sync,
-    ) -> Vec<T> {
+        pass: &P,
+    ) -> Vec<P::Sum> {
+        self.refresh(p, domain, kernel.support() * h);
+        let filter = Filter::new(p, domain, kernel, h);
+        let candidates = &self.candidates;
+        self.list
+            .0
+            .chunks
+            .resize_with(candidates.len(), Chunk::default);
+        let mut sums = pair_sum::own_terms(p.len(), pass);
+        let far: Vec<FarTerms<P::Sum>> =
+            pair_sum::in_two_phases(&mut sums, &mut self.list.0.chunks, |c, out, window| {
+                filter.chunk(c, &candidates[c], out);
+                pair_sum::scatter(pass, chunk_rows(out, c), c * CHUNK, window)
+            });
+        pair_sum::add_far_terms(pass, &mut sums, far);
+        sums
+    }
+
+    /// Rebuilds the candidates if a particle moved more than half the skin since the last build.
+    fn refresh(&mut self, p: &Particles, domain: &Domain, radius: f64) {
         let moved =
             p.x.par_iter()
                 .zip(&self.reference)
@@ -460,9 +605,8 @@ impl VerletList {
                 .reduce(|| 0.0, f64::max);
         // (A NaN position is dropped by the max; the step's non-finite check reports it.)
         if moved.sqrt() > 0.5 * self.skin || p.len() != self.reference.len() {
-            self.rebuild(p, domain, kernel.support() * h);
+            self.rebuild(p, domain, radius);
         }
-        self.filter(p, domain, kernel, h, visit)
     }
 
     fn rebuild(&mut self, p: &Particles, domain: &Domain, radius: f64) {
@@ -470,63 +614,81 @@ impl VerletList {
         self.candidates = full
             .chunks
             .into_par_iter()
-            .map(|c| Chunk {
-                offsets: c.offsets,
-                items: c.items.iter().map(|n| n.j).collect(),
+            .enumerate()
+            .map(|(c, chunk)| {
+                let mut half = Chunk::default();
+                for (i, row) in chunk_rows(&chunk, c) {
+                    half.items
+                        .extend(row.iter().map(|n| n.j).filter(|&j| j as usize > i));
+                    half.end_row();
+                }
+                half
             })
             .collect();
         self.reference = p.x.clone();
         self.rebuilds += 1;
     }
 
-    fn filter<T: Send>(
-        &mut self,
-        p: &Particles,
-        domain: &Domain,
-        kernel: &Kernel,
-        h: f64,
-        visit: impl Fn(usize, &[Neighbour]) -> T + Sync,
-    ) -> Vec<T> {
-        let radius = kernel.support() * h;
-        let r2 = radius * radius;
-        let at = kernel.at(h);
-        // Open axes need no image shift (components past the dimension are zero).
-        let periodic = domain.periodic.iter().any(|&p| p);
+    fn filter(&mut self, p: &Particles, domain: &Domain, kernel: &Kernel, h: f64) {
+        let filter = Filter::new(p, domain, kernel, h);
         self.list
+            .0
             .chunks
             .resize_with(self.candidates.len(), Chunk::default);
-        let visited: Vec<Vec<T>> = self
-            .list
+        self.list
+            .0
             .chunks
             .par_iter_mut()
             .zip(&self.candidates)
             .enumerate()
-            .map(|(c, (out, cand))| {
-                out.clear();
-                let mut results = Vec::with_capacity(cand.offsets.len() - 1);
-                for k in 0..cand.offsets.len() - 1 {
-                    let i = c * CHUNK + k;
-                    let xi = p.x[i];
-                    for &j in cand.row(k) {
-                        let xj = &p.x[j as usize];
-                        let dx = if periodic {
-                            domain.separation(&xi, xj)
-                        } else {
-                            [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]]
-                        };
-                        let d2 = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
-                        if d2 < r2 {
-                            let r = d2.sqrt();
-                            let (w, dwr) = kernel_values(&at, r);
-                            out.items.push(Neighbour { j, dx, w, dwr });
-                        }
-                    }
-                    out.end_row();
-                    results.push(visit(i, out.row(k)));
+            .for_each(|(c, (out, cand))| filter.chunk(c, cand, out));
+    }
+}
+
+/// The per-step filter of the candidates: separations at the current positions, the pairs
+/// within the support and their kernel values.
+struct Filter<'a> {
+    p: &'a Particles,
+    domain: &'a Domain,
+    at: KernelAt<'a>,
+    r2: f64,
+    periodic: bool,
+}
+
+impl<'a> Filter<'a> {
+    fn new(p: &'a Particles, domain: &'a Domain, kernel: &'a Kernel, h: f64) -> Self {
+        let radius = kernel.support() * h;
+        Filter {
+            p,
+            domain,
+            at: kernel.at(h),
+            r2: radius * radius,
+            // Open axes need no image shift (components past the dimension are zero).
+            periodic: domain.periodic.iter().any(|&p| p),
+        }
+    }
+
+    /// Fills `out` with the pairs of chunk `c` among its candidates `cand`.
+    #[inline]
+    fn chunk(&self, c: usize, cand: &Chunk<u32>, out: &mut Chunk<Neighbour>) {
+        let x = &self.p.x;
+        out.clear();
+        for k in 0..cand.offsets.len() - 1 {
+            let xi = x[c * CHUNK + k];
+            for &j in cand.row(k) {
+                let xj = &x[j as usize];
+                let dx = if self.periodic {
+                    self.domain.separation(&xi, xj)
+                } else {
+                    [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]]
+                };
+                let d2 = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
+                if d2 < self.r2 {
+                    let (w, dwr) = kernel_values(&self.at, d2.sqrt());
+                    out.items.push(Neighbour { j, dx, w, dwr });
                 }
-                results
-            })
-            .collect();
-        visited.into_iter().flatten().collect()
+            }
+            out.end_row();
+        }
     }
 }

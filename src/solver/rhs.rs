@@ -1,5 +1,7 @@
-//! The right-hand side: density, velocity gradient and acceleration passes over the neighbour
-//! list, from the terms of [`crate::scheme`].
+//! The right-hand side: density, velocity gradient and acceleration passes over the pairs, from
+//! the terms of [`crate::scheme`]. Each pass is a [`PairPass`]: the terms one pair adds to both
+//! its particles, summed with each pair evaluated once ([`super::pair_sum::symmetric_sum`]) or,
+//! over a full list, gathered per particle ([`gather_sum`]).
 //!
 //! Optional pair terms (artificial viscosity, artificial stress) are type parameters of the
 //! pair loop ([`PairScalar`], [`PairTensor`]): a model that does not name an effect runs the
@@ -9,28 +11,57 @@
 // Index loops over the tensor components mirror the formulas (∂v_a/∂x_b, T_ab dx_b).
 #![allow(clippy::needless_range_loop)]
 
-use rayon::prelude::*;
+use std::marker::PhantomData;
 
 use super::model::Model;
 use super::neighbours::{Neighbour, NeighbourList};
+use super::pair_sum::{PairPass, gather_sum};
 use super::particles::Particles;
 use crate::lattice::Vec3;
 use crate::scheme::{ArtificialStress, ArtificialViscosity, Mat3, MomentumForm};
 
-/// `ρ_i = m_i W(0) + Σ_j m_j W(r_ij)` (kernel values from [`NeighbourList::build_for`]).
-pub fn summation_density(p: &Particles, nl: &NeighbourList, model: &Model) -> Vec<f64> {
-    let w0 = model.kernel.w_at(0.0, model.h);
-    (0..p.len())
-        .into_par_iter()
-        .map(|i| density_row(p, i, nl.of(i), w0))
-        .collect()
+/// `ρ_i = m_i W(0) + Σ_j m_j W(r_ij)`: the pair adds `m_j W_ij` to `i` and `m_i W_ij` to `j`.
+#[derive(Clone, Copy, Debug)]
+pub struct SummationDensity<'a> {
+    /// The particles (their masses).
+    pub p: &'a Particles,
+    /// `W(0)`.
+    pub w0: f64,
 }
 
-/// The summation density of particle `i` from its neighbours, `w0 = W(0)`.
-#[inline]
-pub fn density_row(p: &Particles, i: usize, row: &[Neighbour], w0: f64) -> f64 {
-    row.iter()
-        .fold(p.m[i] * w0, |acc, n| acc + p.m[n.j as usize] * n.w)
+impl<'a> SummationDensity<'a> {
+    /// The summation density of `p` under `model`'s kernel.
+    pub fn new(p: &'a Particles, model: &Model) -> Self {
+        SummationDensity {
+            p,
+            w0: model.kernel.w_at(0.0, model.h),
+        }
+    }
+}
+
+impl PairPass for SummationDensity<'_> {
+    type Sum = f64;
+
+    #[inline(always)]
+    fn own(&self, i: usize) -> f64 {
+        self.p.m[i] * self.w0
+    }
+
+    #[inline(always)]
+    fn pair(&self, i: usize, n: &Neighbour) -> (f64, f64) {
+        (self.p.m[n.j as usize] * n.w, self.p.m[i] * n.w)
+    }
+
+    #[inline(always)]
+    fn add(&self, to: &mut f64, term: &f64) {
+        *to += term;
+    }
+}
+
+/// [`SummationDensity`] of every particle from a full list (kernel values from
+/// [`NeighbourList::build_for`]).
+pub fn summation_density(p: &Particles, nl: &NeighbourList, model: &Model) -> Vec<f64> {
+    gather_sum(nl, &SummationDensity::new(p, model))
 }
 
 /// The velocity-dependent pair sums of one particle, computed together in one pass.
@@ -48,19 +79,75 @@ pub struct Kinematics {
     pub xsph: Vec3,
 }
 
-/// The sums the const flags name (`RHO` density rate, `GRAD` velocity gradient in dimension
-/// `D`, `XSPH` the drift correction with `eps`), in one pass over the pairs; the others stay
-/// zero and cost nothing.
-pub fn kinematics<const D: usize, const RHO: bool, const GRAD: bool, const XSPH: bool>(
-    p: &Particles,
-    nl: &NeighbourList,
-    eps: f64,
-) -> Vec<Kinematics> {
-    let volume = volumes::<GRAD>(p);
-    (0..p.len())
-        .into_par_iter()
-        .map(|i| kinematics_row::<D, RHO, GRAD, XSPH>(p, i, nl.of(i), &volume, eps))
-        .collect()
+/// The [`Kinematics`] sums the const flags name (`RHO` density rate, `GRAD` velocity gradient
+/// in dimension `D`, `XSPH` the drift correction with `eps`), in one pass over the pairs; the
+/// others stay zero and cost nothing. Seen from `j` the pair has `v_i − v_j = −(v_j − v_i)` and
+/// `x_j − x_i = −(x_i − x_j)`, so its density-rate and gradient terms keep their sign (with
+/// `m_i`, `V_i`) and its XSPH term changes sign.
+#[derive(Clone, Copy, Debug)]
+pub struct KinematicsPass<'a, const D: usize, const RHO: bool, const GRAD: bool, const XSPH: bool> {
+    /// The particles.
+    pub p: &'a Particles,
+    /// The volumes `m_j/ρ_j` ([`volumes`]; empty unless `GRAD`).
+    pub volume: &'a [f64],
+    /// The XSPH ε.
+    pub eps: f64,
+}
+
+impl<const D: usize, const RHO: bool, const GRAD: bool, const XSPH: bool> PairPass
+    for KinematicsPass<'_, D, RHO, GRAD, XSPH>
+{
+    type Sum = Kinematics;
+
+    #[inline(always)]
+    fn pair(&self, i: usize, n: &Neighbour) -> (Kinematics, Kinematics) {
+        let p = self.p;
+        let j = n.j as usize;
+        let (mut ti, mut tj) = (Kinematics::default(), Kinematics::default());
+        let dv: Vec3 = std::array::from_fn(|a| p.v[j][a] - p.v[i][a]);
+        if RHO {
+            let s: f64 = (0..3).map(|a| dv[a] * n.dx[a]).sum();
+            ti.density_rate = -(p.m[j] * n.dwr * s);
+            tj.density_rate = -(p.m[i] * n.dwr * s);
+        }
+        if GRAD {
+            let (si, sj) = (self.volume[j] * n.dwr, self.volume[i] * n.dwr);
+            for a in 0..D {
+                for b in 0..D {
+                    ti.grad_v[a][b] = si * dv[a] * n.dx[b];
+                    tj.grad_v[a][b] = sj * dv[a] * n.dx[b];
+                }
+            }
+        }
+        if XSPH {
+            let f = self.eps / (0.5 * (p.rho[i] + p.rho[j])) * n.w;
+            let (fi, fj) = (f * p.m[j], -(f * p.m[i]));
+            for a in 0..D {
+                ti.xsph[a] = fi * dv[a];
+                tj.xsph[a] = fj * dv[a];
+            }
+        }
+        (ti, tj)
+    }
+
+    #[inline(always)]
+    fn add(&self, to: &mut Kinematics, t: &Kinematics) {
+        if RHO {
+            to.density_rate += t.density_rate;
+        }
+        if GRAD {
+            for a in 0..D {
+                for b in 0..D {
+                    to.grad_v[a][b] += t.grad_v[a][b];
+                }
+            }
+        }
+        if XSPH {
+            for a in 0..D {
+                to.xsph[a] += t.xsph[a];
+            }
+        }
+    }
 }
 
 /// The volumes `m_j/ρ_j` the velocity gradient needs (once per particle rather than once per
@@ -73,65 +160,37 @@ pub fn volumes<const GRAD: bool>(p: &Particles) -> Vec<f64> {
     }
 }
 
-/// [`kinematics`] of particle `i` from its neighbours `row` (`volume` from [`volumes`]).
-#[inline]
-pub fn kinematics_row<const D: usize, const RHO: bool, const GRAD: bool, const XSPH: bool>(
-    p: &Particles,
-    i: usize,
-    row: &[Neighbour],
-    volume: &[f64],
-    eps: f64,
-) -> Kinematics {
-    let mut k = Kinematics::default();
-    for n in row {
-        let j = n.j as usize;
-        let dv: Vec3 = std::array::from_fn(|a| p.v[j][a] - p.v[i][a]);
-        if RHO {
-            let s: f64 = (0..3).map(|a| dv[a] * n.dx[a]).sum();
-            k.density_rate -= p.m[j] * n.dwr * s;
-        }
-        if GRAD {
-            let s = volume[j] * n.dwr;
-            for a in 0..D {
-                for b in 0..D {
-                    k.grad_v[a][b] += s * dv[a] * n.dx[b];
-                }
-            }
-        }
-        if XSPH {
-            let f = eps * p.m[j] / (0.5 * (p.rho[i] + p.rho[j])) * n.w;
-            for a in 0..3 {
-                k.xsph[a] += f * dv[a];
-            }
-        }
-    }
-    k
-}
-
-/// [`Kinematics::grad_v`] of every particle in dimension `D`.
+/// [`Kinematics::grad_v`] of every particle in dimension `D`, from a full list.
 pub fn velocity_gradient<const D: usize>(p: &Particles, nl: &NeighbourList) -> Vec<Mat3> {
-    kinematics::<D, false, true, false>(p, nl, 0.0)
-        .iter()
-        .map(|k| k.grad_v)
-        .collect()
+    let volume = volumes::<true>(p);
+    let pass = KinematicsPass::<D, false, true, false> {
+        p,
+        volume: &volume,
+        eps: 0.0,
+    };
+    gather_sum(nl, &pass).iter().map(|k| k.grad_v).collect()
 }
 
-/// [`Kinematics::xsph`] of every particle with ε = `eps`.
+/// [`Kinematics::xsph`] of every particle with ε = `eps`, from a full list.
 pub fn xsph_correction(p: &Particles, nl: &NeighbourList, eps: f64) -> Vec<Vec3> {
-    kinematics::<3, false, false, true>(p, nl, eps)
-        .iter()
-        .map(|k| k.xsph)
-        .collect()
+    let pass = KinematicsPass::<3, false, false, true> {
+        p,
+        volume: &[],
+        eps,
+    };
+    gather_sum(nl, &pass).iter().map(|k| k.xsph).collect()
 }
 
 /// A scalar pair term added to the momentum factor (to `F_ij` of a fluid, times the identity
-/// for a solid).
+/// for a solid). Symmetric in the pair (`E_ij = E_ji`: Monaghan's `Π_ij` and the artificial
+/// stress `f_ij^n (R_i + R_j)` are), so one evaluation serves both particles.
 pub trait PairScalar: Sync {
     /// The term for particle `i` and its neighbour `n`.
     fn term(&self, p: &Particles, i: usize, n: &Neighbour) -> f64;
 }
 
-/// A tensor pair term added to a solid's momentum tensor.
+/// A tensor pair term added to a solid's momentum tensor, symmetric in the pair like
+/// [`PairScalar`].
 pub trait PairTensor: Sync {
     /// Adds the term for particle `i` and its neighbour `n` to `t` (the leading `D × D` block).
     fn add<const D: usize>(&self, i: usize, n: &Neighbour, t: &mut Mat3);
@@ -225,61 +284,84 @@ impl<A: PairScalar, B: PairScalar> PairScalar for (A, B) {
 }
 
 /// The fluid acceleration `a_i = Σ_j m_j (F_ij + E_ij) ∇_i W_ij` for the momentum form `F` and
-/// the extra scalar terms `E`.
-pub fn fluid_acceleration<F: MomentumForm, E: PairScalar>(
-    p: &Particles,
-    nl: &NeighbourList,
-    extra: &E,
-) -> Vec<Vec3> {
-    (0..p.len())
-        .into_par_iter()
-        .map(|i| {
-            let mut a = [0.0; 3];
-            for n in nl.of(i) {
-                let j = n.j as usize;
-                let f = F::pair_factor(p.sigma[i], p.rho[i], p.sigma[j], p.rho[j])
-                    + extra.term(p, i, n);
-                let s = p.m[j] * f * n.dwr;
-                for (ac, d) in a.iter_mut().zip(&n.dx) {
-                    *ac += s * d;
-                }
-            }
-            a
-        })
-        .collect()
+/// the extra scalar terms `E`. Both are symmetric in the pair and `∇_j W_ji = −∇_i W_ij`, so
+/// the pair adds `−m_i (F_ij + E_ij) ∇_i W_ij` to `j`: equal and opposite momentum changes.
+#[derive(Clone, Copy, Debug)]
+pub struct FluidAcceleration<'a, F, E> {
+    /// The particles.
+    pub p: &'a Particles,
+    /// The extra terms.
+    pub extra: &'a E,
+    /// The momentum form.
+    pub form: PhantomData<F>,
+}
+
+impl<F: MomentumForm, E: PairScalar> PairPass for FluidAcceleration<'_, F, E> {
+    type Sum = Vec3;
+
+    #[inline(always)]
+    fn pair(&self, i: usize, n: &Neighbour) -> (Vec3, Vec3) {
+        let p = self.p;
+        let j = n.j as usize;
+        let f =
+            F::pair_factor(p.sigma[i], p.rho[i], p.sigma[j], p.rho[j]) + self.extra.term(p, i, n);
+        let (si, sj) = (p.m[j] * f * n.dwr, -(p.m[i] * f * n.dwr));
+        (n.dx.map(|d| si * d), n.dx.map(|d| sj * d))
+    }
+
+    #[inline(always)]
+    fn add(&self, to: &mut Vec3, t: &Vec3) {
+        for c in 0..3 {
+            to[c] += t[c];
+        }
+    }
 }
 
 /// The solid acceleration (Gray, Monaghan & Swift 2001, eq. 2.7 with 4.6):
 /// `a_i = Σ_j m_j (T_i + T_j + A_ij + E_ij I)·∇_i W_ij` with `T_i = σ_i/ρ_i²` the full stress
-/// tensor over ρ², `A_ij` the tensor terms and `E_ij` the scalar terms.
-pub fn solid_acceleration<const D: usize, E: PairScalar, A: PairTensor>(
-    p: &Particles,
-    nl: &NeighbourList,
-    t: &[Mat3],
-    scalar: &E,
-    tensor: &A,
-) -> Vec<Vec3> {
-    (0..p.len())
-        .into_par_iter()
-        .map(|i| {
-            let mut acc = [0.0; 3];
-            for n in nl.of(i) {
-                let j = n.j as usize;
-                let mut tij = [[0.0; 3]; 3];
-                for a in 0..D {
-                    for b in 0..D {
-                        tij[a][b] = t[i][a][b] + t[j][a][b];
-                    }
-                }
-                tensor.add::<D>(i, n, &mut tij);
-                let e = scalar.term(p, i, n);
-                let s = p.m[j] * n.dwr;
-                for a in 0..D {
-                    let row: f64 = (0..D).map(|b| tij[a][b] * n.dx[b]).sum();
-                    acc[a] += s * (row + e * n.dx[a]);
-                }
+/// tensor over ρ², `A_ij` the tensor terms and `E_ij` the scalar terms; the pair adds
+/// `−m_i (…)·∇_i W_ij` to `j` (the tensor is symmetric in the pair).
+#[derive(Clone, Copy, Debug)]
+pub struct SolidAcceleration<'a, const D: usize, E, A> {
+    /// The particles.
+    pub p: &'a Particles,
+    /// `T_i` of every particle.
+    pub t: &'a [Mat3],
+    /// The scalar terms.
+    pub scalar: &'a E,
+    /// The tensor terms.
+    pub tensor: &'a A,
+}
+
+impl<const D: usize, E: PairScalar, A: PairTensor> PairPass for SolidAcceleration<'_, D, E, A> {
+    type Sum = Vec3;
+
+    #[inline(always)]
+    fn pair(&self, i: usize, n: &Neighbour) -> (Vec3, Vec3) {
+        let (p, t) = (self.p, self.t);
+        let j = n.j as usize;
+        let mut tij = [[0.0; 3]; 3];
+        for a in 0..D {
+            for b in 0..D {
+                tij[a][b] = t[i][a][b] + t[j][a][b];
             }
-            acc
-        })
-        .collect()
+        }
+        self.tensor.add::<D>(i, n, &mut tij);
+        let e = self.scalar.term(p, i, n);
+        let (si, sj) = (p.m[j] * n.dwr, -(p.m[i] * n.dwr));
+        let (mut ti, mut tj) = ([0.0; 3], [0.0; 3]);
+        for a in 0..D {
+            let row: f64 = (0..D).map(|b| tij[a][b] * n.dx[b]).sum::<f64>() + e * n.dx[a];
+            ti[a] = si * row;
+            tj[a] = sj * row;
+        }
+        (ti, tj)
+    }
+
+    #[inline(always)]
+    fn add(&self, to: &mut Vec3, t: &Vec3) {
+        for a in 0..D {
+            to[a] += t[a];
+        }
+    }
 }

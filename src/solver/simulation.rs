@@ -10,12 +10,13 @@
 use rayon::prelude::*;
 
 use super::model::{COINCIDENT, EffectCounts, Model, NonFinite, StepError};
-use super::neighbours::{Neighbour, NeighbourList, VerletList};
+use super::neighbours::{NeighbourList, PairList, VerletList};
+use super::pair_sum::symmetric_sum;
 use super::particles::{Domain, Particles};
 use super::rhs::{
-    Kinematics, Nothing, PairTensor, ScalarArtificialStress, TensorArtificialStress, Viscous,
-    density_row, fluid_acceleration, kinematics_row, solid_acceleration, summation_density,
-    volumes,
+    FluidAcceleration, Kinematics, KinematicsPass, Nothing, PairScalar, PairTensor,
+    ScalarArtificialStress, SolidAcceleration, SummationDensity, TensorArtificialStress, Viscous,
+    summation_density, volumes,
 };
 use crate::lattice::Vec3;
 use crate::scheme::forces::Link;
@@ -27,7 +28,7 @@ use crate::scheme::{DensityForm, Mat3, MomentumForm, MomentumName, Paper, Symmet
 /// records which of them ran.
 pub fn acceleration(
     p: &Particles,
-    nl: &NeighbourList,
+    nl: &PairList,
     model: &Model,
     counts: &mut EffectCounts,
 ) -> Result<Vec<Vec3>, ShapeError> {
@@ -92,11 +93,11 @@ pub fn links_of(p: &Particles, nl: &NeighbourList) -> Vec<Vec<Link>> {
 /// The accelerations from [`crate::scheme::forces`] at f64, in parallel blocks of particles.
 fn generic_acceleration(
     p: &Particles,
-    nl: &NeighbourList,
+    nl: &PairList,
     model: &Model,
 ) -> Result<Vec<Vec3>, ShapeError> {
     const BLOCK: usize = 256;
-    let links = links_of(p, nl);
+    let links = links_of(p, &nl.full());
     let cloud = p.cloud(&links);
     let interaction = model.interaction();
     let targets: Vec<usize> = (0..p.len()).collect();
@@ -109,14 +110,18 @@ fn generic_acceleration(
 
 fn fluid_with<F: MomentumForm>(
     p: &Particles,
-    nl: &NeighbourList,
+    nl: &PairList,
     model: &Model,
     visc: Option<Viscous>,
 ) -> Vec<Vec3> {
+    fn go<F: MomentumForm, E: PairScalar>(p: &Particles, nl: &PairList, extra: &E) -> Vec<Vec3> {
+        let form = std::marker::PhantomData::<F>;
+        symmetric_sum(nl, &FluidAcceleration { p, extra, form })
+    }
     let Some(params) = model.artificial_stress else {
         return match visc {
-            None => fluid_acceleration::<F, _>(p, nl, &Nothing),
-            Some(v) => fluid_acceleration::<F, _>(p, nl, &v),
+            None => go::<F, _>(p, nl, &Nothing),
+            Some(v) => go::<F, _>(p, nl, &v),
         };
     };
     let r: Vec<f64> = p
@@ -131,8 +136,8 @@ fn fluid_with<F: MomentumForm>(
         inv_w_dp: params.inv_w_dp(&model.kernel, model.h),
     };
     match visc {
-        None => fluid_acceleration::<F, _>(p, nl, &art),
-        Some(v) => fluid_acceleration::<F, _>(p, nl, &(v, art)),
+        None => go::<F, _>(p, nl, &art),
+        Some(v) => go::<F, _>(p, nl, &(v, art)),
     }
 }
 
@@ -147,7 +152,7 @@ fn full_stress(p: &Particles, i: usize) -> Mat3 {
 
 fn solid_with<const D: usize>(
     p: &Particles,
-    nl: &NeighbourList,
+    nl: &PairList,
     model: &Model,
     visc: Option<Viscous>,
 ) -> Vec<Vec3> {
@@ -160,14 +165,30 @@ fn solid_with<const D: usize>(
         .collect();
     fn go<const D: usize, A: PairTensor>(
         p: &Particles,
-        nl: &NeighbourList,
+        nl: &PairList,
         t: &[Mat3],
         visc: Option<Viscous>,
-        art: &A,
+        tensor: &A,
     ) -> Vec<Vec3> {
         match visc {
-            None => solid_acceleration::<D, _, _>(p, nl, t, &Nothing, art),
-            Some(v) => solid_acceleration::<D, _, _>(p, nl, t, &v, art),
+            None => symmetric_sum(
+                nl,
+                &SolidAcceleration::<D, _, _> {
+                    p,
+                    t,
+                    scalar: &Nothing,
+                    tensor,
+                },
+            ),
+            Some(v) => symmetric_sum(
+                nl,
+                &SolidAcceleration::<D, _, _> {
+                    p,
+                    t,
+                    scalar: &v,
+                    tensor,
+                },
+            ),
         }
     }
     match model.artificial_stress {
@@ -224,17 +245,43 @@ pub fn seed_integrated_fields(p: &mut Particles, domain: &Domain, model: &Model)
     }
 }
 
-/// A monomorphised [`kinematics_row`]: the pair loop of one combination of sums.
-type KinematicsRow = fn(&Particles, usize, &[Neighbour], &[f64], f64) -> Kinematics;
+/// Where a kinematics pass runs: over the current pairs, or fused with the neighbour update.
+struct KinematicsInput<'a> {
+    p: &'a Particles,
+    domain: &'a Domain,
+    model: &'a Model,
+    volume: &'a [f64],
+    eps: f64,
+    fused: bool,
+}
 
-/// [`kinematics_row`] instantiated for the named sums (the choice is made once per pass, the
-/// pair loop carries no branch for the sums left out).
-fn kinematics_row_for(dim: usize, rho: bool, grad: bool, xsph: bool) -> KinematicsRow {
-    fn by_dim<const R: bool, const G: bool, const X: bool>(dim: usize) -> KinematicsRow {
+/// A monomorphised kinematics pass: the pair loop of one combination of sums.
+type KinematicsSum = fn(&mut VerletList, &KinematicsInput) -> Vec<Kinematics>;
+
+/// The [`KinematicsPass`] of the named sums (the choice is made once per pass, the pair loop
+/// carries no branch for the sums left out).
+fn kinematics_for(dim: usize, rho: bool, grad: bool, xsph: bool) -> KinematicsSum {
+    fn run<const D: usize, const R: bool, const G: bool, const X: bool>(
+        verlet: &mut VerletList,
+        input: &KinematicsInput,
+    ) -> Vec<Kinematics> {
+        let pass = KinematicsPass::<D, R, G, X> {
+            p: input.p,
+            volume: input.volume,
+            eps: input.eps,
+        };
+        if input.fused {
+            let (kernel, h) = (&input.model.kernel, input.model.h);
+            verlet.update_with(input.p, input.domain, kernel, h, &pass)
+        } else {
+            symmetric_sum(verlet.list(), &pass)
+        }
+    }
+    fn by_dim<const R: bool, const G: bool, const X: bool>(dim: usize) -> KinematicsSum {
         match dim {
-            1 => kinematics_row::<1, R, G, X>,
-            2 => kinematics_row::<2, R, G, X>,
-            _ => kinematics_row::<3, R, G, X>,
+            1 => run::<1, R, G, X>,
+            2 => run::<2, R, G, X>,
+            _ => run::<3, R, G, X>,
         }
     }
     match (rho, grad, xsph) {
@@ -319,7 +366,7 @@ impl Simulation {
     /// Refuses particles closer than [`COINCIDENT`] h ([`StepError::Coincident`]), from the
     /// current neighbour list.
     pub fn check_separation(&self) -> Result<(), StepError> {
-        match self.verlet.list().min_distance() {
+        match self.pairs().min_distance() {
             Some((r, i, j)) if r < COINCIDENT * self.model.h => Err(StepError::Coincident {
                 step: self.step,
                 i: i.min(j),
@@ -392,7 +439,8 @@ impl Simulation {
 
     fn sum_density(&mut self) {
         self.counts.summation_density += 1;
-        self.particles.rho = summation_density(&self.particles, self.verlet.list(), &self.model);
+        let pass = SummationDensity::new(&self.particles, &self.model);
+        self.particles.rho = symmetric_sum(self.verlet.list(), &pass);
     }
 
     fn update_forces(&mut self) -> Result<(), StepError> {
@@ -424,20 +472,17 @@ impl Simulation {
         self.counts.velocity_gradient += u64::from(grad);
         self.counts.xsph += u64::from(eps.is_some());
         let p = &self.particles;
-        let row = kinematics_row_for(p.dim, rho, grad, eps.is_some());
+        let sum = kinematics_for(p.dim, rho, grad, eps.is_some());
         let volume = if grad { volumes::<true>(p) } else { Vec::new() };
-        let e = eps.unwrap_or(0.0);
-        let k: Vec<Kinematics> = if fused {
-            let (kernel, h) = (&self.model.kernel, self.model.h);
-            self.verlet
-                .update_with(p, &self.domain, kernel, h, |i, r| row(p, i, r, &volume, e))
-        } else {
-            let nl = self.verlet.list();
-            (0..p.len())
-                .into_par_iter()
-                .map(|i| row(p, i, nl.of(i), &volume, e))
-                .collect()
+        let input = KinematicsInput {
+            p,
+            domain: &self.domain,
+            model: &self.model,
+            volume: &volume,
+            eps: eps.unwrap_or(0.0),
+            fused,
         };
+        let k = sum(&mut self.verlet, &input);
         Rates {
             density: rho.then(|| k.iter().map(|k| k.density_rate).collect()),
             deviatoric: self.model.elastic.map(|el| {
@@ -450,9 +495,15 @@ impl Simulation {
         }
     }
 
-    /// The current neighbour list.
-    pub fn neighbours(&self) -> &NeighbourList {
+    /// The current pairs (each once).
+    pub fn pairs(&self) -> &PairList {
         self.verlet.list()
+    }
+
+    /// The current neighbour list, every pair in the rows of both its particles (built from
+    /// [`Self::pairs`]).
+    pub fn neighbours(&self) -> NeighbourList {
+        self.verlet.list().full()
     }
 
     /// The Verlet list (skin, rebuild count).
@@ -493,12 +544,11 @@ impl Simulation {
         // density, or else (continuity density is always integrated) the end-of-drift rates.
         if summation {
             self.counts.summation_density += 1;
-            let w0 = self.model.kernel.w_at(0.0, self.model.h);
-            let p = &self.particles;
+            let pass = SummationDensity::new(&self.particles, &self.model);
             let (kernel, h) = (&self.model.kernel, self.model.h);
             let rho = self
                 .verlet
-                .update_with(p, &self.domain, kernel, h, |i, r| density_row(p, i, r, w0));
+                .update_with(&self.particles, &self.domain, kernel, h, &pass);
             self.particles.rho = rho;
         }
         if integrated {
