@@ -1,8 +1,9 @@
 //! Criterion benches of the solver: one leapfrog step (one right-hand side) of the rings scene
 //! (17 592 particles) and of the 100 × 100 fluid lattice, on one thread and on two; throughput
-//! in particle-evaluations per second (criterion's elements/s).
+//! in particle-evaluations per second (criterion's elements/s), under the binary's allocator
+//! policy ([`sphstab::allocator`]).
 
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{Criterion, Throughput, criterion_group};
 
 use sphstab::cli::bench::{fluid_bench_scene, rings_bench_scene};
 use sphstab::solver::scene::Step;
@@ -33,4 +34,9 @@ fn steps(c: &mut Criterion) {
 }
 
 criterion_group!(benches, steps);
-criterion_main!(benches);
+
+fn main() {
+    sphstab::allocator::retain_freed_memory();
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}

@@ -16,6 +16,7 @@
 //! - [`rings`]: the seed's solid case, colliding rubber rings with and without artificial stress;
 //! - [`plot`]: plotters figures, one function per kind of figure;
 //! - [`io`]: atomic file output;
+//! - [`allocator`]: the binary's malloc policy (freed buffers kept for the next step);
 //! - [`cli`]: the `sphstab` command line (argument parsing and output; no numerics).
 //!
 //! Conventions (units h = c = ρ_ref = 1, σ > 0 in tension, q = Δx/h) are those of DESIGN.md.
@@ -23,6 +24,7 @@
 //! Cargo features: `scipy` adds [`oracle`] (scipy/numpy cross-checks through an embedded
 //! Python, pyo3) and `sphstab verify --scipy`; the default build needs no Python.
 
+pub mod allocator;
 pub mod cli;
 pub mod confirm;
 pub mod cost;
