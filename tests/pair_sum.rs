@@ -142,7 +142,9 @@ where
             .map(|t| t.abs())
             .collect::<Vec<_>>();
         for n in row {
-            for (s, t) in scale.iter_mut().zip(pass.pair(i, n).0.components()) {
+            let (mut term, mut unused) = (P::Sum::default(), P::Sum::default());
+            pass.pair(i, n, &mut term, &mut unused);
+            for (s, t) in scale.iter_mut().zip(term.components()) {
                 *s += t.abs();
             }
         }

@@ -30,8 +30,9 @@ pub trait PairPass: Sync {
         Self::Sum::default()
     }
 
-    /// The terms of the pair of `i` and its neighbour `n` (`n.dx = x_i − x_j`): `(to i, to j)`.
-    fn pair(&self, i: usize, n: &Neighbour) -> (Self::Sum, Self::Sum);
+    /// Adds the terms of the pair of `i` and its neighbour `n` (`n.dx = x_i − x_j`) to `to_i`
+    /// and `to_j`, in place (the sums stay in registers; no term is built and copied).
+    fn pair(&self, i: usize, n: &Neighbour, to_i: &mut Self::Sum, to_j: &mut Self::Sum);
 
     /// `to += term`.
     fn add(&self, to: &mut Self::Sum, term: &Self::Sum);
@@ -56,9 +57,9 @@ pub fn gather_sum<P: PairPass>(nl: &NeighbourList, pass: &P) -> Vec<P::Sum> {
     (0..nl.len())
         .into_par_iter()
         .map(|i| {
-            let mut row = P::Sum::default();
+            let (mut row, mut unused) = (P::Sum::default(), P::Sum::default());
             for n in nl.of(i) {
-                pass.add(&mut row, &pass.pair(i, n).0);
+                pass.pair(i, n, &mut row, &mut unused);
             }
             let mut sum = pass.own(i);
             pass.add(&mut sum, &row);
@@ -117,11 +118,13 @@ pub fn scatter<'a, P: PairPass>(
     for (i, row) in rows {
         let mut own = P::Sum::default();
         for n in row {
-            let (ti, tj) = pass.pair(i, n);
-            pass.add(&mut own, &ti);
             match window.get_mut((n.j as usize).wrapping_sub(base)) {
-                Some(s) => pass.add(s, &tj),
-                None => far.push((n.j, tj)),
+                Some(s) => pass.pair(i, n, &mut own, s),
+                None => {
+                    let mut t = P::Sum::default();
+                    pass.pair(i, n, &mut own, &mut t);
+                    far.push((n.j, t));
+                }
             }
         }
         pass.add(&mut window[i - base], &own);

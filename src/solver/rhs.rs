@@ -48,8 +48,9 @@ impl PairPass for SummationDensity<'_> {
     }
 
     #[inline(always)]
-    fn pair(&self, i: usize, n: &Neighbour) -> (f64, f64) {
-        (self.p.m[n.j as usize] * n.w, self.p.m[i] * n.w)
+    fn pair(&self, i: usize, n: &Neighbour, to_i: &mut f64, to_j: &mut f64) {
+        *to_i += self.p.m[n.j as usize] * n.w;
+        *to_j += self.p.m[i] * n.w;
     }
 
     #[inline(always)]
@@ -100,22 +101,21 @@ impl<const D: usize, const RHO: bool, const GRAD: bool, const XSPH: bool> PairPa
     type Sum = Kinematics;
 
     #[inline(always)]
-    fn pair(&self, i: usize, n: &Neighbour) -> (Kinematics, Kinematics) {
+    fn pair(&self, i: usize, n: &Neighbour, ti: &mut Kinematics, tj: &mut Kinematics) {
         let p = self.p;
         let j = n.j as usize;
-        let (mut ti, mut tj) = (Kinematics::default(), Kinematics::default());
         let dv: Vec3 = std::array::from_fn(|a| p.v[j][a] - p.v[i][a]);
         if RHO {
             let s: f64 = (0..3).map(|a| dv[a] * n.dx[a]).sum();
-            ti.density_rate = -(p.m[j] * n.dwr * s);
-            tj.density_rate = -(p.m[i] * n.dwr * s);
+            ti.density_rate -= p.m[j] * n.dwr * s;
+            tj.density_rate -= p.m[i] * n.dwr * s;
         }
         if GRAD {
             let (si, sj) = (self.volume[j] * n.dwr, self.volume[i] * n.dwr);
             for a in 0..D {
                 for b in 0..D {
-                    ti.grad_v[a][b] = si * dv[a] * n.dx[b];
-                    tj.grad_v[a][b] = sj * dv[a] * n.dx[b];
+                    ti.grad_v[a][b] += si * dv[a] * n.dx[b];
+                    tj.grad_v[a][b] += sj * dv[a] * n.dx[b];
                 }
             }
         }
@@ -123,11 +123,10 @@ impl<const D: usize, const RHO: bool, const GRAD: bool, const XSPH: bool> PairPa
             let f = self.eps / (0.5 * (p.rho[i] + p.rho[j])) * n.w;
             let (fi, fj) = (f * p.m[j], -(f * p.m[i]));
             for a in 0..D {
-                ti.xsph[a] = fi * dv[a];
-                tj.xsph[a] = fj * dv[a];
+                ti.xsph[a] += fi * dv[a];
+                tj.xsph[a] += fj * dv[a];
             }
         }
-        (ti, tj)
     }
 
     #[inline(always)]
@@ -300,13 +299,16 @@ impl<F: MomentumForm, E: PairScalar> PairPass for FluidAcceleration<'_, F, E> {
     type Sum = Vec3;
 
     #[inline(always)]
-    fn pair(&self, i: usize, n: &Neighbour) -> (Vec3, Vec3) {
+    fn pair(&self, i: usize, n: &Neighbour, ai: &mut Vec3, aj: &mut Vec3) {
         let p = self.p;
         let j = n.j as usize;
         let f =
             F::pair_factor(p.sigma[i], p.rho[i], p.sigma[j], p.rho[j]) + self.extra.term(p, i, n);
         let (si, sj) = (p.m[j] * f * n.dwr, -(p.m[i] * f * n.dwr));
-        (n.dx.map(|d| si * d), n.dx.map(|d| sj * d))
+        for c in 0..3 {
+            ai[c] += si * n.dx[c];
+            aj[c] += sj * n.dx[c];
+        }
     }
 
     #[inline(always)]
@@ -337,7 +339,7 @@ impl<const D: usize, E: PairScalar, A: PairTensor> PairPass for SolidAcceleratio
     type Sum = Vec3;
 
     #[inline(always)]
-    fn pair(&self, i: usize, n: &Neighbour) -> (Vec3, Vec3) {
+    fn pair(&self, i: usize, n: &Neighbour, ai: &mut Vec3, aj: &mut Vec3) {
         let (p, t) = (self.p, self.t);
         let j = n.j as usize;
         let mut tij = [[0.0; 3]; 3];
@@ -349,13 +351,11 @@ impl<const D: usize, E: PairScalar, A: PairTensor> PairPass for SolidAcceleratio
         self.tensor.add::<D>(i, n, &mut tij);
         let e = self.scalar.term(p, i, n);
         let (si, sj) = (p.m[j] * n.dwr, -(p.m[i] * n.dwr));
-        let (mut ti, mut tj) = ([0.0; 3], [0.0; 3]);
         for a in 0..D {
             let row: f64 = (0..D).map(|b| tij[a][b] * n.dx[b]).sum::<f64>() + e * n.dx[a];
-            ti[a] = si * row;
-            tj[a] = sj * row;
+            ai[a] += si * row;
+            aj[a] += sj * row;
         }
-        (ti, tj)
     }
 
     #[inline(always)]
