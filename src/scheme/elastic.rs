@@ -57,7 +57,11 @@ impl Elastic {
         }
     }
 
-    /// `dS/dt` from the velocity gradient `grad_v` (`∂v_a/∂x_b`) and the deviatoric stress `s`.
+    /// `dS/dt` from the velocity gradient `grad_v` (`∂v_a/∂x_b`) and the deviatoric stress `s`:
+    /// `2G(ε̇ − ⅓ tr ε̇ I) + ΩS − SΩ` with `ε̇`, `Ω` the symmetric and antisymmetric parts of
+    /// `∇v` (Gray, Monaghan & Swift 2001, eqs. 2.3–2.5). In 2D (plane strain) `∇v` has no z row
+    /// or column and `S` no xz or yz part, so only the in-plane block (sums over x and y) and
+    /// `S_zz` (rate `−⅔G tr ε̇`, no rotation) change; the other entries' rates are zero.
     pub fn stress_rate(&self, dim: usize, grad_v: &Mat3, s: &Mat3) -> Mat3 {
         let mut rate = [[0.0; 3]; 3];
         if dim == 1 {
@@ -68,15 +72,19 @@ impl Elastic {
         let third_trace = (grad_v[0][0] + grad_v[1][1] + grad_v[2][2]) / 3.0;
         let omega: Mat3 =
             std::array::from_fn(|a| std::array::from_fn(|b| 0.5 * (grad_v[a][b] - grad_v[b][a])));
-        for a in 0..3 {
-            for b in 0..3 {
+        let d = dim.min(3);
+        for a in 0..d {
+            for b in 0..d {
                 let strain = 0.5 * (grad_v[a][b] + grad_v[b][a]);
                 let iso = if a == b { third_trace } else { 0.0 };
-                let rot: f64 = (0..3)
+                let rot: f64 = (0..d)
                     .map(|k| omega[a][k] * s[k][b] - s[a][k] * omega[k][b])
                     .sum();
                 rate[a][b] = g2 * (strain - iso) + rot;
             }
+        }
+        if d == 2 {
+            rate[2][2] = g2 * (grad_v[2][2] - third_trace);
         }
         rate
     }
