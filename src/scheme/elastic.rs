@@ -63,27 +63,36 @@ impl Elastic {
     /// or column and `S` no xz or yz part, so only the in-plane block (sums over x and y) and
     /// `S_zz` (rate `−⅔G tr ε̇`, no rotation) change; the other entries' rates are zero.
     pub fn stress_rate(&self, dim: usize, grad_v: &Mat3, s: &Mat3) -> Mat3 {
-        let mut rate = [[0.0; 3]; 3];
-        if dim == 1 {
-            rate[0][0] = self.youngs_modulus * grad_v[0][0];
-            return rate;
+        match dim {
+            1 => {
+                let mut rate = [[0.0; 3]; 3];
+                rate[0][0] = self.youngs_modulus * grad_v[0][0];
+                rate
+            }
+            2 => self.jaumann_rate::<2>(grad_v, s),
+            _ => self.jaumann_rate::<3>(grad_v, s),
         }
+    }
+
+    /// [`Self::stress_rate`] in 2D or 3D, the sums over the `D` axes unrolled.
+    #[inline]
+    fn jaumann_rate<const D: usize>(&self, grad_v: &Mat3, s: &Mat3) -> Mat3 {
+        let mut rate = [[0.0; 3]; 3];
         let g2 = 2.0 * self.shear_modulus();
         let third_trace = (grad_v[0][0] + grad_v[1][1] + grad_v[2][2]) / 3.0;
         let omega: Mat3 =
             std::array::from_fn(|a| std::array::from_fn(|b| 0.5 * (grad_v[a][b] - grad_v[b][a])));
-        let d = dim.min(3);
-        for a in 0..d {
-            for b in 0..d {
+        for a in 0..D {
+            for b in 0..D {
                 let strain = 0.5 * (grad_v[a][b] + grad_v[b][a]);
                 let iso = if a == b { third_trace } else { 0.0 };
-                let rot: f64 = (0..d)
+                let rot: f64 = (0..D)
                     .map(|k| omega[a][k] * s[k][b] - s[a][k] * omega[k][b])
                     .sum();
                 rate[a][b] = g2 * (strain - iso) + rot;
             }
         }
-        if d == 2 {
+        if D == 2 {
             rate[2][2] = g2 * (grad_v[2][2] - third_trace);
         }
         rate

@@ -134,7 +134,7 @@ impl NeighbourList {
         let at = kernel.at(h);
         nl.chunks.par_iter_mut().for_each(|c| {
             for n in &mut c.items {
-                (n.w, n.dwr) = kernel_values(&at, n.r());
+                (n.w, n.dwr) = kernel_values(&at, n.r2());
             }
         });
         nl
@@ -277,13 +277,17 @@ fn chunk_rows<T>(chunk: &Chunk<T>, c: usize) -> impl Iterator<Item = (usize, &[T
     (0..chunk.offsets.len() - 1).map(move |k| (c * CHUNK + k, chunk.row(k)))
 }
 
-/// `(W, W'/r)` at distance `r`.
+/// `(W, W'/r)` at squared distance `r2`, as `W'·r·(1/r²)`: the division needs only `r²`, so
+/// it runs alongside the square root and the kernel's evaluation instead of after them (two
+/// roundings more than `W'/r`, a few ulps).
 #[inline(always)]
-fn kernel_values(kernel: &KernelAt, r: f64) -> (f64, f64) {
+fn kernel_values(kernel: &KernelAt, r2: f64) -> (f64, f64) {
+    let inv_r2 = 1.0 / r2;
+    let r = r2.sqrt();
     let (w, dw) = kernel.w_dw(r);
     // Coincident particles: W'(r)/r → W''(0), not 0/0 (their pair force, ∝ x_i − x_j, is 0).
-    if r > 0.0 {
-        (w, dw / r)
+    if r2 > 0.0 {
+        (w, dw * r * inv_r2)
     } else {
         (w, kernel.d2w_origin())
     }
@@ -684,7 +688,7 @@ impl<'a> Filter<'a> {
                 };
                 let d2 = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
                 if d2 < self.r2 {
-                    let (w, dwr) = kernel_values(&self.at, d2.sqrt());
+                    let (w, dwr) = kernel_values(&self.at, d2);
                     out.items.push(Neighbour { j, dx, w, dwr });
                 }
             }
