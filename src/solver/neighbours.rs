@@ -142,35 +142,17 @@ impl NeighbourList {
 
     /// Builds the list for `radius` with a cell list (periodic axes need `radius < length/2`).
     pub fn build(p: &Particles, domain: &Domain, radius: f64) -> Self {
-        let grid = CellGrid::new(p, domain, radius);
         let r2 = radius * radius;
-        let chunks = (0..p.len().div_ceil(CHUNK))
-            .into_par_iter()
-            .map(|c| {
-                let range = c * CHUNK..((c + 1) * CHUNK).min(p.len());
-                let mut chunk = Chunk {
-                    offsets: Vec::with_capacity(range.len() + 1),
-                    items: Vec::with_capacity(range.len() * 32),
-                };
-                chunk.clear();
-                for i in range {
-                    grid.visit(i, |j| {
-                        let dx = domain.separation(&p.x[i], &p.x[j as usize]);
-                        let d2 = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
-                        if d2 < r2 {
-                            chunk.items.push(Neighbour {
-                                j,
-                                dx,
-                                w: 0.0,
-                                dwr: 0.0,
-                            });
-                        }
-                    });
-                    chunk.end_row();
-                }
-                chunk
+        let chunks = search(p, domain, radius, |i, j| {
+            let dx = domain.separation(&p.x[i], &p.x[j as usize]);
+            let d2 = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
+            (d2 < r2).then_some(Neighbour {
+                j,
+                dx,
+                w: 0.0,
+                dwr: 0.0,
             })
-            .collect();
+        });
         NeighbourList { chunks }
     }
 }
@@ -291,6 +273,34 @@ fn kernel_values(kernel: &KernelAt, r2: f64) -> (f64, f64) {
     } else {
         (w, kernel.d2w_origin())
     }
+}
+
+/// The rows of a cell-list search for `radius`, in chunks of [`CHUNK`] particles: row `i` holds
+/// `item(i, j)` of every other particle `j` in the cells around `i` (in cell order and particle
+/// index) for which it is `Some` (the closure tests the distance).
+fn search<T: Send>(
+    p: &Particles,
+    domain: &Domain,
+    radius: f64,
+    item: impl Fn(usize, u32) -> Option<T> + Sync,
+) -> Vec<Chunk<T>> {
+    let grid = CellGrid::new(p, domain, radius);
+    (0..p.len().div_ceil(CHUNK))
+        .into_par_iter()
+        .map(|c| {
+            let range = c * CHUNK..((c + 1) * CHUNK).min(p.len());
+            let mut chunk = Chunk {
+                offsets: Vec::with_capacity(range.len() + 1),
+                items: Vec::with_capacity(range.len() * 32),
+            };
+            chunk.clear();
+            for i in range {
+                grid.visit(i, |j| chunk.items.extend(item(i, j)));
+                chunk.end_row();
+            }
+            chunk
+        })
+        .collect()
 }
 
 /// The cell grid of one build.
@@ -613,22 +623,18 @@ impl VerletList {
         }
     }
 
+    /// New candidates: each pair within `radius + skin` once, in the row of its lower index
+    /// (the later particles of each row, their distances not computed for the earlier ones).
     fn rebuild(&mut self, p: &Particles, domain: &Domain, radius: f64) {
-        let full = NeighbourList::build(p, domain, radius + self.skin);
-        self.candidates = full
-            .chunks
-            .into_par_iter()
-            .enumerate()
-            .map(|(c, chunk)| {
-                let mut half = Chunk::default();
-                for (i, row) in chunk_rows(&chunk, c) {
-                    half.items
-                        .extend(row.iter().map(|n| n.j).filter(|&j| j as usize > i));
-                    half.end_row();
-                }
-                half
-            })
-            .collect();
+        let reach = radius + self.skin;
+        let r2 = reach * reach;
+        self.candidates = search(p, domain, reach, |i, j| {
+            if j as usize <= i {
+                return None;
+            }
+            let dx = domain.separation(&p.x[i], &p.x[j as usize]);
+            (dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2] < r2).then_some(j)
+        });
         self.reference = p.x.clone();
         self.rebuilds += 1;
     }

@@ -445,9 +445,11 @@ impl Simulation {
 
     fn update_forces(&mut self) -> Result<(), StepError> {
         let eos = self.model.eos;
-        for (s, &r) in self.particles.sigma.iter_mut().zip(&self.particles.rho) {
-            *s = eos.stress(r);
-        }
+        let p = &mut self.particles;
+        p.sigma
+            .par_iter_mut()
+            .zip(&p.rho)
+            .for_each(|(s, &r)| *s = eos.stress(r));
         self.accel = acceleration(
             &self.particles,
             self.verlet.list(),
@@ -484,14 +486,14 @@ impl Simulation {
         };
         let k = sum(&mut self.verlet, &input);
         Rates {
-            density: rho.then(|| k.iter().map(|k| k.density_rate).collect()),
+            density: rho.then(|| k.par_iter().map(|k| k.density_rate).collect()),
             deviatoric: self.model.elastic.map(|el| {
                 k.par_iter()
                     .zip(&p.dev)
                     .map(|(k, s)| el.stress_rate(p.dim, &k.grad_v, s))
                     .collect()
             }),
-            xsph: eps.map(|_| k.iter().map(|k| k.xsph).collect()),
+            xsph: eps.map(|_| k.par_iter().map(|k| k.xsph).collect()),
         }
     }
 
@@ -556,14 +558,13 @@ impl Simulation {
             let (rho_n, dev_n) = (self.particles.rho.clone(), self.particles.dev.clone());
             let p = &mut self.particles;
             if let Some(r) = &start.density {
-                for (x, d) in p.rho.iter_mut().zip(r) {
-                    *x += dt * d;
-                }
+                p.rho.par_iter_mut().zip(r).for_each(|(x, d)| *x += dt * d);
             }
             if let Some(r) = &start.deviatoric {
-                for (s, d) in p.dev.iter_mut().zip(r) {
-                    add_scaled(s, d, dt);
-                }
+                p.dev
+                    .par_iter_mut()
+                    .zip(r)
+                    .for_each(|(s, d)| add_scaled(s, d, dt));
             }
             let end = self.rates(false, !summation);
             let p = &mut self.particles;
