@@ -31,7 +31,7 @@ use sphstab::solver::neighbours::{CHUNK, NeighbourList, PairList, VerletList};
 use sphstab::solver::pair_sum::{PairPass, gather_sum, symmetric_sum};
 use sphstab::solver::particles::{Domain, Particles};
 use sphstab::solver::rhs::{
-    FluidAcceleration, Kinematics, KinematicsPass, Nothing, ScalarArtificialStress,
+    FluidAcceleration, KinematicsPass, KinematicsSum, Nothing, ScalarArtificialStress,
     SolidAcceleration, SummationDensity, TensorArtificialStress, Viscous, volumes,
 };
 
@@ -114,7 +114,7 @@ impl Components for Vec3 {
     }
 }
 
-impl Components for Kinematics {
+impl<const D: usize> Components for KinematicsSum<D> {
     fn components(&self) -> Vec<f64> {
         let mut c = vec![self.density_rate];
         c.extend(self.grad_v.iter().flatten());
@@ -326,7 +326,7 @@ fn symmetric_sums_are_bit_identical_for_any_number_of_threads_and_when_fused() {
         volume: &volume,
         eps: 0.5,
     };
-    let bits = |k: &[Kinematics]| -> Vec<u64> {
+    let bits = |k: &[KinematicsSum<2>]| -> Vec<u64> {
         k.iter()
             .flat_map(|k| k.components())
             .map(f64::to_bits)

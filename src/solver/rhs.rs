@@ -80,6 +80,43 @@ pub struct Kinematics {
     pub xsph: Vec3,
 }
 
+/// What a kinematics pass accumulates in dimension `D`: the leading blocks of [`Kinematics`]
+/// (56 bytes in 2D against 104, so a chunk's window of sums stays in the L1 cache).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KinematicsSum<const D: usize> {
+    /// [`Kinematics::density_rate`].
+    pub density_rate: f64,
+    /// The `D × D` block of [`Kinematics::grad_v`].
+    pub grad_v: [[f64; D]; D],
+    /// The first `D` components of [`Kinematics::xsph`].
+    pub xsph: [f64; D],
+}
+
+impl<const D: usize> Default for KinematicsSum<D> {
+    fn default() -> Self {
+        KinematicsSum {
+            density_rate: 0.0,
+            grad_v: [[0.0; D]; D],
+            xsph: [0.0; D],
+        }
+    }
+}
+
+impl<const D: usize> KinematicsSum<D> {
+    /// The full [`Kinematics`] (zeros past the dimension).
+    pub fn full(&self) -> Kinematics {
+        let mut k = Kinematics {
+            density_rate: self.density_rate,
+            ..Kinematics::default()
+        };
+        for a in 0..D {
+            k.grad_v[a][..D].copy_from_slice(&self.grad_v[a]);
+            k.xsph[a] = self.xsph[a];
+        }
+        k
+    }
+}
+
 /// The [`Kinematics`] sums the const flags name (`RHO` density rate, `GRAD` velocity gradient
 /// in dimension `D`, `XSPH` the drift correction with `eps`), in one pass over the pairs; the
 /// others stay zero and cost nothing. Seen from `j` the pair has `v_i − v_j = −(v_j − v_i)` and
@@ -98,10 +135,10 @@ pub struct KinematicsPass<'a, const D: usize, const RHO: bool, const GRAD: bool,
 impl<const D: usize, const RHO: bool, const GRAD: bool, const XSPH: bool> PairPass
     for KinematicsPass<'_, D, RHO, GRAD, XSPH>
 {
-    type Sum = Kinematics;
+    type Sum = KinematicsSum<D>;
 
     #[inline(always)]
-    fn pair(&self, i: usize, n: &Neighbour, ti: &mut Kinematics, tj: &mut Kinematics) {
+    fn pair(&self, i: usize, n: &Neighbour, ti: &mut Self::Sum, tj: &mut Self::Sum) {
         let p = self.p;
         let j = n.j as usize;
         let dv: Vec3 = std::array::from_fn(|a| p.v[j][a] - p.v[i][a]);
@@ -130,7 +167,7 @@ impl<const D: usize, const RHO: bool, const GRAD: bool, const XSPH: bool> PairPa
     }
 
     #[inline(always)]
-    fn add(&self, to: &mut Kinematics, t: &Kinematics) {
+    fn add(&self, to: &mut Self::Sum, t: &Self::Sum) {
         if RHO {
             to.density_rate += t.density_rate;
         }
@@ -167,7 +204,10 @@ pub fn velocity_gradient<const D: usize>(p: &Particles, nl: &NeighbourList) -> V
         volume: &volume,
         eps: 0.0,
     };
-    gather_sum(nl, &pass).iter().map(|k| k.grad_v).collect()
+    gather_sum(nl, &pass)
+        .iter()
+        .map(|k| k.full().grad_v)
+        .collect()
 }
 
 /// [`Kinematics::xsph`] of every particle with ε = `eps`, from a full list.
@@ -177,7 +217,10 @@ pub fn xsph_correction(p: &Particles, nl: &NeighbourList, eps: f64) -> Vec<Vec3>
         volume: &[],
         eps,
     };
-    gather_sum(nl, &pass).iter().map(|k| k.xsph).collect()
+    gather_sum(nl, &pass)
+        .iter()
+        .map(|k| k.full().xsph)
+        .collect()
 }
 
 /// A scalar pair term added to the momentum factor (to `F_ij` of a fluid, times the identity

@@ -270,12 +270,13 @@ fn kinematics_for(dim: usize, rho: bool, grad: bool, xsph: bool) -> KinematicsSu
             volume: input.volume,
             eps: input.eps,
         };
-        if input.fused {
+        let sums = if input.fused {
             let (kernel, h) = (&input.model.kernel, input.model.h);
             verlet.update_with(input.p, input.domain, kernel, h, &pass)
         } else {
             symmetric_sum(verlet.list(), &pass)
-        }
+        };
+        sums.par_iter().map(|k| k.full()).collect()
     }
     fn by_dim<const R: bool, const G: bool, const X: bool>(dim: usize) -> KinematicsSum {
         match dim {
