@@ -431,9 +431,9 @@ impl<'a> CellGrid<'a> {
 }
 
 /// What a [`VerletList`] carries from step to step, for a checkpoint: the candidates (rows of
-/// each chunk: row starts and the indices of the later neighbours, in their order), the positions of their last
-/// build, the skin and the rebuild count. The filtered list is not part of it: it is the
-/// candidates filtered at the current positions, recomputed on restore.
+/// each chunk: row starts and the indices of the later neighbours, in their order), the
+/// positions of their last build, the skin and the rebuild count. The filtered list is not part
+/// of it: it is the candidates filtered at the current positions, recomputed on restore.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct VerletState {
     /// Per chunk: row starts (relative, with the end) and the candidates' indices.
