@@ -100,7 +100,7 @@ pub fn run_rings(
         run.sim.momentum_scale(),
     );
     let dmin = |sim: &crate::solver::simulation::Simulation| {
-        sim.neighbours()
+        sim.pairs()
             .min_distance()
             .map_or(f64::INFINITY, |d| d.0 / scene.dx)
     };

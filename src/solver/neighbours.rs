@@ -14,7 +14,7 @@
 
 use rayon::prelude::*;
 
-use super::pair_sum::{self, FarTerms, PairPass};
+use super::pair_sum::{self, PairPass};
 use super::particles::{Domain, Particles};
 use crate::kernel::{Kernel, KernelAt};
 use crate::lattice::Vec3;
@@ -597,14 +597,10 @@ impl VerletList {
             .0
             .chunks
             .resize_with(candidates.len(), Chunk::default);
-        let mut sums = pair_sum::own_terms(p.len(), pass);
-        let far: Vec<FarTerms<P::Sum>> =
-            pair_sum::in_two_phases(&mut sums, &mut self.list.0.chunks, |c, out, window| {
-                filter.chunk(c, &candidates[c], out);
-                pair_sum::scatter(pass, chunk_rows(out, c), c * CHUNK, window)
-            });
-        pair_sum::add_far_terms(pass, &mut sums, far);
-        sums
+        pair_sum::sum_by_chunks(p.len(), &mut self.list.0.chunks, pass, |c, out, window| {
+            filter.chunk(c, &candidates[c], out);
+            pair_sum::scatter(pass, chunk_rows(out, c), c * CHUNK, window)
+        })
     }
 
     /// Rebuilds the candidates if a particle moved more than half the skin since the last build.

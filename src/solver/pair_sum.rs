@@ -5,7 +5,7 @@
 //! it:
 //! - [`symmetric_sum`] over a [`PairList`] (each pair once, in the row of its lower index). Rows
 //!   come in chunks of [`CHUNK`] particles, processed in two phases, even chunks then odd ones
-//!   (see [`in_two_phases`]). A chunk adds its terms to the sums of its own and of the next
+//!   (see [`sum_by_chunks`]). A chunk adds its terms to the sums of its own and of the next
 //!   chunk, so no two chunks of a phase touch one sum. Terms for particles further on (periodic
 //!   images, contacts between bodies listed apart) are kept and added afterwards, in a fixed
 //!   order. Every sum is thus added up in one order whatever the number of threads: the same
@@ -43,13 +43,10 @@ pub type FarTerms<T> = Vec<(u32, T)>;
 
 /// The sums of `pass` over `pairs`, each pair evaluated once.
 pub fn symmetric_sum<P: PairPass>(pairs: &PairList, pass: &P) -> Vec<P::Sum> {
-    let mut sums = own_terms(pairs.len(), pass);
     let mut none = vec![(); pairs.chunk_count()];
-    let far = in_two_phases(&mut sums, &mut none, |c, _, window| {
+    sum_by_chunks(pairs.len(), &mut none, pass, |c, _, window| {
         scatter(pass, pairs.rows(c), c * CHUNK, window)
-    });
-    add_far_terms(pass, &mut sums, far);
-    sums
+    })
 }
 
 /// The sums of `pass` over a full list, each particle gathering its own terms.
@@ -68,9 +65,23 @@ pub fn gather_sum<P: PairPass>(nl: &NeighbourList, pass: &P) -> Vec<P::Sum> {
         .collect()
 }
 
-/// Every particle's own term, where its sum starts.
-pub fn own_terms<P: PairPass>(n: usize, pass: &P) -> Vec<P::Sum> {
-    (0..n).into_par_iter().map(|i| pass.own(i)).collect()
+/// The sums of `pass` over `n` particles: every particle's own term, then `scatter_chunk(c,
+/// item c, window c)` for every chunk, even chunks in parallel and then odd ones (it adds chunk
+/// `c`'s pairs to the window of chunks `c` and `c + 1`, e.g. with [`scatter`], and returns the
+/// far terms), then the far terms in chunk-phase order.
+/// `items` holds one entry per chunk (the rows a fused neighbour update fills first).
+pub fn sum_by_chunks<P: PairPass, U: Send>(
+    n: usize,
+    items: &mut [U],
+    pass: &P,
+    scatter_chunk: impl Fn(usize, &mut U, &mut [P::Sum]) -> FarTerms<P::Sum> + Sync,
+) -> Vec<P::Sum> {
+    let mut sums: Vec<P::Sum> = (0..n).into_par_iter().map(|i| pass.own(i)).collect();
+    let far = in_two_phases(&mut sums, items, scatter_chunk);
+    for (j, t) in far.iter().flatten() {
+        pass.add(&mut sums[*j as usize], t);
+    }
+    sums
 }
 
 /// Runs `f(c, item c, window c)` for every chunk `c`, where `window c` is the sums of chunks `c`
@@ -78,7 +89,7 @@ pub fn own_terms<P: PairPass>(n: usize, pass: &P) -> Vec<P::Sum> {
 /// windows of one phase are disjoint, so each sum receives its terms in one fixed order: from
 /// chunk `c − 1` (the other phase, earlier or later but always the same), then from its own
 /// chunk in row order. `items` holds one entry per chunk (a chunk's neighbour rows to fill).
-pub fn in_two_phases<T, U, R>(
+fn in_two_phases<T, U, R>(
     sums: &mut [T],
     items: &mut [U],
     f: impl Fn(usize, &mut U, &mut [T]) -> R + Sync,
@@ -130,11 +141,4 @@ pub fn scatter<'a, P: PairPass>(
         pass.add(&mut window[i - base], &own);
     }
     far
-}
-
-/// Adds the far terms of every chunk, in the order [`in_two_phases`] returned them.
-pub fn add_far_terms<P: PairPass>(pass: &P, sums: &mut [P::Sum], far: Vec<FarTerms<P::Sum>>) {
-    for (j, t) in far.iter().flatten() {
-        pass.add(&mut sums[*j as usize], t);
-    }
 }

@@ -95,7 +95,7 @@ fn diagnostics(r: &Running) -> Diagnostics {
             .probe
             .as_ref()
             .map(|(m, sites)| m.amplitude(&sim.particles, &sim.domain, sites)),
-        min_pair_distance: sim.neighbours().min_distance().map(|d| d.0),
+        min_pair_distance: sim.pairs().min_distance().map(|d| d.0),
     }
 }
 
