@@ -15,12 +15,13 @@ use faer::Mat;
 use sphstab::cli::bench::reference_maps;
 use sphstab::kernel::{Kernel, KernelName};
 use sphstab::lattice::{Lattice, LatticeName};
-use sphstab::solver::scene::uniform;
+use sphstab::random::uniform;
 use sphstab::stability::configuration::modes;
 use sphstab::stability::dispersion::LatticeDispersion;
 use sphstab::stability::eigen::{eigenvalues_faer, eigenvalues_small};
 use sphstab::stability::linearised::{LinearisedDispersion, SchemeChoice};
 use sphstab::stability::map::growth_map;
+use sphstab::stability::regions::Region;
 
 fn maps(c: &mut Criterion) {
     let mut g = c.benchmark_group("map");
@@ -103,13 +104,13 @@ fn dense_modes(c: &mut Criterion) {
     for (kind, symmetric) in [("self-adjoint", true), ("general", false)] {
         for n in [500, 1000] {
             let a = random_matrix(n, symmetric);
-            let (m, boundary) = (vec![1.0; n / 2], vec![false; n / 2]);
+            let (m, interior) = (vec![1.0; n / 2], vec![Region::Interior; n / 2]);
             assert_eq!(
-                modes(&a, 2, &m, &boundary, 5).unwrap().self_adjoint,
+                modes(&a, 2, &m, &interior, 5).unwrap().self_adjoint,
                 symmetric
             );
             g.bench_function(format!("{kind}/{n}"), |b| {
-                b.iter(|| modes(black_box(&a), 2, &m, &boundary, 5).unwrap())
+                b.iter(|| modes(black_box(&a), 2, &m, &interior, 5).unwrap())
             });
         }
     }

@@ -36,6 +36,7 @@ pub mod lattice;
 pub mod oracle;
 pub mod plot;
 pub mod poly;
+pub mod random;
 pub mod rings;
 pub mod scheme;
 pub mod seed;

@@ -23,6 +23,7 @@ use crate::stability::eigen::eigenvalues_faer;
 use crate::stability::inverse_iteration::lowest_eigenpairs;
 use crate::stability::leapfrog::{amplification_matrix, stable_dt};
 use crate::stability::linearised::{LinearisedDispersion, SchemeChoice};
+use crate::stability::sparse_modes::sparse_modes;
 use crate::stability::tridiagonal::symmetric_eigenvalues;
 
 /// One family of checks.
@@ -189,7 +190,13 @@ pub fn verify() -> Result<Vec<Check>, OracleError> {
     ));
     // 4. Finite-configuration matrices: a jittered periodic block, SPH (mass-weighted,
     //    symmetric) and corrected SPH (general).
-    let [sym_worst, gen_worst, toolkit_worst, shape_worst] = configuration_checks()?;
+    let [
+        sym_worst,
+        gen_worst,
+        toolkit_worst,
+        shape_worst,
+        sparse_worst,
+    ] = configuration_checks()?;
     out.push(check(
         "finite configuration, SPH, self-adjoint",
         1,
@@ -209,7 +216,7 @@ pub fn verify() -> Result<Vec<Check>, OracleError> {
     let mut state = 41u64;
     let orders = [1usize, 2, 31, 32, 33, 65, 200, 400];
     for (i, &n) in orders.iter().enumerate() {
-        let m = Mat::<f64>::from_fn(n, n, |_, _| crate::solver::scene::uniform(&mut state));
+        let m = Mat::<f64>::from_fn(n, n, |_, _| crate::random::uniform(&mut state));
         // The last matrix is graded: rows and columns scaled over eight decades.
         let g = |r: usize| {
             if i + 1 == orders.len() {
@@ -237,7 +244,7 @@ pub fn verify() -> Result<Vec<Check>, OracleError> {
     //    symmetric matrices around the panel width.
     let mut worst = shape_worst;
     for n in [3usize, 32, 33, 65, 200] {
-        let m = Mat::<f64>::from_fn(n, n, |_, _| crate::solver::scene::uniform(&mut state));
+        let m = Mat::<f64>::from_fn(n, n, |_, _| crate::random::uniform(&mut state));
         let a = Mat::<f64>::from_fn(n, n, |r, c| 0.5 * (m[(r, c)] + m[(c, r)]));
         worst = worst.max(mode_shape_distance(&a, n.min(MODE_SHAPES))?);
     }
@@ -247,7 +254,15 @@ pub fn verify() -> Result<Vec<Check>, OracleError> {
         worst,
         1e-10,
     ));
-    // 7. Kernel polynomials: the exact real roots of every piece of W'' against numpy.roots.
+    // 7. The sparse path (`stability::sparse_modes`): the lowest ω² of the configuration of
+    //    family 4 and of a free body against eigvalsh on the dense mass-weighted matrix.
+    out.push(check(
+        "lowest ω², sparse path vs eigvalsh, self-adjoint",
+        2,
+        sparse_worst.max(free_body_sparse_check()?),
+        1e-10,
+    ));
+    // 8. Kernel polynomials: the exact real roots of every piece of W'' against numpy.roots.
     let mut worst = 0.0f64;
     let mut n = 0;
     for name in KernelName::ALL
@@ -328,9 +343,56 @@ fn mode_shape_distance(a: &Mat<f64>, count: usize) -> Result<f64, OracleError> {
     Ok(worst)
 }
 
+/// Modes the sparse path is checked on, per configuration.
+const SPARSE_MODES: usize = 8;
+
+/// The sparse path's `SPARSE_MODES` lowest ω² against the lowest of scipy's `eigvalsh` of the
+/// dense symmetrised `s`, relative to the largest |eigenvalue|.
+fn sparse_distance(
+    inter: &crate::scheme::forces::Interaction,
+    x: &[crate::lattice::Vec3],
+    m: &[f64],
+    links: &[Vec<crate::scheme::forces::Link>],
+    s: &Mat<f64>,
+) -> Result<f64, OracleError> {
+    let (sparse, _) = sparse_modes(inter, 2, x, m, links, SPARSE_MODES, &|_, _| {})
+        .map_err(|e| OracleError::Call(e.to_string()))?;
+    let sym = Mat::<f64>::from_fn(s.nrows(), s.ncols(), |r, c| 0.5 * (s[(r, c)] + s[(c, r)]));
+    let mut theirs = oracle::eigvalsh(&sym)?;
+    theirs.sort_by(f64::total_cmp);
+    let scale = theirs.iter().fold(1e-300_f64, |a, b| a.max(b.abs()));
+    Ok(sparse
+        .omega2
+        .iter()
+        .zip(&theirs)
+        .fold(0.0f64, |w, (a, b)| w.max((a - b).abs()))
+        / scale)
+}
+
+/// [`sparse_distance`] on a free 12 × 9 body in tension (cubic spline, h = 1.3 Δx).
+fn free_body_sparse_check() -> Result<f64, OracleError> {
+    use crate::solver::scene::Scene;
+    use crate::solver::simulation::links_of;
+    let text = "kernel = \"cubic-spline\"\n[lattice]\nname = \"square\"\ndx = 1.0\n\
+                h_over_dx = 1.3\n\n[[body]]\nshape = \"box\"\nlo = [0.0, 0.0]\n\
+                hi = [12.0, 9.0]\n\n[material]\nsound_speed = 1.0\nstress = 0.1\n\n\
+                [time]\ndt = 0.02\nend = 1.0\n";
+    let call = |e: &dyn std::fmt::Display| OracleError::Call(e.to_string());
+    let scene = Scene::parse(text, "free.toml").map_err(|e| call(&e))?;
+    let sim = scene.start().map_err(|e| call(&e))?.sim;
+    let p = &sim.particles;
+    let links = links_of(p, &sim.neighbours());
+    let inter = sim.model.interaction();
+    let a = dynamical_matrix(&inter, 2, &p.x, &p.m, &links).map_err(|e| call(&e))?;
+    let w = |r: usize| p.m[r / 2].sqrt();
+    let s = Mat::<f64>::from_fn(a.nrows(), a.ncols(), |r, c| w(r) * a[(r, c)] / w(c));
+    sparse_distance(&inter, &p.x, &p.m, &links, &s)
+}
+
 /// Worst discrepancies on the configuration matrix: faer self-adjoint, faer general (corrected
-/// SPH), the toolkit's blocked path (self-adjoint) and its lowest eigenvectors.
-fn configuration_checks() -> Result<[f64; 4], OracleError> {
+/// SPH), the toolkit's blocked path (self-adjoint), its lowest eigenvectors, and the sparse
+/// path's lowest ω².
+fn configuration_checks() -> Result<[f64; 5], OracleError> {
     use crate::solver::lattice_block::periodic_block;
     use crate::solver::neighbours::NeighbourList;
     use crate::solver::simulation::links_of;
@@ -339,14 +401,14 @@ fn configuration_checks() -> Result<[f64; 4], OracleError> {
     let mut state = 3u64;
     for x in &mut block.particles.x {
         for c in x.iter_mut().take(2) {
-            *c += 0.1 * 0.9 * crate::solver::scene::uniform(&mut state);
+            *c += 0.1 * 0.9 * crate::random::uniform(&mut state);
         }
         block.domain.wrap(x);
     }
     let nl = NeighbourList::build_for(&block.particles, &block.domain, &kernel, 1.0);
     let links = links_of(&block.particles, &nl);
     let p = &block.particles;
-    let mut worsts = [0.0f64; 4];
+    let mut worsts = [0.0f64; 5];
     for (slot, scheme) in [ShapeScheme::Sph, ShapeScheme::Corrected]
         .into_iter()
         .enumerate()
@@ -380,6 +442,7 @@ fn configuration_checks() -> Result<[f64; 4], OracleError> {
                 .map_err(|_| OracleError::Call("the blocked path did not converge".into()))?;
             worsts[2] = spectrum_distance(&real(&blocked), &theirs);
             worsts[3] = mode_shape_distance(&sym, MODE_SHAPES)?;
+            worsts[4] = sparse_distance(&model.interaction(), &p.x, &p.m, &links, &s)?;
             spectrum_distance(&real(&ours), &theirs)
         } else {
             spectrum_distance(&faer_general(&s), &oracle::eigvals(&s)?)

@@ -315,22 +315,43 @@ fn bad_input_gives_one_line_naming_the_value_and_exit_code_2() {
     }
 }
 
+/// Every subcommand's `--help` has its usage and teaches: the summary line of `sphstab --help`
+/// followed by the subcommand's whole description (a paragraph or more before the usage).
 #[test]
 fn every_subcommand_has_help() {
+    let top = stdout(&sphstab(&["--help"]));
     for sub in [
         "kernels",
         "kernel",
-        "reproduce",
-        "momentum",
         "dispersion",
         "onset",
+        "map",
+        "merge",
+        "modes",
+        "momentum",
+        "simulate",
         "confirm",
+        "cost",
+        "reproduce",
+        "verify",
+        "bench",
     ] {
         let o = sphstab(&[sub, "--help"]);
         assert!(o.status.success(), "{sub} --help failed");
+        let help = stdout(&o);
+        let usage = help
+            .find("Usage: sphstab")
+            .unwrap_or_else(|| panic!("{sub}: no usage"));
+        let summary = help.lines().next().unwrap_or("").trim_end_matches('.');
         assert!(
-            stdout(&o).contains("Usage: sphstab"),
-            "{sub} --help has no usage"
+            top.lines()
+                .any(|l| l.trim_start().starts_with(sub) && l.ends_with(summary)),
+            "{sub}: the summary {summary:?} is not the command list's"
+        );
+        let description = &help[..usage];
+        assert!(
+            description.trim().len() > summary.len() + 40,
+            "{sub} --help has only its summary line: {description:?}"
         );
     }
 }
@@ -745,9 +766,11 @@ fn modes_json_has_the_contract_keys_and_the_lattice_rate() {
     assert_eq!(v["n_particles"], 16);
     assert_eq!(v["matrix_size"], 16);
     let first = &v["modes"][0];
-    for key in ["growth_rate", "omega2", "participation"] {
+    for key in ["growth_rate", "omega2", "participation", "void_fraction"] {
         assert!(first[key].is_number(), "{key}");
     }
+    // A periodic block has no surface: every mode sits in the interior.
+    assert_eq!(first["location"], "interior");
     let g = first["growth_rate"].as_f64().unwrap();
     assert!((g - 0.8f64.sqrt()).abs() < 1e-12, "{g}");
     let o = sphstab(&[
@@ -760,9 +783,111 @@ fn modes_json_has_the_contract_keys_and_the_lattice_rate() {
         "1",
         "--cells",
         "80",
+        "--top",
+        "60",
     ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("dense limit"));
+}
+
+/// `modes` above the dense limit takes the sparse path: an 80 × 80 periodic square block in
+/// tension (a 12 800 × 12 800 matrix) gives as its fastest mode the fastest of the lattice's
+/// closed-form spectra over the block's commensurate wavevectors (Bloch; to 1e-9 relative:
+/// the sparse path's ω² is within 1e-11 ‖S‖ of the truth), and says it took that path.
+/// `--path sparse` below the limit gives `--path dense`'s rates (to 1e-9); more than 50
+/// modes, or a scheme whose mass-weighted matrix is not symmetric, is refused on the sparse
+/// path with exit 2 and the accepted range, while `--path auto` takes the dense path for it.
+#[test]
+fn modes_takes_the_sparse_path_above_the_dense_limit() {
+    use sphstab::kernel::{Kernel, KernelName};
+    use sphstab::lattice::{Lattice, LatticeName};
+    use sphstab::stability::dispersion::LatticeDispersion;
+    use sphstab::stability::eigen::eigenvalues_faer;
+    let block = [
+        "modes",
+        "--from-lattice",
+        "square",
+        "--kernel",
+        "cubic-spline",
+        "--spacing",
+        "1",
+        "--stress",
+        "0.1",
+    ];
+    let mut args = block.to_vec();
+    args.extend(["--cells", "80", "--top", "2", "--format", "json"]);
+    let v = json(&args);
+    assert_eq!(v["matrix_size"], 12_800);
+    assert_eq!(v["path"], "sparse");
+    let rate = v["modes"][0]["growth_rate"].as_f64().unwrap();
+    let kernel = Kernel::new(KernelName::CubicSpline, 2).unwrap();
+    let closed = LatticeDispersion::new(&kernel, &Lattice::new(LatticeName::Square), 1.0).unwrap();
+    let tau = std::f64::consts::TAU;
+    let lowest = (0..80 * 80)
+        .map(|i| {
+            let k = [
+                tau * (i % 80) as f64 / 80.0,
+                tau * (i / 80) as f64 / 80.0,
+                0.0,
+            ];
+            eigenvalues_faer(&closed.modal(&k).at_stress(0.1), 2).unwrap()[0]
+        })
+        .fold(f64::INFINITY, f64::min);
+    let expected = (-lowest).sqrt();
+    assert!(
+        (rate - expected).abs() <= 1e-9 * expected,
+        "{rate} vs {expected}"
+    );
+    let rates = |extra: &[&str]| -> Vec<f64> {
+        let mut args = block.to_vec();
+        args.extend(["--cells", "12", "--top", "4", "--format", "json"]);
+        args.extend(extra);
+        json(&args)["modes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|m| m["growth_rate"].as_f64().unwrap())
+            .collect()
+    };
+    let (dense, sparse) = (rates(&["--path", "dense"]), rates(&["--path", "sparse"]));
+    for (d, s) in dense.iter().zip(&sparse) {
+        assert!((d - s).abs() <= 1e-9 * d, "{d} vs {s}");
+    }
+    // A free body: at its boundary the corrected scheme's matrix is not symmetric (on a
+    // perfect periodic lattice the correction is the identity).
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("modes_sparse");
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = dir.join("body.toml");
+    std::fs::write(
+        &scene,
+        "kernel = \"cubic-spline\"\n[lattice]\nname = \"square\"\ndx = 1.0\nh_over_dx = 1.3\n\n[[body]]\nshape = \"box\"\nlo = [0.0, 0.0]\nhi = [12.0, 9.0]\n\n[material]\nsound_speed = 1.0\nstress = 0.1\n\n[time]\ndt = 0.02\nend = 1.0\n",
+    )
+    .unwrap();
+    let scene = scene.to_str().unwrap();
+    let auto = json(&["modes", scene, "--scheme", "corrected", "--format", "json"]);
+    assert_eq!(
+        (auto["path"].as_str(), auto["self_adjoint"].as_bool()),
+        (Some("dense"), Some(false))
+    );
+    for (args, says) in [
+        (
+            [
+                &block[..],
+                &["--cells", "12", "--path", "sparse", "--top", "51"],
+            ]
+            .concat(),
+            "expected 1..=50",
+        ),
+        (
+            vec!["modes", scene, "--path", "sparse", "--scheme", "corrected"],
+            "not symmetric",
+        ),
+    ] {
+        let o = sphstab(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
 }
 
 /// `modes` reads the solver's own snapshot (.vtu) and a particle CSV: a free 12² body's t = 0

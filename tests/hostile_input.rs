@@ -712,7 +712,23 @@ fn hostile_flags_are_refused_naming_the_flag_and_range_without_output() {
                 "--cells",
                 "4096",
             ],
-            vec!["--cells 4096", "--cells <= 15"],
+            vec!["--cells 4096", "--cells <= 25", "sparse path's limit"],
+        ),
+        (
+            vec![
+                "modes",
+                "--from-lattice",
+                "sc",
+                "--kernel",
+                "cubic-spline",
+                "--spacing",
+                "1",
+                "--cells",
+                "20",
+                "--top",
+                "60",
+            ],
+            vec!["--cells 20", "--cells <= 15", "dense limit"],
         ),
         (
             [&lattice[..], &["--spacing", "1e-6", "--cells", "4096"]].concat(),
@@ -735,10 +751,11 @@ fn hostile_flags_are_refused_naming_the_flag_and_range_without_output() {
             vec!["modes", "x.csv", "--h", "1e10"],
             vec!["--h", "> 0 and <= 1e9"],
         ),
-        // The dense limit is checked before the 17 592 particles are built.
+        // The dense limit (for more modes than the sparse path computes) is checked before
+        // the 17 592 particles are built.
         (
-            vec!["modes", rings],
-            vec!["17592 particles", "dense limit 12000"],
+            vec!["modes", rings, "--top", "60"],
+            vec!["17592 particles", "dense limit 12000", "--top 1..=50"],
         ),
         (
             vec!["momentum", "--jitter", "nan"],

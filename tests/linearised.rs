@@ -334,10 +334,9 @@ fn lennard_jones_chain_matches_its_closed_form() {
 /// lattice, in tension.
 #[test]
 fn periodic_configuration_spectrum_is_the_union_of_lattice_spectra() {
-    use sphstab::solver::neighbours::NeighbourList;
-    use sphstab::solver::simulation::links_of;
-    use sphstab::stability::configuration::{boundary_particles, dynamical_matrix, modes};
+    use sphstab::stability::configuration::{dynamical_matrix, modes};
     use sphstab::stability::eigen::eigenvalues_faer;
+    use sphstab::stability::regions::regions;
     for (lat, q, cells) in [
         (LatticeName::Chain, 0.8, 16usize),
         (LatticeName::Square, 0.9, 6),
@@ -348,8 +347,7 @@ fn periodic_configuration_spectrum_is_the_union_of_lattice_spectra() {
         let closed = LatticeDispersion::new(&kernel, &lattice, q).unwrap();
         let s = 0.2;
         let block = periodic_block(lat, [cells; 3], q);
-        let nl = NeighbourList::build_for(&block.particles, &block.domain, &kernel, 1.0);
-        let links = links_of(&block.particles, &nl);
+        let links = common::block_links(&block, &kernel);
         let model = common::fluid_model(kernel.clone(), closed.rho0(), s, ShapeScheme::Sph);
         let a = dynamical_matrix(
             &model.interaction(),
@@ -359,7 +357,14 @@ fn periodic_configuration_spectrum_is_the_union_of_lattice_spectra() {
             &links,
         )
         .unwrap();
-        let m = modes(&a, dim, &block.particles.m, &boundary_particles(&links), 1).unwrap();
+        let m = modes(
+            &a,
+            dim,
+            &block.particles.m,
+            &regions(&block.particles.x, &links),
+            1,
+        )
+        .unwrap();
         assert!(
             m.self_adjoint,
             "SPH's mass-weighted matrix is symmetric: {}",

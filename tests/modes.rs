@@ -1,8 +1,10 @@
-//! `sphstab modes`: the finite-configuration modes against the solver, and its two self-adjoint
-//! paths (inverse iteration for a few modes, faer's full decomposition for many) against each
-//! other.
+//! `sphstab modes`: the finite-configuration modes against the solver (from the dense and the
+//! sparse path), and the dense path's two self-adjoint solves (inverse iteration for a few
+//! modes, faer's full decomposition for many) against each other.
 
 mod common;
+
+use faer::Mat;
 
 use sphstab::kernel::{Kernel, KernelName};
 use sphstab::lattice::{Lattice, LatticeName};
@@ -10,29 +12,35 @@ use sphstab::scheme::shape::ShapeScheme;
 use sphstab::solver::growth::fit_growth;
 use sphstab::solver::lattice_block::periodic_block;
 use sphstab::solver::simulation::{Simulation, links_of};
-use sphstab::stability::configuration::{FEW_MODES, boundary_particles, dynamical_matrix, modes};
+use sphstab::stability::configuration::{FEW_MODES, dynamical_matrix, modes};
 use sphstab::stability::dispersion::LatticeDispersion;
+use sphstab::stability::regions::{Region, regions};
+use sphstab::stability::sparse_modes::sparse_modes;
 
-/// The fastest mode of a 10 × 10 periodic square block in tension (cubic spline, q = 1,
-/// s = 0.1), seeded in the solver at 1e-8 Δx on its growing eigenvector, grows at the rate
-/// the modes' eigen-solve gives: within 1e-4, the leapfrog's own deviation −γ³Δt²/24 at
-/// Δt = 0.02 being 1.3e-5 and the fit window's nonlinearity below that.
-#[test]
-fn a_seeded_mode_grows_at_its_predicted_rate() {
+/// The fastest mode of a `cells × cells` periodic square block in tension (cubic spline,
+/// q = 1, s = 0.1) from the dense or the sparse path, seeded in the solver at 1e-8 Δx on its
+/// growing eigenvector: the predicted and the measured growth rate.
+fn seeded_growth(cells: usize, sparse: bool) -> (f64, f64) {
     let q = 1.0;
     let s = 0.1;
     let kernel = Kernel::new(KernelName::CubicSpline, 2).unwrap();
     let rho0 = LatticeDispersion::new(&kernel, &Lattice::new(LatticeName::Square), q)
         .unwrap()
         .rho0();
-    let block = periodic_block(LatticeName::Square, [10, 10, 1], q);
+    let block = periodic_block(LatticeName::Square, [cells, cells, 1], q);
     let model = common::fluid_model(kernel, rho0, s, ShapeScheme::Sph);
     let sim0 =
         Simulation::new(block.particles.clone(), block.domain.clone(), model.clone()).unwrap();
     let p = &sim0.particles;
     let links = links_of(p, &sim0.neighbours());
-    let a = dynamical_matrix(&model.interaction(), 2, &p.x, &p.m, &links).unwrap();
-    let m = modes(&a, 2, &p.m, &boundary_particles(&links), 1).unwrap();
+    let m = if sparse {
+        sparse_modes(&model.interaction(), 2, &p.x, &p.m, &links, 1, &|_, _| {})
+            .unwrap()
+            .0
+    } else {
+        let a = dynamical_matrix(&model.interaction(), 2, &p.x, &p.m, &links).unwrap();
+        modes(&a, 2, &p.m, &regions(&p.x, &links), 1).unwrap()
+    };
     let top = &m.modes[0];
     let gamma = top.growth_rate;
     assert!(gamma > 0.5, "{gamma}");
@@ -67,11 +75,33 @@ fn a_seeded_mode_grows_at_its_predicted_rate() {
         history.push((sim.time, amplitude(&sim)));
     }
     let fit = fit_growth(&history, a0, 1e-4 * q).expect("a growth window");
-    let rel = (fit.rate - gamma).abs() / gamma;
+    (gamma, fit.rate)
+}
+
+/// The dense path's fastest mode of a 10 × 10 block, seeded in the solver, grows at the rate
+/// its eigen-solve gives: within 1e-4, the leapfrog's own deviation −γ³Δt²/24 at Δt = 0.02
+/// being 1.3e-5 and the fit window's nonlinearity below that.
+#[test]
+fn a_seeded_mode_grows_at_its_predicted_rate() {
+    let (gamma, measured) = seeded_growth(10, false);
+    let rel = (measured - gamma).abs() / gamma;
     assert!(
         rel < 1e-4,
-        "measured {} vs predicted {gamma}: {rel:e}",
-        fit.rate
+        "measured {measured} vs predicted {gamma}: {rel:e}"
+    );
+}
+
+/// The same on a 90 × 90 block (a 16 200 × 16 200 matrix, above the dense limit) with the
+/// sparse path's fastest mode (one vector of a degenerate eigenspace, which grows at the
+/// space's rate like any other): within the same 1e-4.
+#[test]
+fn a_seeded_mode_of_the_sparse_path_grows_at_its_predicted_rate() {
+    let (gamma, measured) = seeded_growth(90, true);
+    let rel = (measured - gamma).abs() / gamma;
+    eprintln!("measured {measured} vs predicted {gamma}: {rel:e}");
+    assert!(
+        rel < 1e-4,
+        "measured {measured} vs predicted {gamma}: {rel:e}"
     );
 }
 
@@ -82,7 +112,6 @@ fn a_seeded_mode_grows_at_its_predicted_rate() {
 /// 2.9 % short at 20², 1.6 % at 30² (bounds 4 % and 2 %).
 #[test]
 fn a_free_body_shows_boundary_modes_and_the_bulk_tension_instability() {
-    use sphstab::solver::scene::Scene;
     use sphstab::stability::linearised::{LinearisedDispersion, SchemeChoice};
     let kernel = Kernel::new(KernelName::CubicSpline, 2).unwrap();
     let lattice = Lattice::new(LatticeName::Square);
@@ -92,15 +121,14 @@ fn a_free_body_shows_boundary_modes_and_the_bulk_tension_instability() {
     let lattice_rate = lin.growth_rate(&lin.omega2(&k).unwrap());
     let mut gaps = Vec::new();
     for side in [20, 30] {
-        let text = format!(
-            "kernel = \"cubic-spline\"\n[lattice]\nname = \"square\"\ndx = 1.0\nh_over_dx = 1.0\n\n[[body]]\nshape = \"box\"\nlo = [0.0, 0.0]\nhi = [{side}.0, {side}.0]\n\n[material]\nsound_speed = 1.0\nstress = 0.1\n\n[time]\ndt = 0.02\nend = 1.0\n"
+        let sim = common::free_body(
+            &format!("shape = \"box\"\nlo = [0.0, 0.0]\nhi = [{side}.0, {side}.0]"),
+            1.0,
         );
-        let scene = Scene::parse(&text, "free.toml").unwrap();
-        let sim = scene.start().unwrap().sim;
         let p = &sim.particles;
         let links = links_of(p, &sim.neighbours());
         let a = dynamical_matrix(&sim.model.interaction(), 2, &p.x, &p.m, &links).unwrap();
-        let m = modes(&a, 2, &p.m, &boundary_particles(&links), 2 * p.len()).unwrap();
+        let m = modes(&a, 2, &p.m, &regions(&p.x, &links), 2 * p.len()).unwrap();
         assert!(
             m.modes[0].boundary_fraction > 0.9,
             "{side}: {:?}",
@@ -132,20 +160,14 @@ fn a_free_body_shows_boundary_modes_and_the_bulk_tension_instability() {
 /// of the spectrum, within 16 n ε ‖A‖ over that gap (Davis–Kahan, both sides' errors).
 #[test]
 fn the_few_modes_path_agrees_with_faers_full_decomposition() {
-    use sphstab::solver::scene::Scene;
-    let text = "kernel = \"cubic-spline\"\n[lattice]\nname = \"square\"\ndx = 1.0\nh_over_dx = 1.3\n\n[[body]]\nshape = \"box\"\nlo = [0.0, 0.0]\nhi = [12.0, 9.0]\n\n[material]\nsound_speed = 1.0\nstress = 0.1\n\n[time]\ndt = 0.02\nend = 1.0\n";
-    let sim = Scene::parse(text, "free.toml")
-        .unwrap()
-        .start()
-        .unwrap()
-        .sim;
+    let sim = common::free_body("shape = \"box\"\nlo = [0.0, 0.0]\nhi = [12.0, 9.0]", 1.3);
     let p = &sim.particles;
     let links = links_of(p, &sim.neighbours());
     let a = dynamical_matrix(&sim.model.interaction(), 2, &p.x, &p.m, &links).unwrap();
     let order = a.nrows();
     let few = 4;
     assert!(few <= order / FEW_MODES, "the few-modes path");
-    let boundary = boundary_particles(&links);
+    let boundary = regions(&p.x, &links);
     let toolkit = modes(&a, 2, &p.m, &boundary, few).unwrap();
     let faer = modes(&a, 2, &p.m, &boundary, order).unwrap();
     assert!(toolkit.self_adjoint && faer.self_adjoint);
@@ -188,4 +210,130 @@ fn the_few_modes_path_agrees_with_faers_full_decomposition() {
         assert!((t.participation - f.participation).abs() <= 4.0 * bound);
         eprintln!("mode {k}: ω² {} gap {gap:e} shape error {err:e}", t.omega2);
     }
+}
+
+/// The particles of the scene `body` (a square lattice of unit spacing, h = 1.3) and where
+/// they sit.
+fn scene_regions(body: &str) -> (Vec<sphstab::lattice::Vec3>, Vec<Region>) {
+    let sim = common::free_body(body, 1.3);
+    let p = &sim.particles;
+    let links = links_of(p, &sim.neighbours());
+    (p.x.clone(), regions(&p.x, &links))
+}
+
+/// A ring (radii 5 and 14, h = 1.3) has two surfaces: the particles missing neighbours
+/// within a support (2h = 2.6) of the inner edge line the void, those near the outer edge
+/// are its boundary. So every void particle lies inside the mid-radius 9.5 and every
+/// boundary particle outside it, and the first row of sites at each edge (within one spacing)
+/// is entirely void, resp. boundary. A square box has a boundary and no void, a periodic
+/// block neither.
+#[test]
+fn a_rings_inner_edge_lines_a_void_and_its_outer_edge_is_its_boundary() {
+    let (x, r) = scene_regions(
+        "shape = \"ring\"\ncentre = [0.0, 0.0]\ninner_radius = 5.0\nouter_radius = 14.0",
+    );
+    let radius = |i: usize| x[i][0].hypot(x[i][1]);
+    let (mut voids, mut boundary) = (0, 0);
+    for (i, region) in r.iter().enumerate() {
+        match region {
+            Region::Void => {
+                voids += 1;
+                assert!(radius(i) < 9.5, "void particle at radius {}", radius(i));
+            }
+            Region::Boundary => {
+                boundary += 1;
+                assert!(radius(i) > 9.5, "boundary particle at radius {}", radius(i));
+            }
+            Region::Interior => {}
+        }
+        if radius(i) < 6.0 {
+            assert_eq!(*region, Region::Void, "radius {}", radius(i));
+        }
+        if radius(i) > 13.0 {
+            assert_eq!(*region, Region::Boundary, "radius {}", radius(i));
+        }
+    }
+    eprintln!(
+        "ring: {} particles, {voids} void, {boundary} boundary",
+        x.len()
+    );
+    let (_, square) = scene_regions("shape = \"box\"\nlo = [0.0, 0.0]\nhi = [20.0, 20.0]");
+    assert!(square.contains(&Region::Boundary) && !square.contains(&Region::Void));
+    let block = periodic_block(LatticeName::Square, [12; 3], 1.0);
+    let kernel = Kernel::new(KernelName::CubicSpline, 2).unwrap();
+    let links = common::block_links(&block, &kernel);
+    assert!(
+        regions(&block.particles.x, &links)
+            .iter()
+            .all(|r| *r == Region::Interior)
+    );
+}
+
+/// A mode confined to one particle (A diagonal, −1 on that particle's x and +1 elsewhere, so
+/// the fastest mode is that particle's x alone, γ = 1) carries its whole amplitude on the
+/// particle's region and sits there; for each region of the ring.
+#[test]
+fn a_mode_on_one_particle_sits_where_the_particle_does() {
+    let (x, r) = scene_regions(
+        "shape = \"ring\"\ncentre = [0.0, 0.0]\ninner_radius = 5.0\nouter_radius = 14.0",
+    );
+    let n = x.len();
+    for want in Region::ALL {
+        let k = r
+            .iter()
+            .position(|&q| q == want)
+            .expect("a particle of the region");
+        let a = Mat::<f64>::from_fn(2 * n, 2 * n, |i, j| match (i == j, i == 2 * k) {
+            (false, _) => 0.0,
+            (true, true) => -1.0,
+            (true, false) => 1.0,
+        });
+        let m = modes(&a, 2, &vec![1.0; n], &r, 1).unwrap();
+        let mode = &m.modes[0];
+        assert!(
+            (mode.growth_rate - 1.0).abs() < 1e-12,
+            "{want:?}: γ {}",
+            mode.growth_rate
+        );
+        assert_eq!(mode.location, want);
+        let (b, v) = (mode.boundary_fraction, mode.void_fraction);
+        let expected = match want {
+            Region::Interior => (0.0, 0.0),
+            Region::Boundary => (1.0, 0.0),
+            Region::Void => (0.0, 1.0),
+        };
+        assert!(
+            (b - expected.0).abs() < 1e-12 && (v - expected.1).abs() < 1e-12,
+            "{want:?}: {b} {v}"
+        );
+    }
+}
+
+/// The general path reports the fastest-growing modes first, not the lowest Re ω²: with
+/// eigenvalues ω² = −1 and −1/2 ± 10i (A = [−1] ⊕ [[−1/2, 10], [−10, −1/2]], not symmetric),
+/// the complex pair grows at `Re √(1/2 ∓ 10i) = √((√100.25 + 1/2)/2) = 2.2927` and comes
+/// first, the real mode (γ = 1) third; to 1e-12 (round-off of a 3 × 3 solve).
+#[test]
+fn the_general_path_ranks_modes_by_growth_rate() {
+    let a = Mat::<f64>::from_fn(3, 3, |i, j| match (i, j) {
+        (0, 0) => -1.0,
+        (1, 1) | (2, 2) => -0.5,
+        (1, 2) => 10.0,
+        (2, 1) => -10.0,
+        _ => 0.0,
+    });
+    let m = modes(&a, 1, &[1.0; 3], &[Region::Interior; 3], 3).unwrap();
+    assert!(!m.self_adjoint);
+    let pair = ((100.25f64.sqrt() + 0.5) / 2.0).sqrt();
+    let rates: Vec<f64> = m.modes.iter().map(|x| x.growth_rate).collect();
+    for (got, want) in rates.iter().zip([pair, pair, 1.0]) {
+        assert!((got - want).abs() < 1e-12, "{rates:?}");
+    }
+    assert!((m.modes[2].omega2 + 1.0).abs() < 1e-12 && m.modes[0].omega2_imag.abs() > 9.9);
+    assert_eq!(m.omega2.len(), 3);
+    assert!(
+        (m.omega2[0] + 1.0).abs() < 1e-12,
+        "every ω², ascending: {:?}",
+        m.omega2
+    );
 }

@@ -7,14 +7,14 @@ use std::process::Command;
 /// faer and scipy agree on every kind of matrix the toolkit builds: 1e-10 of the largest
 /// eigenvalue on the self-adjoint ones (lattice D(k), the mass-weighted SPH configuration, and
 /// the toolkit's own blocked tridiagonal path on random, graded and configuration matrices,
-/// and its inverse-iteration eigenvectors against eigh's),
+/// its inverse-iteration eigenvectors against eigh's, and the sparse path's lowest ω²),
 /// 1e-8 on the general ones (the corrected and MLS schemes' D(k), the corrected configuration,
 /// and the leapfrog amplification matrices up to 0.999 of the stability limit, where the
 /// eigenvalue pair nearly coalesces at −1); the exact W'' roots agree with numpy.roots to 1e-9.
 #[test]
 fn faer_and_scipy_agree_on_the_matrices_the_toolkit_builds() {
     let checks = sphstab::verify::verify().expect("scipy is installed for the feature's tests");
-    assert_eq!(checks.len(), 8);
+    assert_eq!(checks.len(), 9);
     for c in &checks {
         eprintln!(
             "{}: {} cases, {:e} (tolerance {:e})",

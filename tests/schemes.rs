@@ -87,13 +87,7 @@ fn newtons_third_law_holds_exactly_for_the_conservative_schemes() {
         }
         // The uniform periodic lattice.
         let block = periodic_block(LatticeName::Square, [10, 10, 1], q);
-        let nl = sphstab::solver::neighbours::NeighbourList::build_for(
-            &block.particles,
-            &block.domain,
-            &kernel,
-            1.0,
-        );
-        let links = links_of(&block.particles, &nl);
+        let links = common::block_links(&block, &kernel);
         let (x, m) = (&block.particles.x, &block.particles.m);
         let rho = c.densities(&cloud(2, x, m, &links));
         let d = newton_defect(&inter, x, m, &links, &rho);

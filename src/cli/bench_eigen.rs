@@ -11,7 +11,7 @@ use serde::Serialize;
 
 use super::{CliError, to_json};
 use crate::cost::median;
-use crate::solver::scene::uniform;
+use crate::random::uniform;
 use crate::stability::inverse_iteration::lowest_eigenpairs;
 use crate::stability::tridiagonal::symmetric_eigenvalues;
 

@@ -39,33 +39,21 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// List every kernel: support, exact normalisation, inflection point, W(0).
+    // Each subcommand's help is its `Args`' doc comment: the first paragraph in the command
+    // list, all of it under `sphstab SUBCOMMAND --help`.
     Kernels(kernels::Args),
-    /// Show one kernel's exact pieces of W, W', W'' (or their values at one q).
     Kernel(kernel::Args),
-    /// The dispersion relation ω²(k) of SPH on a lattice (and the leapfrog's amplification).
     Dispersion(dispersion::Args),
-    /// Spacing intervals unstable under infinitesimal stress, and critical stress curves.
     Onset(onset::Args),
-    /// Growth-rate map over kernel × spacing × stress (CSV and heatmap).
     Map(map::Args),
-    /// Merge the shard files of `map --shard I/N` into the map's CSV (and heatmap).
     Merge(merge::Args),
-    /// The fastest-growing modes of a finite particle configuration (scene or lattice block).
     Modes(modes::Args),
-    /// Momentum drift and Newton's-third-law defect of a shape-function scheme.
     Momentum(momentum::Args),
-    /// Run a scene file with the particle solver (diagnostics, VTK snapshots).
     Simulate(simulate::Args),
-    /// Confirm a predicted growth rate or onset stress in the particle solver.
     Confirm(confirm::Args),
-    /// Work-precision studies: error against wall time for each method and knob.
     Cost(cost::Args),
-    /// Regenerate every figure and report of the toolkit (the main job).
     Reproduce(reproduce::Args),
-    /// Recompute eigenvalues and polynomial roots with scipy (feature `scipy`).
     Verify(verify::Args),
-    /// Time the hot paths (medians, evaluations per second, ratios).
     Bench(bench::Args),
 }
 

@@ -22,23 +22,32 @@ use crate::solver::lattice_block::periodic_block;
 use crate::solver::model::Model;
 use crate::solver::scene::Scene;
 use crate::solver::simulation::{Simulation, links_of};
-use crate::stability::configuration::{MAX_ORDER, boundary_particles, dynamical_matrix, modes};
-use crate::stability::dispersion::LatticeDispersion;
+use crate::stability::configuration::{MAX_ORDER, Modes, dynamical_matrix, modes};
+use crate::stability::dispersion::{LatticeDispersion, StabilityError};
+use crate::stability::regions::{Region, regions};
+use crate::stability::sparse_modes::{SPARSE_MAX_ORDER, SPARSE_MAX_TOP, sparse_modes};
 
 /// Unstable modes of a real particle configuration.
 ///
 /// Assembles the dN × dN linearisation of the solver's own pair forces about the configuration
 /// (exact, by dual numbers; summation density), solves it with faer (self-adjoint on the
 /// mass-weighted matrix where the scheme conserves energy, general otherwise) and reports the
-/// --top modes with the smallest ω²: growth rate √(−ω²), participation ratio (1 = every
-/// particle moves alike, 1/N = one particle) and the share on boundary particles (those with
-/// fewer than 90 % of the most neighbours). INPUT is a scene file (its initial state), a
+/// --top fastest-growing modes (for a self-adjoint scheme, the smallest ω²): growth rate
+/// Re √(−ω²), participation ratio (1 = every particle moves alike, 1/N = one particle), the
+/// shares on the outer boundary and near voids (surface particles, with fewer than 90 % of the
+/// most neighbours, on a patch that does or does not reach the body's extreme coordinates) and
+/// where the mode sits (interior, boundary or void). INPUT is a scene file (its initial state), a
 /// solver snapshot (.vtu) or a CSV of particles (header x,y[,z],mass,density,stress[,h]), the
 /// last two with --kernel and --h (unless the CSV has h), free boundaries, and each particle's
 /// stress linearised about its own value (σ_i = σ_file − c²(ρ_i − ρ_i at the file's
 /// positions)); or --from-lattice L --kernel K --spacing Q --stress S --cells N builds a
 /// periodic block.
-/// Dense solves up to matrix order 12 000 (2D: 6000 particles).
+///
+/// Two eigen-solves (--path): the dense one, every ω² of the whole matrix, up to order
+/// 12 000 (2D: 6000 particles); the sparse one, the matrix kept sparse and only its --top (at
+/// most 50) lowest ω², by subspace iteration with a shift proven below the spectrum by faer's
+/// sparse Cholesky, up to order 250 000 in 2D and 48 000 in 3D, for self-adjoint schemes (SPH
+/// with summation density). The default takes the sparse one where it applies.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// A scene file (.toml: its initial particles, kernel, material and scheme), a snapshot
@@ -68,22 +77,42 @@ pub struct Args {
     /// Background stress s in [-100, 100] of the lattice block.
     #[arg(long, value_parser = stress, default_value_t = 0.0, allow_hyphen_values = true, conflicts_with = "input")]
     pub stress: f64,
-    /// Cells per axis of the lattice block (2..=4096, and a matrix order d·N of at most
-    /// 12 000: chain 4096, square 77, hexagonal 54, sc 15, bcc 12, fcc 10).
+    /// Cells per axis of the lattice block (2..=4096, and a matrix order d·N within the
+    /// sparse path's limit, 250 000 in 2D and 48 000 in 3D: chain 4096, square 353, hexagonal
+    /// 250, sc 25, bcc 20, fcc 15; with --top above 50, the dense limit 12 000: square 77,
+    /// hexagonal 54, sc 15, bcc 12, fcc 10).
     #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(2..=4096), conflicts_with = "input")]
     pub cells: u32,
     /// Shape-function scheme (overrides the scene's).
     #[arg(long, value_enum)]
     pub scheme: Option<ShapeScheme>,
-    /// How many modes to report (1..=1000).
+    /// How many modes to report (1..=1000; at most 50 on the sparse path).
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub top: u32,
+    /// The eigen-solve: `auto` takes the sparse path for at most 50 modes of a self-adjoint
+    /// scheme (falling back to the dense one below the dense limit when the scheme is not
+    /// self-adjoint or the iteration does not converge) and the dense path otherwise; `dense`
+    /// and `sparse` force one.
+    #[arg(long, value_enum, default_value_t = SolvePath::Auto)]
+    pub path: SolvePath,
     /// Write mode-shape figures (modes.png/.svg) into DIR.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = super::args::TableFormat::Table)]
     pub format: super::args::TableFormat,
+}
+
+/// Which eigen-solve `modes` runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum SolvePath {
+    /// The sparse path where it applies, else the dense one.
+    Auto,
+    /// The whole matrix and every ω² (up to order 12 000).
+    Dense,
+    /// The sparse matrix and the --top lowest ω² (self-adjoint schemes, --top ≤ 50).
+    Sparse,
 }
 
 #[derive(Debug, Serialize)]
@@ -93,12 +122,16 @@ struct ModeRow {
     omega2_imag: f64,
     participation: f64,
     boundary_fraction: f64,
+    void_fraction: f64,
+    location: Region,
 }
 
 #[derive(Debug, Serialize)]
 struct Report {
     n_particles: usize,
     matrix_size: usize,
+    /// The eigen-solve that ran: `dense` or `sparse`.
+    path: SolvePath,
     self_adjoint: bool,
     asymmetry: f64,
     seconds: f64,
@@ -137,7 +170,7 @@ fn from_file(a: &Args, path: &std::path::Path) -> Result<Config, CliError> {
     use crate::solver::neighbours::NeighbourList;
     use crate::solver::particles::{Domain, Particles};
     let c = crate::solver::snapshot::read_configuration(path).map_err(bad)?;
-    check_order(path, c.dim, c.x.len())?;
+    check_order(&format!("{}: ", path.display()), c.dim, c.x.len(), a.top)?;
     let name = a.kernel.ok_or_else(|| {
         bad(format!(
             "{}: --kernel is required with a snapshot or CSV",
@@ -193,19 +226,36 @@ fn from_file(a: &Args, path: &std::path::Path) -> Result<Config, CliError> {
     })
 }
 
-/// Refuses a configuration of `n` particles whose d·n × d·n matrix exceeds the dense limit,
-/// before anything is linearised.
-fn check_order(what: &std::path::Path, dim: usize, n: usize) -> Result<(), CliError> {
+/// Refuses, before anything is linearised, a configuration of `n` particles whose d·n × d·n
+/// matrix exceeds the sparse path's limit, or the dense limit with more than
+/// [`SPARSE_MAX_TOP`] modes asked for (`what` prefixes the message).
+fn check_order(what: &str, dim: usize, n: usize, top: u32) -> Result<(), CliError> {
     let order = dim.saturating_mul(n);
-    if order > MAX_ORDER {
+    let head = format!("{what}the configuration has {n} particles, a {order} × {order} matrix");
+    let sparse_limit = SPARSE_MAX_ORDER[dim.clamp(1, 3) - 1];
+    if order > sparse_limit {
         return Err(CliError::BadInput(format!(
-            "{}: the configuration has {n} particles, a {order} × {order} matrix: above the \
-             dense limit {MAX_ORDER} (use a smaller configuration; a sparse --top path is not \
-             available yet)",
-            what.display()
+            "{head}: above the sparse path's {dim}D limit {sparse_limit} (use a smaller \
+             configuration)"
+        )));
+    }
+    if order > MAX_ORDER && top as usize > SPARSE_MAX_TOP {
+        return Err(CliError::BadInput(format!(
+            "{head}: above the dense limit {MAX_ORDER}, where the sparse path computes \
+             --top 1..={SPARSE_MAX_TOP} modes (--top is {top}; ask for fewer)"
         )));
     }
     Ok(())
+}
+
+/// The order limit of this run's path in dimension `dim`: the sparse path's when it may be
+/// taken.
+fn order_limit(a: &Args, dim: usize) -> usize {
+    if a.top as usize <= SPARSE_MAX_TOP {
+        SPARSE_MAX_ORDER[dim.clamp(1, 3) - 1]
+    } else {
+        MAX_ORDER
+    }
 }
 
 /// The configuration to linearise.
@@ -218,13 +268,19 @@ fn configuration(a: &Args) -> Result<Config, CliError> {
         let lattice = Lattice::new(lat);
         let kernel = Kernel::new(name, lattice.dim())?;
         let cells = a.cells as usize;
-        // The block's matrix order d·N (N = cells^d × sites per cell) within the dense limit.
+        // The block's matrix order d·N (N = cells^d × sites per cell) within the limit.
+        let limit = order_limit(a, lattice.dim());
         check_cells(
             a.cells,
             lat,
-            (MAX_ORDER / lattice.dim()) as u64,
+            (limit / lattice.dim()) as u64,
             &format!(
-                "the dense limit: a matrix order {} × N of at most {MAX_ORDER}",
+                "{}: a matrix order {} × N of at most {limit}",
+                if limit == MAX_ORDER {
+                    format!("the dense limit, with --top above {SPARSE_MAX_TOP}")
+                } else {
+                    "the sparse path's limit".to_string()
+                },
                 lattice.dim()
             ),
         )?;
@@ -277,7 +333,12 @@ fn configuration(a: &Args) -> Result<Config, CliError> {
         )));
     }
     let scene = Scene::load(path).map_err(bad)?;
-    check_order(path, scene.dim(), scene.particle_count())?;
+    check_order(
+        &format!("{}: ", path.display()),
+        scene.dim(),
+        scene.particle_count(),
+        a.top,
+    )?;
     let mut running = scene.start().map_err(bad)?;
     if let Some(s) = a.scheme {
         running.sim.model.scheme = s;
@@ -294,30 +355,18 @@ fn configuration(a: &Args) -> Result<Config, CliError> {
 
 /// A spinner with the elapsed time while the eigen-solve runs (minutes at order 10 000), on
 /// stderr when it is a terminal; hidden otherwise (logs keep the one line above it).
-fn solve_ticker() -> ProgressBar {
+fn solve_ticker(template: &str) -> ProgressBar {
     if !std::io::stderr().is_terminal() {
         return ProgressBar::hidden();
     }
-    let bar = ProgressBar::new_spinner().with_style(
-        ProgressStyle::with_template("eigen-solve {spinner} {elapsed}").expect("valid template"),
-    );
+    let bar = ProgressBar::new_spinner()
+        .with_style(ProgressStyle::with_template(template).expect("valid template"));
     bar.enable_steady_tick(std::time::Duration::from_millis(500));
     bar
 }
 
-/// Runs `sphstab modes`.
-pub fn run(a: &Args) -> Result<(), CliError> {
-    let t = Instant::now();
-    let conf = configuration(a)?;
-    let order = conf.dim * conf.x.len();
-    if order > MAX_ORDER {
-        return Err(CliError::BadInput(format!(
-            "the configuration has {} particles, a {order} × {order} matrix: above the dense \
-             limit {MAX_ORDER} (use a smaller configuration; a sparse --top path is not \
-             available yet)",
-            conf.x.len()
-        )));
-    }
+/// The dense path: the whole matrix and every ω².
+fn dense_path(a: &Args, conf: &Config, order: usize, t: Instant) -> Result<Modes, CliError> {
     eprintln!("assembling the {order} × {order} linearised matrix ...");
     let matrix = dynamical_matrix(&conf.interaction, conf.dim, &conf.x, &conf.m, &conf.links)
         .map_err(bad)?;
@@ -325,15 +374,91 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         "eigen-solve ({:.1} s so far) ...",
         t.elapsed().as_secs_f64()
     );
-    let boundary = boundary_particles(&conf.links);
-    let ticker = solve_ticker();
-    let m = modes(&matrix, conf.dim, &conf.m, &boundary, a.top as usize)
+    let regions = regions(&conf.x, &conf.links);
+    let ticker = solve_ticker("eigen-solve {spinner} {elapsed}");
+    let m = modes(&matrix, conf.dim, &conf.m, &regions, a.top as usize)
         .map_err(|e| CliError::Failed(e.to_string()));
     ticker.finish_and_clear();
-    let m = m?;
+    m
+}
+
+/// The sparse path: the --top lowest ω² only.
+fn sparse_path(a: &Args, conf: &Config, order: usize) -> Result<Modes, CliError> {
+    if a.top as usize > SPARSE_MAX_TOP {
+        return Err(CliError::BadInput(format!(
+            "--top {} is out of range for the sparse path (expected 1..={SPARSE_MAX_TOP})",
+            a.top
+        )));
+    }
+    eprintln!(
+        "sparse path: the {order} × {order} linearised matrix kept sparse, its {} lowest ω² \
+         by shifted subspace iteration ...",
+        a.top
+    );
+    let ticker = solve_ticker("sparse eigen-solve {spinner} {elapsed} {msg}");
+    let t = Instant::now();
+    let out = sparse_modes(
+        &conf.interaction,
+        conf.dim,
+        &conf.x,
+        &conf.m,
+        &conf.links,
+        a.top as usize,
+        &|it, r| ticker.set_message(format!("iteration {it}, residual {r:.1e}")),
+    );
+    ticker.finish_and_clear();
+    let (m, eigen) = out.map_err(|e| match e {
+        StabilityError::NotSelfAdjoint { .. } => CliError::BadInput(e.to_string()),
+        e => CliError::Failed(e.to_string()),
+    })?;
+    eprintln!(
+        "sparse path: {} iterations, {} factorisation(s), shift {:.6e}, relative residual \
+         {:.1e}, {:.1} s",
+        eigen.iterations,
+        eigen.factorisations,
+        eigen.shift,
+        eigen.residual,
+        t.elapsed().as_secs_f64()
+    );
+    Ok(m)
+}
+
+/// Runs `sphstab modes`.
+pub fn run(a: &Args) -> Result<(), CliError> {
+    let t = Instant::now();
+    let conf = configuration(a)?;
+    let order = conf.dim * conf.x.len();
+    check_order("", conf.dim, conf.x.len(), a.top)?;
+    let (m, path) = match a.path {
+        SolvePath::Dense if order > MAX_ORDER => {
+            return Err(CliError::BadInput(format!(
+                "--path dense: the {order} × {order} matrix is above the dense limit \
+                 {MAX_ORDER} (use --path auto or sparse, with --top 1..={SPARSE_MAX_TOP})"
+            )));
+        }
+        SolvePath::Dense => (dense_path(a, &conf, order, t)?, SolvePath::Dense),
+        SolvePath::Sparse => (sparse_path(a, &conf, order)?, SolvePath::Sparse),
+        SolvePath::Auto if a.top as usize > SPARSE_MAX_TOP => {
+            (dense_path(a, &conf, order, t)?, SolvePath::Dense)
+        }
+        SolvePath::Auto => match sparse_path(a, &conf, order) {
+            Ok(m) => (m, SolvePath::Sparse),
+            Err(e) if order <= MAX_ORDER => {
+                eprintln!("{e}: taking the dense path");
+                (dense_path(a, &conf, order, t)?, SolvePath::Dense)
+            }
+            Err(CliError::BadInput(e)) => {
+                return Err(CliError::BadInput(format!(
+                    "{e}; the dense path takes at most order {MAX_ORDER}"
+                )));
+            }
+            Err(e) => return Err(e),
+        },
+    };
     let report = Report {
         n_particles: m.n_particles,
         matrix_size: m.matrix_size,
+        path,
         self_adjoint: m.self_adjoint,
         asymmetry: m.asymmetry,
         seconds: t.elapsed().as_secs_f64(),
@@ -346,6 +471,8 @@ pub fn run(a: &Args) -> Result<(), CliError> {
                 omega2_imag: x.omega2_imag,
                 participation: x.participation,
                 boundary_fraction: x.boundary_fraction,
+                void_fraction: x.void_fraction,
+                location: x.location,
             })
             .collect(),
     };
@@ -361,11 +488,12 @@ pub fn run(a: &Args) -> Result<(), CliError> {
                 .enumerate()
                 .map(|(i, x)| ModePanel {
                     caption: format!(
-                        "#{} γ = {:.4}, ω² = {:.4}, participation {:.2}",
+                        "#{} γ = {:.4}, ω² = {:.4}, participation {:.2}, {}",
                         i + 1,
                         x.growth_rate,
                         x.omega2,
-                        x.participation
+                        x.participation,
+                        x.location.name()
                     ),
                     shape: x.shape.clone(),
                 })
@@ -379,8 +507,8 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         super::args::TableFormat::Json => println!("{}", to_json(&report)),
         super::args::TableFormat::Table => {
             println!(
-                "{} particles, {} × {} matrix ({}; asymmetry {:.1e}), {:.2} s\n\n\
-                 | # | growth rate | ω² | participation | on boundary |\n|---|---|---|---|---|",
+                "{} particles, {} × {} matrix ({}, {} path; asymmetry {:.1e}), {:.2} s\n\n\
+                 | # | growth rate | ω² | participation | on boundary | near voids | sits |\n|---|---|---|---|---|---|---|",
                 report.n_particles,
                 report.matrix_size,
                 report.matrix_size,
@@ -389,17 +517,23 @@ pub fn run(a: &Args) -> Result<(), CliError> {
                 } else {
                     "general"
                 },
+                match report.path {
+                    SolvePath::Sparse => "sparse",
+                    _ => "dense",
+                },
                 report.asymmetry,
                 report.seconds
             );
             for (i, r) in report.modes.iter().enumerate() {
                 println!(
-                    "| {} | {:.8} | {:.8e} | {:.3} | {:.3} |",
+                    "| {} | {:.8} | {:.8e} | {:.3} | {:.3} | {:.3} | {} |",
                     i + 1,
                     r.growth_rate,
                     r.omega2,
                     r.participation,
-                    r.boundary_fraction
+                    r.boundary_fraction,
+                    r.void_fraction,
+                    r.location.name()
                 );
             }
         }

@@ -706,8 +706,10 @@ pub fn free_body_modes_study(out: &Path, quick: bool) -> Result<Outcome, CliErro
     use crate::plot::modes::{ModePanel, ModesFigure};
     use crate::solver::scene::Scene;
     use crate::solver::simulation::links_of;
-    use crate::stability::configuration::{boundary_particles, dynamical_matrix, modes};
+    use crate::stability::configuration::{dynamical_matrix, modes};
     use crate::stability::linearised::{LinearisedDispersion, SchemeChoice};
+    use crate::stability::regions::regions;
+    use crate::stability::sparse_modes::{SPARSE_TOLERANCE, sparse_modes};
     let mut st = studies()?.free_body_modes;
     if quick {
         st.sides.retain(|&n| n <= 20);
@@ -747,9 +749,25 @@ pub fn free_body_modes_study(out: &Path, quick: bool) -> Result<Outcome, CliErro
         let sim = scene.start().map_err(failed)?.sim;
         let p = &sim.particles;
         let links = links_of(p, &sim.neighbours());
-        let a =
-            dynamical_matrix(&sim.model.interaction(), 2, &p.x, &p.m, &links).map_err(failed)?;
-        let m = modes(&a, 2, &p.m, &boundary_particles(&links), 2 * p.len()).map_err(failed)?;
+        let inter = sim.model.interaction();
+        let a = dynamical_matrix(&inter, 2, &p.x, &p.m, &links).map_err(failed)?;
+        let m = modes(&a, 2, &p.m, &regions(&p.x, &links), 2 * p.len()).map_err(failed)?;
+        // The sparse path (what `modes` takes above the dense limit) on the same body.
+        let (sparse, eigen) =
+            sparse_modes(&inter, 2, &p.x, &p.m, &links, 6, &|_, _| {}).map_err(failed)?;
+        let worst = sparse
+            .omega2
+            .iter()
+            .zip(&m.omega2)
+            .fold(0.0f64, |w, (s, d)| w.max((s - d).abs()));
+        checks.push(Check::at_most(
+            format!(
+                "free {side} × {side} body: the sparse path's 6 lowest ω² are the dense \
+                 path's (largest difference / ‖S‖, bound: its residual tolerance)"
+            ),
+            worst / eigen.norm_bound,
+            SPARSE_TOLERANCE,
+        ));
         let bulk = m.modes.iter().find(|x| x.boundary_fraction < 0.3);
         checks.push(Check::at_least(
             format!("free {side} × {side} body in tension: the fastest mode sits on the boundary (its share)"),

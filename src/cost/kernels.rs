@@ -74,7 +74,7 @@ use std::f64::consts::TAU;
 
 use crate::cost::{Curve, WorkPoint, WorkPrecision, median, timed};
 use crate::kernel::{Kernel, KernelError, KernelName};
-use crate::solver::scene::uniform;
+use crate::random::uniform;
 
 /// Errors of the kernel-choice study's inputs.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

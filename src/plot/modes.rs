@@ -129,11 +129,15 @@ impl Figure for ModesFigure<'_> {
                 false,
                 s,
             )?;
+            // Markers at most 0.15 of the spacing across (in pixels of this panel), so that
+            // the arrows stay visible on large configurations.
+            let px_per_unit = f64::from(area.dim_in_pixel().0) / (x1 - x0);
+            let radius = (1.5 * s).min(0.15 * spacing * px_per_unit).max(1.0) as i32;
             chart
                 .draw_series(
-                    self.positions.iter().map(|p| {
-                        Circle::new((p[0], p[1]), (1.5 * s).max(1.0) as i32, BLACK.filled())
-                    }),
+                    self.positions
+                        .iter()
+                        .map(|p| Circle::new((p[0], p[1]), radius, BLACK.filled())),
                 )
                 .map_err(&e)?;
             // Arrows scaled so that the largest is 0.45 of the mean spacing.

@@ -11,9 +11,9 @@
 //!   wherever the moment matrix is regular: it does not see the void or the boundaries.
 
 use crate::kernel::{Kernel, KernelName};
+use crate::random::uniform;
 use crate::scheme::mls::{Sample, mls_values};
 use crate::scheme::shape::ShapeError;
-use crate::solver::scene::uniform;
 
 /// The void (units of h).
 pub const VOID: (f64, f64) = (5.5, 6.7);

@@ -20,13 +20,13 @@ use serde::Serialize;
 
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{LatticeName, Vec3};
+use crate::random::uniform;
 use crate::scheme::forces::{Interaction, reverse_link};
 use crate::scheme::shape::{ShapeError, ShapeScheme};
 use crate::scheme::{DensityForm, LinearEos};
 use crate::solver::lattice_block::periodic_block;
 use crate::solver::model::{Model, StepError};
 use crate::solver::particles::Domain;
-use crate::solver::scene::uniform;
 use crate::solver::simulation::{Simulation, links_of};
 use crate::stability::dispersion::LatticeDispersion;
 

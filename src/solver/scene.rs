@@ -32,6 +32,7 @@ use super::particles::Domain;
 use super::simulation::{Simulation, seed_integrated_fields};
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{Lattice, LatticeName, Vec3};
+use crate::random::uniform;
 use crate::scheme::shape::ShapeScheme;
 use crate::scheme::{
     ArtificialStress, ArtificialViscosity, DensityForm, Elastic, LinearEos, MomentumName,
@@ -1580,14 +1581,4 @@ impl Scene {
         };
         (Mode { k, e, dx: self.dx }, rate)
     }
-}
-
-/// A deterministic uniform number in [−1, 1) (splitmix64): the same seed gives the same jitter
-/// on every machine.
-pub fn uniform(state: &mut u64) -> f64 {
-    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 52) as f64 - 1.0
 }

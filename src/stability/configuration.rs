@@ -24,6 +24,7 @@ use rayon::prelude::*;
 
 use super::dispersion::StabilityError;
 use super::inverse_iteration::lowest_eigenpairs;
+use super::regions::Region;
 use crate::lattice::Vec3;
 use crate::scheme::forces::{Cloud, Interaction, Link};
 
@@ -52,9 +53,13 @@ pub struct ModeInfo {
     /// Participation ratio `(Σ p_i)² / (N Σ p_i²)` of the particle amplitudes `p_i = |u_i|²`:
     /// 1 when every particle moves alike, 1/N for a single particle.
     pub participation: f64,
-    /// Share of `Σ p_i` on boundary particles (those with fewer than 90 % of the largest
-    /// neighbour count).
+    /// Share of `Σ p_i` on the outer boundary's particles ([`super::regions`]).
     pub boundary_fraction: f64,
+    /// Share of `Σ p_i` on the particles lining voids ([`super::regions`]).
+    pub void_fraction: f64,
+    /// Where the mode sits: the region whose share of `Σ p_i` exceeds its share of the
+    /// particles by the largest factor (interior for a mode spread evenly).
+    pub location: Region,
     /// The displacement of every particle (unit norm; real part for a complex mode).
     pub shape: Vec<Vec3>,
 }
@@ -70,7 +75,8 @@ pub struct Modes {
     pub self_adjoint: bool,
     /// The asymmetry `max|S − Sᵀ| / max|S|` of the mass-weighted matrix.
     pub asymmetry: f64,
-    /// The `top` modes with the smallest ω².
+    /// The `top` fastest-growing modes (largest `Re √(−ω²)`, then smallest `Re ω²`: for a
+    /// self-adjoint scheme, the smallest ω²).
     pub modes: Vec<ModeInfo>,
     /// Every ω² (real parts), ascending.
     pub omega2: Vec<f64>,
@@ -96,14 +102,20 @@ fn within(links: &[Vec<Link>], j: usize, depth: usize) -> Vec<usize> {
     seen
 }
 
-/// `A = −∂a/∂x` of the configuration (order `dim · N`, row/column `dim·i + a`).
-pub fn dynamical_matrix(
+/// Column `(j, b)` of `A = −∂a/∂x`: the particles `i` within the scheme's reach of j and
+/// `−∂a_i/∂x_j[b]` (its first `dim` components are rows `dim·i ..`).
+pub type JacobianColumn = Vec<(usize, Vec3)>;
+
+/// The columns of `A = −∂a/∂x` (order `dim · N`, column `dim·j + b`), each with only the
+/// particles it reaches: what both the dense matrix and the sparse path
+/// ([`super::sparse_modes`]) are built from.
+pub fn jacobian_columns(
     inter: &Interaction,
     dim: usize,
     x: &[Vec3],
     m: &[f64],
     links: &[Vec<Link>],
-) -> Result<Mat<f64>, StabilityError> {
+) -> Result<Vec<JacobianColumn>, StabilityError> {
     let n = x.len();
     let depth = inter.reach();
     let base_cloud = Cloud { dim, x, m, links };
@@ -111,7 +123,7 @@ pub fn dynamical_matrix(
         Interaction::Continuum(c) => c.densities(&base_cloud),
         Interaction::Potential(_) => Vec::new(),
     };
-    let columns: Vec<Vec<(usize, Vec3)>> = (0..n * dim)
+    (0..n * dim)
         .into_par_iter()
         .map(|col| {
             let (j, b) = (col / dim, col % dim);
@@ -138,7 +150,19 @@ pub fn dynamical_matrix(
                 .map(|(i, ai)| (i, ai.map(|c| -c.eps)))
                 .collect())
         })
-        .collect::<Result<_, StabilityError>>()?;
+        .collect()
+}
+
+/// `A = −∂a/∂x` of the configuration (order `dim · N`, row/column `dim·i + a`), dense.
+pub fn dynamical_matrix(
+    inter: &Interaction,
+    dim: usize,
+    x: &[Vec3],
+    m: &[f64],
+    links: &[Vec<Link>],
+) -> Result<Mat<f64>, StabilityError> {
+    let n = x.len();
+    let columns = jacobian_columns(inter, dim, x, m, links)?;
     let mut out = Mat::<f64>::zeros(n * dim, n * dim);
     for (col, entries) in columns.iter().enumerate() {
         for (i, v) in entries {
@@ -151,18 +175,18 @@ pub fn dynamical_matrix(
 }
 
 /// The modes of `A` for particles of masses `m` in dimension `dim`, the `top` most unstable
-/// first; `boundary[i]` marks boundary particles.
+/// first; `regions[i]` is where particle i sits ([`super::regions::regions`]).
 pub fn modes(
     a: &Mat<f64>,
     dim: usize,
     m: &[f64],
-    boundary: &[bool],
+    regions: &[Region],
     top: usize,
 ) -> Result<Modes, StabilityError> {
     let order = a.nrows();
     let n = order / dim;
     let w = |r: usize| m[r / dim].sqrt();
-    let s = Mat::<f64>::from_fn(order, order, |r, c| w(r) * a[(r, c)] / w(c));
+    let mut s = Mat::<f64>::from_fn(order, order, |r, c| w(r) * a[(r, c)] / w(c));
     let (mut asym, mut scale) = (0.0f64, 0.0f64);
     for r in 0..order {
         for c in 0..order {
@@ -175,28 +199,17 @@ pub fn modes(
     // (ω², ω² imaginary, displacement per particle): the mass-weighted eigenvector v gives
     // the displacement u = M^{−1/2} v.
     let mut all: Vec<(f64, f64, Vec<Vec3>)> = Vec::with_capacity(order);
-    let shape_of = |col: &dyn Fn(usize) -> f64| -> Vec<Vec3> {
-        let mut u: Vec<Vec3> = (0..n)
-            .map(|i| {
-                std::array::from_fn(|c| {
-                    if c < dim {
-                        col(dim * i + c) / w(dim * i)
-                    } else {
-                        0.0
-                    }
-                })
-            })
-            .collect();
-        let norm = u.iter().flatten().map(|x| x * x).sum::<f64>().sqrt();
-        if norm > 0.0 {
-            for x in u.iter_mut().flatten() {
-                *x /= norm;
+    let shape_of = |col: &dyn Fn(usize) -> f64| displacement(col, dim, m);
+    if self_adjoint {
+        // (S + Sᵀ)/2 in place: no second n × n copy (1.2 GB at the dense limit).
+        for c in 0..order {
+            for r in c + 1..order {
+                let v = 0.5 * (s[(r, c)] + s[(c, r)]);
+                s[(r, c)] = v;
+                s[(c, r)] = v;
             }
         }
-        u
-    };
-    if self_adjoint {
-        let sym = Mat::<f64>::from_fn(order, order, |r, c| 0.5 * (s[(r, c)] + s[(c, r)]));
+        let sym = s;
         let wanted = order.min(top.max(1));
         if wanted <= order / FEW_MODES {
             // Every ω² from the tridiagonal, and only the wanted eigenvectors (inverse
@@ -206,7 +219,7 @@ pub fn modes(
             for (k, v) in vectors.iter().enumerate() {
                 all.push((vals[k], 0.0, shape_of(&|r| v[r])));
             }
-            return Ok(finish(n, order, true, asymmetry, all, vals, boundary));
+            return Ok(finish(n, order, true, asymmetry, all, vals, regions));
         }
         let evd = sym.self_adjoint_eigen(Side::Lower)?;
         let (u, vals) = (evd.U(), evd.S());
@@ -214,28 +227,66 @@ pub fn modes(
             all.push((vals[k], 0.0, shape_of(&|r| u[(r, k)])));
         }
         let omega2: Vec<f64> = (0..order).map(|k| vals[k]).collect();
-        return Ok(finish(n, order, true, asymmetry, all, omega2, boundary));
+        return Ok(finish(n, order, true, asymmetry, all, omega2, regions));
     }
     let evd = s.eigen()?;
     let (u, vals) = (evd.U(), evd.S());
+    // Fastest-growing first; among equal rates (every stable mode's is 0), lowest Re ω².
     let mut idx: Vec<usize> = (0..order).collect();
-    idx.sort_by(|&x, &y| vals[x].re.total_cmp(&vals[y].re));
+    idx.sort_by(|&x, &y| {
+        growth_rate(vals[y].re, vals[y].im)
+            .total_cmp(&growth_rate(vals[x].re, vals[x].im))
+            .then(vals[x].re.total_cmp(&vals[y].re))
+            .then(vals[x].im.total_cmp(&vals[y].im))
+    });
     for &k in idx.iter().take(top.max(1)) {
         all.push((vals[k].re, vals[k].im, shape_of(&|r| u[(r, k)].re)));
     }
-    let omega2: Vec<f64> = idx.iter().map(|&k| vals[k].re).collect();
-    Ok(finish(n, order, false, asymmetry, all, omega2, boundary))
+    let mut omega2: Vec<f64> = (0..order).map(|k| vals[k].re).collect();
+    omega2.sort_by(f64::total_cmp);
+    Ok(finish(n, order, false, asymmetry, all, omega2, regions))
 }
 
-fn finish(
+/// The growth rate `Re √(−ω²)` of `ω² = re + i·im` (principal root: never negative).
+fn growth_rate(re: f64, im: f64) -> f64 {
+    (-num_complex::Complex64::new(re, im)).sqrt().re.max(0.0)
+}
+
+/// The displacement `u = M^{−1/2} v` of every particle, scaled to unit norm, from the
+/// mass-weighted eigenvector `v` (component `col(dim·i + c)`).
+pub(crate) fn displacement(col: &dyn Fn(usize) -> f64, dim: usize, m: &[f64]) -> Vec<Vec3> {
+    let mut u: Vec<Vec3> = m
+        .iter()
+        .enumerate()
+        .map(|(i, mi)| {
+            let w = mi.sqrt();
+            std::array::from_fn(|c| if c < dim { col(dim * i + c) / w } else { 0.0 })
+        })
+        .collect();
+    let norm = u.iter().flatten().map(|x| x * x).sum::<f64>().sqrt();
+    if norm > 0.0 {
+        for x in u.iter_mut().flatten() {
+            *x /= norm;
+        }
+    }
+    u
+}
+
+/// The report of the modes `all` (ω², its imaginary part, displacement), most unstable first,
+/// with their participation and where they sit (`regions`, one per particle).
+pub(crate) fn finish(
     n: usize,
     order: usize,
     self_adjoint: bool,
     asymmetry: f64,
     all: Vec<(f64, f64, Vec<Vec3>)>,
     omega2: Vec<f64>,
-    boundary: &[bool],
+    regions: &[Region],
 ) -> Modes {
+    let mut members = [0usize; 3];
+    for r in regions {
+        members[r.index()] += 1;
+    }
     let modes = all
         .into_iter()
         .map(|(re, im, shape)| {
@@ -245,26 +296,45 @@ fn finish(
                 .collect();
             let total: f64 = p.iter().sum();
             let sq: f64 = p.iter().map(|x| x * x).sum();
-            // A fold from +0 (an empty f64 sum is −0).
-            let on_boundary = p
-                .iter()
-                .zip(boundary)
-                .filter(|(_, b)| **b)
-                .fold(0.0, |acc, (x, _)| acc + x);
+            // Folds from +0 (an empty f64 sum is −0).
+            let mut on = [0.0f64; 3];
+            for (x, r) in p.iter().zip(regions) {
+                on[r.index()] += x;
+            }
+            let share = |r: Region| {
+                if total > 0.0 {
+                    on[r.index()] / total
+                } else {
+                    0.0
+                }
+            };
+            // Share of the amplitude over share of the particles; the first of the largest.
+            let concentration = |r: Region| {
+                if members[r.index()] == 0 {
+                    0.0
+                } else {
+                    share(r) * n as f64 / members[r.index()] as f64
+                }
+            };
+            let location = Region::ALL.into_iter().fold(Region::Interior, |best, r| {
+                if concentration(r) > concentration(best) {
+                    r
+                } else {
+                    best
+                }
+            });
             ModeInfo {
                 omega2: re,
                 omega2_imag: im,
-                growth_rate: (-num_complex::Complex64::new(re, im)).sqrt().re.max(0.0),
+                growth_rate: growth_rate(re, im),
                 participation: if sq > 0.0 {
                     total * total / (n as f64 * sq)
                 } else {
                     0.0
                 },
-                boundary_fraction: if total > 0.0 {
-                    on_boundary / total
-                } else {
-                    0.0
-                },
+                boundary_fraction: share(Region::Boundary),
+                void_fraction: share(Region::Void),
+                location,
                 shape,
             }
         })
@@ -277,13 +347,4 @@ fn finish(
         modes,
         omega2,
     }
-}
-
-/// Boundary particles: fewer than 90 % of the largest neighbour count.
-pub fn boundary_particles(links: &[Vec<Link>]) -> Vec<bool> {
-    let max = links.iter().map(Vec::len).max().unwrap_or(0);
-    links
-        .iter()
-        .map(|l| (l.len() as f64) < 0.9 * max as f64)
-        .collect()
 }

@@ -154,6 +154,25 @@ pub enum StabilityError {
     /// faer's eigen-solver did not converge.
     #[error("the eigen-solver did not converge")]
     NoConvergence,
+    /// The sparse path needs a symmetric mass-weighted matrix.
+    #[error(
+        "the scheme's mass-weighted matrix is not symmetric (asymmetry {asymmetry:.1e}): the \
+         sparse path takes only self-adjoint schemes (SPH with summation density)"
+    )]
+    NotSelfAdjoint { asymmetry: f64 },
+    /// The sparse path's subspace iteration did not reach its residual tolerance.
+    #[error(
+        "the sparse eigen-solve did not converge in {iterations} iterations (largest relative \
+         residual of the wanted modes {residual:.1e}, tolerance {tolerance:.0e})"
+    )]
+    SparseNoConvergence {
+        iterations: usize,
+        residual: f64,
+        tolerance: f64,
+    },
+    /// The sparse factorisation could not be made (memory, or an index overflow).
+    #[error("the sparse factorisation failed: {0}")]
+    SparseFactorisation(String),
     /// A shape function could not be built (singular moment or correction matrix), or a
     /// scheme was combined with an effect it does not take.
     #[error(transparent)]

@@ -20,7 +20,7 @@ use faer::linalg::evd::EvdError;
 use faer::{MatRef, Par};
 
 use super::tridiagonal::{Tridiagonal, tridiagonal_eigenvalues};
-use crate::solver::scene::uniform;
+use crate::random::uniform;
 
 /// Inverse-iteration steps allowed per eigenvector (dstein's `MAXITS`).
 const MAX_STEPS: usize = 5;

@@ -201,7 +201,7 @@ pub fn mode_evaluations(spec: &MapSpec) -> usize {
 #[cfg(test)]
 mod tests {
     use super::lower_envelope;
-    use crate::solver::scene::uniform;
+    use crate::random::uniform;
 
     #[test]
     fn lower_envelope_equals_the_brute_force_minimum() {

@@ -14,6 +14,8 @@ pub mod linearised;
 pub mod map;
 pub mod onset;
 pub mod pairing;
+pub mod regions;
 pub mod scheme_map;
+pub mod sparse_modes;
 pub mod symbolic;
 pub mod tridiagonal;

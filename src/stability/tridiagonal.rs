@@ -698,7 +698,7 @@ mod tests {
     #[test]
     fn symv_variants_match_the_dense_product() {
         let mut state = 9u64;
-        let mut uniform = || crate::solver::scene::uniform(&mut state);
+        let mut uniform = || crate::random::uniform(&mut state);
         for m in [1usize, 3, 4, 5, 8, 9, 13, 37, 64, 101] {
             let ld = m + 3;
             let mut a = vec![0.0; ld * m];

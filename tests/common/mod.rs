@@ -105,3 +105,31 @@ pub fn cloud<'a>(
 ) -> Cloud<'a, f64> {
     Cloud { dim, x, m, links }
 }
+
+/// The simulation of a free body `body` (the TOML lines of one `[[body]]` table) cut from a
+/// square lattice of unit spacing with h = `h_over_dx`, cubic spline, a fluid of c = 1 under
+/// stress 0.1, at its initial state.
+pub fn free_body(body: &str, h_over_dx: f64) -> sphstab::solver::simulation::Simulation {
+    let text = format!(
+        "kernel = \"cubic-spline\"\n[lattice]\nname = \"square\"\ndx = 1.0\nh_over_dx = {h_over_dx:?}\n\n[[body]]\n{body}\n\n[material]\nsound_speed = 1.0\nstress = 0.1\n\n[time]\ndt = 0.02\nend = 1.0\n"
+    );
+    sphstab::solver::scene::Scene::parse(&text, "free.toml")
+        .unwrap()
+        .start()
+        .unwrap()
+        .sim
+}
+
+/// The neighbour links of a periodic lattice block for `kernel` with h = 1.
+pub fn block_links(
+    block: &sphstab::solver::lattice_block::Block,
+    kernel: &Kernel,
+) -> Vec<Vec<Link>> {
+    let nl = sphstab::solver::neighbours::NeighbourList::build_for(
+        &block.particles,
+        &block.domain,
+        kernel,
+        1.0,
+    );
+    sphstab::solver::simulation::links_of(&block.particles, &nl)
+}

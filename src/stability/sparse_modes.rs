@@ -1,0 +1,411 @@
+//! The few most unstable modes of a configuration too large for the dense path
+//! ([`super::configuration::MAX_ORDER`]): the mass-weighted matrix `S = M^{1/2} A M^{−1/2}`
+//! kept sparse (a column holds only the particles within the scheme's reach of its particle),
+//! and its lowest eigenpairs by subspace iteration with shift-and-invert and Rayleigh–Ritz
+//! (Saad, *Numerical Methods for Large Eigenvalue Problems*, 2nd ed., SIAM 2011, §5.1 and §4.3).
+//!
+//! A block `X` of `p = count + guard` orthonormal vectors is iterated as
+//! `Y = (S − τI)⁻¹ X`, `Q = qr(Y)`, `QᵀSQ = ZΘZᵀ`, `X = QZ`. The shift `τ` lies below every
+//! eigenvalue, so that `S − τI` is positive definite and faer's sparse Cholesky factorises it;
+//! a factorisation that succeeds is the proof. The error of eigenvector `k` falls by
+//! `(λ_k − τ)/(λ_{p+1} − τ)` per iteration, and a block holds every vector of a degenerate
+//! eigenspace of multiplicity up to `p`, which one Krylov sequence cannot (a symmetric body's
+//! modes come in such pairs and quartets).
+//!
+//! The shift starts at the Gershgorin lower bound (below every eigenvalue by construction) and
+//! is moved up to `θ_1 − ((θ_p − θ_1)/10 + 2‖r_1‖)` from the Ritz values `θ` (`θ_1 ≥ λ_1`,
+//! Courant–Fischer) and the lowest one's residual, whenever that is four times closer to θ_1,
+//! widening the step fourfold while the factorisation fails. The iteration stops when every wanted pair has `‖S x − θ x‖ ≤ tol · ‖S‖_G`
+//! (`‖S‖_G` the Gershgorin bound of the norm): then each `θ` is within `‖r‖` of an
+//! eigenvalue (within `‖r‖²/gap` of its own) and each vector within `‖r‖/gap` of its
+//! eigenvector (Davis–Kahan). Only self-adjoint schemes (SPH with summation density) are
+//! taken; the asymmetry of `S` is measured as on the dense path.
+
+use faer::linalg::solvers::Solve;
+use faer::sparse::linalg::matmul::sparse_dense_matmul;
+use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::{Accum, Mat, MatRef, Side};
+
+use super::configuration::{
+    JacobianColumn, Modes, SYMMETRY_TOLERANCE, displacement, finish, jacobian_columns,
+};
+use super::dispersion::StabilityError;
+use super::regions::regions;
+use crate::lattice::Vec3;
+use crate::random::uniform;
+use crate::scheme::forces::{Interaction, Link};
+
+/// Largest matrix order the sparse path accepts in 1, 2 and 3 dimensions, for a few GB and a
+/// few minutes: the columns hold the particles within twice the support (about 170 entries
+/// per column in 2D, 800 in 3D), and the Cholesky factor's fill grows faster than the order,
+/// much faster in 3D (measured on periodic blocks at q = 1: 2D order 249 218 in 212 s and
+/// 1.8 GB, 3D order 46 875 in 449 s and 3.6 GB).
+pub const SPARSE_MAX_ORDER: [usize; 3] = [1_000_000, 250_000, 48_000];
+
+/// Most modes the sparse path computes (the block holds twice as many vectors).
+pub const SPARSE_MAX_TOP: usize = 50;
+
+/// Relative residual `‖S x − θ x‖ / ‖S‖_G` at which a wanted pair has converged: ~5 · 10⁴ ε,
+/// reached in a few iterations past round-off's floor (`~p ε` of the block's QR) and enough for
+/// ω² to 1e-11 of the spectrum's scale.
+pub const SPARSE_TOLERANCE: f64 = 1e-11;
+
+/// Subspace iterations allowed.
+const MAX_ITERATIONS: usize = 600;
+
+/// A sparse symmetric matrix in compressed columns, both triangles stored, every diagonal
+/// entry present (so that a shift changes only values).
+#[derive(Clone, Debug)]
+pub struct SymmetricSparse {
+    order: usize,
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    values: Vec<f64>,
+    /// Index into `values` of each column's diagonal entry.
+    diagonal: Vec<usize>,
+}
+
+impl SymmetricSparse {
+    /// The symmetric matrix with entries `(row, column, value)`; duplicates are summed, and
+    /// the pattern is made symmetric (an entry whose mirror is missing gets a stored zero
+    /// there). The caller guarantees the values themselves are symmetric.
+    pub fn from_entries(order: usize, mut entries: Vec<(usize, usize, f64)>) -> Self {
+        entries.extend((0..order).map(|r| (r, r, 0.0)));
+        let mirrored: Vec<(usize, usize, f64)> = entries
+            .iter()
+            .filter(|(r, c, _)| r != c)
+            .map(|&(r, c, _)| (c, r, 0.0))
+            .collect();
+        entries.extend(mirrored);
+        entries.sort_unstable_by_key(|&(r, c, _)| (c, r));
+        let mut col_ptr = vec![0usize; order + 1];
+        let (mut row_idx, mut values) = (Vec::new(), Vec::new());
+        let mut diagonal = vec![0usize; order];
+        let mut last: Option<(usize, usize)> = None;
+        for (r, c, v) in entries {
+            if last == Some((r, c)) {
+                *values.last_mut().expect("a previous entry") += v;
+                continue;
+            }
+            last = Some((r, c));
+            if r == c {
+                diagonal[c] = values.len();
+            }
+            row_idx.push(r);
+            values.push(v);
+            col_ptr[c + 1] = values.len();
+        }
+        for c in 0..order {
+            col_ptr[c + 1] = col_ptr[c + 1].max(col_ptr[c]);
+        }
+        SymmetricSparse {
+            order,
+            col_ptr,
+            row_idx,
+            values,
+            diagonal,
+        }
+    }
+
+    /// Order of the matrix.
+    pub fn order(&self) -> usize {
+        self.order
+    }
+
+    /// Stored entries.
+    pub fn stored(&self) -> usize {
+        self.values.len()
+    }
+
+    fn symbolic(&self) -> SymbolicSparseColMatRef<'_, usize> {
+        SymbolicSparseColMatRef::new_checked(
+            self.order,
+            self.order,
+            &self.col_ptr,
+            None,
+            &self.row_idx,
+        )
+    }
+
+    fn as_ref(&self) -> SparseColMatRef<'_, usize, f64> {
+        SparseColMatRef::new(self.symbolic(), &self.values)
+    }
+
+    /// The Gershgorin interval `[min_r (S_rr − Σ|S_rc|), max_r (S_rr + Σ|S_rc|)]` that holds
+    /// every eigenvalue.
+    pub fn gershgorin(&self) -> (f64, f64) {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for c in 0..self.order {
+            // Symmetric: column c's off-diagonal sum is row c's.
+            let range = self.col_ptr[c]..self.col_ptr[c + 1];
+            let off: f64 = range
+                .filter(|&k| k != self.diagonal[c])
+                .map(|k| self.values[k].abs())
+                .sum();
+            let d = self.values[self.diagonal[c]];
+            lo = lo.min(d - off);
+            hi = hi.max(d + off);
+        }
+        (lo, hi)
+    }
+}
+
+/// The lowest eigenpairs of a [`SymmetricSparse`] matrix, with how they were found.
+#[derive(Clone, Debug)]
+pub struct SparseEigen {
+    /// The `count` lowest eigenvalues, ascending.
+    pub values: Vec<f64>,
+    /// Their unit eigenvectors (columns).
+    pub vectors: Mat<f64>,
+    /// The largest relative residual `‖S x − θ x‖ / ‖S‖_G` among them.
+    pub residual: f64,
+    /// `‖S‖_G`, the Gershgorin bound of the norm that the residuals are relative to.
+    pub norm_bound: f64,
+    /// The final shift (below every eigenvalue).
+    pub shift: f64,
+    /// Subspace iterations made.
+    pub iterations: usize,
+    /// Numeric Cholesky factorisations made (one per shift tried).
+    pub factorisations: usize,
+}
+
+/// Vectors the block carries beyond the `count` wanted: `count`, at least 8, so that the
+/// convergence ratio `(λ_count − τ)/(λ_{p+1} − τ)` stays away from one even inside a cluster.
+fn guard(count: usize) -> usize {
+    count.max(8)
+}
+
+/// A Cholesky factorisation of `S − τI`, or `None` when it is not positive definite.
+fn factorise(
+    s: &SymmetricSparse,
+    symbolic: &SymbolicLlt<usize>,
+    shift: f64,
+) -> Result<Option<Llt<usize, f64>>, StabilityError> {
+    let mut shifted = s.values.clone();
+    for &k in &s.diagonal {
+        shifted[k] -= shift;
+    }
+    let m = SparseColMatRef::new(s.symbolic(), &shifted);
+    match Llt::try_new_with_symbolic(symbolic.clone(), m, Side::Lower) {
+        Ok(llt) => Ok(Some(llt)),
+        Err(faer::sparse::linalg::LltError::Numeric(_)) => Ok(None),
+        Err(e) => Err(StabilityError::SparseFactorisation(format!("{e:?}"))),
+    }
+}
+
+/// The `count` lowest eigenpairs of `s` (see the module documentation); `progress` is told
+/// each iteration's number and largest relative residual of the wanted pairs.
+pub fn lowest_sparse_eigenpairs(
+    s: &SymmetricSparse,
+    count: usize,
+    progress: &dyn Fn(usize, f64),
+) -> Result<SparseEigen, StabilityError> {
+    let order = s.order;
+    let count = count.clamp(1, order.max(1));
+    let p = (count + guard(count)).min(order);
+    let (lo, hi) = s.gershgorin();
+    let norm = lo.abs().max(hi.abs());
+    if order > 0 && !norm.is_finite() {
+        return Err(StabilityError::SparseFactorisation(
+            "the matrix has entries that are not finite".into(),
+        ));
+    }
+    if order == 0 || norm == 0.0 {
+        // Empty, or the zero matrix: every vector is an eigenvector.
+        return Ok(SparseEigen {
+            values: vec![0.0; count],
+            vectors: Mat::from_fn(order, count, |r, c| if r == c { 1.0 } else { 0.0 }),
+            residual: 0.0,
+            norm_bound: 0.0,
+            shift: 0.0,
+            iterations: 0,
+            factorisations: 0,
+        });
+    }
+    let symbolic = SymbolicLlt::try_new(s.symbolic(), Side::Lower)
+        .map_err(|e| StabilityError::SparseFactorisation(format!("{e:?}")))?;
+    // Below the Gershgorin bound by a margin, so that S − τI is definite despite round-off.
+    let mut shift = lo - 1e-6 * norm;
+    let mut factorisations = 1;
+    // S − τI is strictly diagonally dominant with a positive diagonal here: a failure would
+    // be round-off's, on a matrix graded beyond 1/ε.
+    let mut llt = factorise(s, &symbolic, shift)?.ok_or_else(|| {
+        StabilityError::SparseFactorisation(
+            "S − τI below the Gershgorin bound did not factorise".into(),
+        )
+    })?;
+    // A seeded start: runs are reproducible.
+    let mut state = 0x5EED_u64;
+    let mut x = Mat::<f64>::from_fn(order, p, |_, _| uniform(&mut state));
+    x = x.qr().compute_thin_Q();
+    let par = faer::get_global_parallelism();
+    let mut sx = Mat::<f64>::zeros(order, p);
+    let mut worst = f64::INFINITY;
+    for iteration in 1..=MAX_ITERATIONS {
+        llt.solve_in_place(x.as_mut());
+        let q = x.qr().compute_thin_Q();
+        sparse_dense_matmul(
+            sx.as_mut(),
+            Accum::Replace,
+            s.as_ref(),
+            q.as_ref(),
+            1.0,
+            par,
+        );
+        let h = q.transpose() * &sx;
+        let h = Mat::<f64>::from_fn(p, p, |i, j| 0.5 * (h[(i, j)] + h[(j, i)]));
+        let evd = h.self_adjoint_eigen(Side::Lower)?;
+        let (z, theta) = (evd.U(), evd.S());
+        x = &q * z;
+        sx = &sx * z;
+        let residuals: Vec<f64> = (0..count)
+            .map(|k| residual(x.as_ref(), sx.as_ref(), k, theta[k]) / norm)
+            .collect();
+        worst = residuals.iter().fold(0.0f64, |a, &b| a.max(b));
+        if !worst.is_finite() {
+            return Err(StabilityError::NoConvergence);
+        }
+        progress(iteration, worst);
+        if worst <= SPARSE_TOLERANCE {
+            return Ok(SparseEigen {
+                values: (0..count).map(|k| theta[k]).collect(),
+                vectors: x.subcols(0, count).to_owned(),
+                residual: worst,
+                norm_bound: norm,
+                shift,
+                iterations: iteration,
+                factorisations,
+            });
+        }
+        // A shift four times closer to θ_1 or more, `θ_1 − (spread/10 + 2‖r_1‖)` (as θ_1
+        // settles, a tenth of the block's spread below it), widened while the factorisation
+        // fails (an eigenvalue lies below the trial shift: one the block has not found yet).
+        let spread = (theta[p - 1] - theta[0]).max(1e-8 * norm);
+        let r1 = residuals[0] * norm;
+        let mut step = 0.1 * spread + 2.0 * r1;
+        if 4.0 * step < theta[0] - shift {
+            // The factor is most of the path's memory: the old one goes before a new one is
+            // made, and is made again in the rare case that no closer shift factorises.
+            drop(llt);
+            let mut closer = None;
+            while theta[0] - step > shift {
+                factorisations += 1;
+                if let Some(f) = factorise(s, &symbolic, theta[0] - step)? {
+                    closer = Some(f);
+                    shift = theta[0] - step;
+                    break;
+                }
+                step *= 4.0;
+            }
+            llt = match closer {
+                Some(f) => f,
+                None => {
+                    factorisations += 1;
+                    factorise(s, &symbolic, shift)?.ok_or_else(|| {
+                        StabilityError::SparseFactorisation(
+                            "S − τI no longer factorises at a shift where it did".into(),
+                        )
+                    })?
+                }
+            };
+        }
+    }
+    Err(StabilityError::SparseNoConvergence {
+        iterations: MAX_ITERATIONS,
+        residual: worst,
+        tolerance: SPARSE_TOLERANCE,
+    })
+}
+
+/// `‖S x_k − θ x_k‖` from the block `x` and its product `sx = S x`.
+fn residual(x: MatRef<'_, f64>, sx: MatRef<'_, f64>, k: usize, theta: f64) -> f64 {
+    x.col(k)
+        .iter()
+        .zip(sx.col(k).iter())
+        .map(|(a, b)| (b - theta * a).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// The mass-weighted `S = (M^{1/2} A M^{−1/2} + its transpose)/2` from the Jacobian's columns,
+/// and the asymmetry `max|S − Sᵀ| / max|S|` of the unsymmetrised one.
+pub fn mass_weighted(columns: &[JacobianColumn], dim: usize, m: &[f64]) -> (SymmetricSparse, f64) {
+    let order = columns.len();
+    let w = |r: usize| m[r / dim].sqrt();
+    // (row, column, value) of S, then the same entries keyed by their mirror.
+    let mut entries: Vec<(usize, usize, f64)> = Vec::new();
+    for (col, list) in columns.iter().enumerate() {
+        for (i, v) in list {
+            for (a, va) in v.iter().enumerate().take(dim) {
+                let r = dim * i + a;
+                entries.push((r, col, w(r) * va / w(col)));
+            }
+        }
+    }
+    let mut keyed: Vec<((usize, usize), f64, f64)> = entries
+        .iter()
+        .flat_map(|&(r, c, v)| [((r, c), v, 0.0), ((c, r), 0.0, v)])
+        .collect();
+    drop(entries);
+    keyed.sort_unstable_by_key(|e| e.0);
+    let (mut sym, mut asym, mut scale) = (Vec::with_capacity(keyed.len() / 2), 0.0f64, 0.0f64);
+    let mut i = 0;
+    while i < keyed.len() {
+        let key = keyed[i].0;
+        let (mut a, mut b) = (0.0, 0.0);
+        while i < keyed.len() && keyed[i].0 == key {
+            a += keyed[i].1;
+            b += keyed[i].2;
+            i += 1;
+        }
+        asym = asym.max((a - b).abs());
+        scale = scale.max(a.abs());
+        sym.push((key.0, key.1, 0.5 * (a + b)));
+    }
+    drop(keyed);
+    let asymmetry = if scale > 0.0 { asym / scale } else { 0.0 };
+    (SymmetricSparse::from_entries(order, sym), asymmetry)
+}
+
+/// The `top` modes with the smallest ω² of the configuration by the sparse path (where they
+/// sit as [`regions`] finds); `progress` is told each iteration's residual.
+/// `Modes::omega2` holds only those `top` values. A scheme whose mass-weighted matrix is not
+/// symmetric gives [`StabilityError::NotSelfAdjoint`].
+pub fn sparse_modes(
+    inter: &Interaction,
+    dim: usize,
+    x: &[Vec3],
+    m: &[f64],
+    links: &[Vec<Link>],
+    top: usize,
+    progress: &dyn Fn(usize, f64),
+) -> Result<(Modes, SparseEigen), StabilityError> {
+    let n = x.len();
+    let columns = jacobian_columns(inter, dim, x, m, links)?;
+    let (s, asymmetry) = mass_weighted(&columns, dim, m);
+    drop(columns);
+    if asymmetry > SYMMETRY_TOLERANCE {
+        return Err(StabilityError::NotSelfAdjoint { asymmetry });
+    }
+    let eigen = lowest_sparse_eigenpairs(&s, top, progress)?;
+    let all: Vec<(f64, f64, Vec<Vec3>)> = eigen
+        .values
+        .iter()
+        .enumerate()
+        .map(|(k, &w2)| {
+            let v = eigen.vectors.col(k);
+            (w2, 0.0, displacement(&|r| v[r], dim, m))
+        })
+        .collect();
+    let modes = finish(
+        n,
+        s.order(),
+        true,
+        asymmetry,
+        all,
+        eigen.values.clone(),
+        &regions(x, links),
+    );
+    Ok((modes, eigen))
+}
