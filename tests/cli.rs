@@ -802,7 +802,6 @@ fn modes_takes_the_sparse_path_above_the_dense_limit() {
     use sphstab::kernel::{Kernel, KernelName};
     use sphstab::lattice::{Lattice, LatticeName};
     use sphstab::stability::dispersion::LatticeDispersion;
-    use sphstab::stability::eigen::eigenvalues_faer;
     let block = [
         "modes",
         "--from-lattice",
@@ -822,17 +821,7 @@ fn modes_takes_the_sparse_path_above_the_dense_limit() {
     let rate = v["modes"][0]["growth_rate"].as_f64().unwrap();
     let kernel = Kernel::new(KernelName::CubicSpline, 2).unwrap();
     let closed = LatticeDispersion::new(&kernel, &Lattice::new(LatticeName::Square), 1.0).unwrap();
-    let tau = std::f64::consts::TAU;
-    let lowest = (0..80 * 80)
-        .map(|i| {
-            let k = [
-                tau * (i % 80) as f64 / 80.0,
-                tau * (i / 80) as f64 / 80.0,
-                0.0,
-            ];
-            eigenvalues_faer(&closed.modal(&k).at_stress(0.1), 2).unwrap()[0]
-        })
-        .fold(f64::INFINITY, f64::min);
+    let lowest = common::bloch_spectrum(&closed, 2, 80, 0.1)[0];
     let expected = (-lowest).sqrt();
     assert!(
         (rate - expected).abs() <= 1e-9 * expected,

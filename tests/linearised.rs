@@ -335,7 +335,6 @@ fn lennard_jones_chain_matches_its_closed_form() {
 #[test]
 fn periodic_configuration_spectrum_is_the_union_of_lattice_spectra() {
     use sphstab::stability::configuration::{dynamical_matrix, modes};
-    use sphstab::stability::eigen::eigenvalues_faer;
     use sphstab::stability::regions::regions;
     for (lat, q, cells) in [
         (LatticeName::Chain, 0.8, 16usize),
@@ -370,19 +369,7 @@ fn periodic_configuration_spectrum_is_the_union_of_lattice_spectra() {
             "SPH's mass-weighted matrix is symmetric: {}",
             m.asymmetry
         );
-        let mut expected = Vec::new();
-        let tau = std::f64::consts::TAU;
-        for idx in 0..cells.pow(dim as u32) {
-            let k: Vec3 = std::array::from_fn(|c| {
-                if c < dim {
-                    tau * ((idx / cells.pow(c as u32)) % cells) as f64 / cells as f64
-                } else {
-                    0.0
-                }
-            });
-            expected.extend(eigenvalues_faer(&closed.modal(&k).at_stress(s), dim).unwrap());
-        }
-        expected.sort_by(f64::total_cmp);
+        let expected = common::bloch_spectrum(&closed, dim, cells, s);
         let scale = expected.iter().fold(0.0f64, |x, y| x.max(y.abs()));
         assert_eq!(expected.len(), m.omega2.len());
         let worst = expected

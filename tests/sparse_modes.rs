@@ -5,13 +5,12 @@
 mod common;
 
 use sphstab::kernel::{Kernel, KernelName};
-use sphstab::lattice::{Lattice, LatticeName, Vec3};
+use sphstab::lattice::{Lattice, LatticeName};
 use sphstab::scheme::shape::ShapeScheme;
 use sphstab::solver::lattice_block::periodic_block;
 use sphstab::solver::simulation::links_of;
 use sphstab::stability::configuration::{dynamical_matrix, modes};
 use sphstab::stability::dispersion::LatticeDispersion;
-use sphstab::stability::eigen::eigenvalues_faer;
 use sphstab::stability::regions::regions;
 use sphstab::stability::sparse_modes::{
     SPARSE_TOLERANCE, SymmetricSparse, lowest_sparse_eigenpairs, sparse_modes,
@@ -144,19 +143,7 @@ fn the_sparse_path_on_periodic_blocks_gives_the_lattice_spectrum() {
             &|_, _| {},
         )
         .unwrap();
-        let mut expected = Vec::new();
-        let tau = std::f64::consts::TAU;
-        for idx in 0..cells.pow(dim as u32) {
-            let k: Vec3 = std::array::from_fn(|c| {
-                if c < dim {
-                    tau * ((idx / cells.pow(c as u32)) % cells) as f64 / cells as f64
-                } else {
-                    0.0
-                }
-            });
-            expected.extend(eigenvalues_faer(&closed.modal(&k).at_stress(stress), dim).unwrap());
-        }
-        expected.sort_by(f64::total_cmp);
+        let expected = common::bloch_spectrum(&closed, dim, cells, stress);
         let scale = expected.iter().fold(0.0f64, |x, y| x.max(y.abs()));
         assert_eq!(m.omega2.len(), top);
         let worst = expected

@@ -9,6 +9,8 @@ use sphstab::scheme::forces::{Cloud, Continuum, Interaction, Link};
 use sphstab::scheme::shape::ShapeScheme;
 use sphstab::scheme::{ArtificialStress, MomentumName};
 use sphstab::solver::model::Model;
+use sphstab::stability::dispersion::LatticeDispersion;
+use sphstab::stability::eigen::eigenvalues_faer;
 
 pub mod binary;
 pub mod lattice;
@@ -132,4 +134,24 @@ pub fn block_links(
         1.0,
     );
     sphstab::solver::simulation::links_of(&block.particles, &nl)
+}
+
+/// The spectrum of a periodic block of `cells` sites per axis, ascending, by Bloch's theorem:
+/// the union of the lattice's closed-form D(k) spectra at stress s over the commensurate
+/// wavevectors k_c = 2π m_c / cells, m_c = 0 … cells − 1 on each of the `dim` axes.
+pub fn bloch_spectrum(closed: &LatticeDispersion, dim: usize, cells: usize, s: f64) -> Vec<f64> {
+    let tau = std::f64::consts::TAU;
+    let mut spectrum = Vec::with_capacity(dim * cells.pow(dim as u32));
+    for idx in 0..cells.pow(dim as u32) {
+        let k: Vec3 = std::array::from_fn(|c| {
+            if c < dim {
+                tau * ((idx / cells.pow(c as u32)) % cells) as f64 / cells as f64
+            } else {
+                0.0
+            }
+        });
+        spectrum.extend(eigenvalues_faer(&closed.modal(&k).at_stress(s), dim).unwrap());
+    }
+    spectrum.sort_by(f64::total_cmp);
+    spectrum
 }
