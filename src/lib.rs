@@ -16,6 +16,7 @@
 //! - [`rings`]: the seed's solid case, colliding rubber rings with and without artificial stress;
 //! - [`plot`]: plotters figures, one function per kind of figure;
 //! - [`io`]: atomic file output;
+//! - [`vtu`]: ParaView `.vtu` files of particles and their point data;
 //! - [`allocator`]: the binary's malloc policy (freed buffers kept for the next step);
 //! - [`cli`]: the `sphstab` command line (argument parsing and output; no numerics).
 //!
@@ -44,3 +45,4 @@ pub mod solver;
 pub mod stability;
 #[cfg(feature = "scipy")]
 pub mod verify;
+pub mod vtu;

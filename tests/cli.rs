@@ -790,6 +790,60 @@ fn modes_json_has_the_contract_keys_and_the_lattice_rate() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("dense limit"));
 }
 
+/// `modes --out DIR` writes the figures and, for ParaView, `modes.vtu`: read back by vtkio, the
+/// periodic chain in tension (16 sites, q = 1, s = 0.1) has all 16 particles in the interior
+/// (region 0) and as its fastest mode the zone-boundary mode k = π, u_i = ±(−1)^i/4 along the
+/// chain (unit norm), to 1e-8: the sparse path's residual is ≤ 1e-11 of ‖S‖ ≈ 4 and the gap to
+/// the next ω² is 0.21, so by Davis–Kahan the shape is within 2e-10.
+#[test]
+fn modes_out_writes_the_mode_shapes_for_paraview() {
+    let dir = common::binary::fresh("modes_out", "chain");
+    let o = sphstab(&[
+        "modes",
+        "--from-lattice",
+        "chain",
+        "--kernel",
+        "cubic-spline",
+        "--spacing",
+        "1",
+        "--stress",
+        "0.1",
+        "--cells",
+        "16",
+        "--top",
+        "2",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for file in ["modes.png", "modes.svg", "modes.vtu"] {
+        assert!(dir.join(file).is_file(), "{file}");
+    }
+    let (points, arrays) = common::read_vtu(&dir.join("modes.vtu"));
+    assert_eq!(points.len(), 16);
+    let keys: Vec<&str> = arrays.keys().map(String::as_str).collect();
+    assert_eq!(keys, ["mass", "mode_1", "mode_2", "region"]);
+    assert!(
+        arrays["region"].iter().all(|&r| r == 0.0),
+        "{:?}",
+        arrays["region"]
+    );
+    let mut order: Vec<usize> = (0..16).collect();
+    order.sort_by(|&i, &j| points[i][0].total_cmp(&points[j][0]));
+    let u = &arrays["mode_1"];
+    let sign = u[3 * order[0]].signum();
+    for (rank, &i) in order.iter().enumerate() {
+        let expected = sign * if rank % 2 == 0 { 0.25 } else { -0.25 };
+        assert!(
+            (u[3 * i] - expected).abs() < 1e-8,
+            "particle {i}: {}",
+            u[3 * i]
+        );
+        assert!(u[3 * i + 1].abs() < 1e-12 && u[3 * i + 2].abs() < 1e-12);
+    }
+    assert_no_temporaries(&dir);
+}
+
 /// `modes` above the dense limit takes the sparse path: an 80 × 80 periodic square block in
 /// tension (a 12 800 × 12 800 matrix) gives as its fastest mode the fastest of the lattice's
 /// closed-form spectra over the block's commensurate wavevectors (Bloch; to 1e-9 relative:

@@ -237,14 +237,12 @@ fn a_scene_writes_diagnostics_snapshots_and_a_summary() {
     for step in [0, 50, 100] {
         let name = format!("snapshot_{step:08}.vtu");
         assert!(pvd.contains(&name), "{pvd}");
-        let vtk = vtkio::Vtk::import(out.join(&name)).expect("a readable .vtu");
-        let vtkio::model::DataSet::UnstructuredGrid { pieces, .. } = vtk.data else {
-            panic!("not an unstructured grid");
-        };
-        let vtkio::model::Piece::Inline(piece) = &pieces[0] else {
-            panic!("inline piece")
-        };
-        assert_eq!(piece.num_points(), 16);
+        let (points, arrays) = common::read_vtu(&out.join(&name));
+        assert_eq!(points.len(), 16);
+        for key in ["velocity", "density", "stress", "mass"] {
+            let per_point = if key == "velocity" { 3 } else { 1 };
+            assert_eq!(arrays[key].len(), per_point * 16, "{key}");
+        }
     }
     assert_no_temporaries(&out);
 }
@@ -409,22 +407,6 @@ fn malformed_body_and_solid_scenes_are_refused_naming_file_line_and_key() {
         out.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let vtk = vtkio::Vtk::import(out.join("snapshot_00000010.vtu")).expect("a readable .vtu");
-    let vtkio::model::DataSet::UnstructuredGrid { pieces, .. } = vtk.data else {
-        panic!("not an unstructured grid");
-    };
-    let vtkio::model::Piece::Inline(piece) = &pieces[0] else {
-        panic!("inline piece")
-    };
-    let n = piece.num_points();
-    let tensor = piece
-        .data
-        .point
-        .iter()
-        .find_map(|a| match a {
-            vtkio::model::Attribute::DataArray(d) if d.name == "stress_tensor" => Some(d),
-            _ => None,
-        })
-        .expect("a stress_tensor array");
-    assert_eq!(tensor.data.len(), 9 * n);
+    let (points, arrays) = common::read_vtu(&out.join("snapshot_00000010.vtu"));
+    assert_eq!(arrays["stress_tensor"].len(), 9 * points.len());
 }

@@ -95,7 +95,10 @@ pub struct Args {
     /// and `sparse` force one.
     #[arg(long, value_enum, default_value_t = SolvePath::Auto)]
     pub path: SolvePath,
-    /// Write mode-shape figures (modes.png/.svg) into DIR.
+    /// Write into DIR the mode-shape figures (modes.png/.svg: arrows on particles, the first
+    /// six modes) and, for ParaView, modes.vtu: the particles with point data `mass`,
+    /// `region` (0 interior, 1 boundary, 2 void) and one vector `mode_K` per reported mode
+    /// (its displacement shape, unit norm; K as in the table).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Output format.
@@ -366,7 +369,13 @@ fn solve_ticker(template: &str) -> ProgressBar {
 }
 
 /// The dense path: the whole matrix and every ω².
-fn dense_path(a: &Args, conf: &Config, order: usize, t: Instant) -> Result<Modes, CliError> {
+fn dense_path(
+    a: &Args,
+    conf: &Config,
+    regions: &[Region],
+    order: usize,
+    t: Instant,
+) -> Result<Modes, CliError> {
     eprintln!("assembling the {order} × {order} linearised matrix ...");
     let matrix = dynamical_matrix(&conf.interaction, conf.dim, &conf.x, &conf.m, &conf.links)
         .map_err(bad)?;
@@ -374,9 +383,8 @@ fn dense_path(a: &Args, conf: &Config, order: usize, t: Instant) -> Result<Modes
         "eigen-solve ({:.1} s so far) ...",
         t.elapsed().as_secs_f64()
     );
-    let regions = regions(&conf.x, &conf.links);
     let ticker = solve_ticker("eigen-solve {spinner} {elapsed}");
-    let m = modes(&matrix, conf.dim, &conf.m, &regions, a.top as usize)
+    let m = modes(&matrix, conf.dim, &conf.m, regions, a.top as usize)
         .map_err(|e| CliError::Failed(e.to_string()));
     ticker.finish_and_clear();
     m
@@ -423,12 +431,28 @@ fn sparse_path(a: &Args, conf: &Config, order: usize) -> Result<Modes, CliError>
     Ok(m)
 }
 
+/// The configuration and its reported modes for ParaView: point data `mass`, `region`
+/// (0 interior, 1 boundary, 2 void) and `mode_1`, `mode_2`, … (each mode's displacement
+/// shape, unit norm, in the table's order).
+fn modes_vtk(conf: &Config, regions: &[Region], m: &Modes) -> vtkio::Vtk {
+    use crate::vtu::{scalars, vectors};
+    let mut point = vec![
+        scalars("mass", conf.m.clone()),
+        scalars("region", regions.iter().map(|r| r.index() as f64).collect()),
+    ];
+    for (k, mode) in m.modes.iter().enumerate() {
+        point.push(vectors(&format!("mode_{}", k + 1), &mode.shape));
+    }
+    crate::vtu::vertex_grid("sphstab modes", &conf.x, point)
+}
+
 /// Runs `sphstab modes`.
 pub fn run(a: &Args) -> Result<(), CliError> {
     let t = Instant::now();
     let conf = configuration(a)?;
     let order = conf.dim * conf.x.len();
     check_order("", conf.dim, conf.x.len(), a.top)?;
+    let regions = regions(&conf.x, &conf.links);
     let (m, path) = match a.path {
         SolvePath::Dense if order > MAX_ORDER => {
             return Err(CliError::BadInput(format!(
@@ -436,16 +460,16 @@ pub fn run(a: &Args) -> Result<(), CliError> {
                  {MAX_ORDER} (use --path auto or sparse, with --top 1..={SPARSE_MAX_TOP})"
             )));
         }
-        SolvePath::Dense => (dense_path(a, &conf, order, t)?, SolvePath::Dense),
+        SolvePath::Dense => (dense_path(a, &conf, &regions, order, t)?, SolvePath::Dense),
         SolvePath::Sparse => (sparse_path(a, &conf, order)?, SolvePath::Sparse),
         SolvePath::Auto if a.top as usize > SPARSE_MAX_TOP => {
-            (dense_path(a, &conf, order, t)?, SolvePath::Dense)
+            (dense_path(a, &conf, &regions, order, t)?, SolvePath::Dense)
         }
         SolvePath::Auto => match sparse_path(a, &conf, order) {
             Ok(m) => (m, SolvePath::Sparse),
             Err(e) if order <= MAX_ORDER => {
                 eprintln!("{e}: taking the dense path");
-                (dense_path(a, &conf, order, t)?, SolvePath::Dense)
+                (dense_path(a, &conf, &regions, order, t)?, SolvePath::Dense)
             }
             Err(CliError::BadInput(e)) => {
                 return Err(CliError::BadInput(format!(
@@ -502,6 +526,10 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         for path in save(&fig, &dir.join("modes"))? {
             eprintln!("wrote {}", path.display());
         }
+        let path = dir.join("modes.vtu");
+        crate::vtu::write(&path, modes_vtk(&conf, &regions, &m))
+            .map_err(|e| CliError::Failed(e.to_string()))?;
+        eprintln!("wrote {}", path.display());
     }
     match a.format {
         super::args::TableFormat::Json => println!("{}", to_json(&report)),

@@ -6,14 +6,12 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use vtkio::model::{
-    Attribute, Attributes, ByteOrder, CellType, Cells, DataArray, DataSet, ElementType, Piece,
-    UnstructuredGridPiece, Version, VertexNumbers, Vtk,
-};
+use vtkio::model::Vtk;
 
 use super::particles::Particles;
 use crate::io::{OutputError, write_atomic};
 use crate::lattice::Vec3;
+use crate::vtu::{self, VtuError};
 
 /// One diagnostics row.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -153,28 +151,11 @@ pub fn num(x: f64) -> String {
 /// The VTK unstructured grid of the particles (one vertex cell per particle) with velocity,
 /// density, isotropic stress and mass as point data, and a solid's full stress tensor.
 fn particles_vtk(p: &Particles) -> Vtk {
-    let n = p.len();
-    let points: Vec<f64> = p.x.iter().flat_map(|x| x.iter().copied()).collect();
-    let velocity: Vec<f64> = p.v.iter().flat_map(|v| v.iter().copied()).collect();
-    let scalar = |name: &str, data: Vec<f64>| {
-        Attribute::DataArray(DataArray {
-            name: name.to_string(),
-            elem: ElementType::Scalars {
-                num_comp: 1,
-                lookup_table: None,
-            },
-            data: data.into(),
-        })
-    };
     let mut point = vec![
-        Attribute::DataArray(DataArray {
-            name: "velocity".to_string(),
-            elem: ElementType::Vectors,
-            data: velocity.into(),
-        }),
-        scalar("density", p.rho.clone()),
-        scalar("stress", p.sigma.clone()),
-        scalar("mass", p.m.clone()),
+        vtu::vectors("velocity", &p.v),
+        vtu::scalars("density", p.rho.clone()),
+        vtu::scalars("stress", p.sigma.clone()),
+        vtu::scalars("mass", p.m.clone()),
     ];
     if !p.dev.is_empty() {
         // A solid: the full stress tensor σ I + S (row-major, 9 components).
@@ -186,52 +167,15 @@ fn particles_vtk(p: &Particles) -> Vtk {
                 (0..9).map(move |k| s[k / 3][k % 3] + if k % 4 == 0 { *iso } else { 0.0 })
             })
             .collect();
-        point.push(Attribute::DataArray(DataArray {
-            name: "stress_tensor".to_string(),
-            elem: ElementType::Tensors,
-            data: tensor.into(),
-        }));
+        point.push(vtu::tensors("stress_tensor", tensor));
     }
-    Vtk {
-        version: Version { major: 1, minor: 0 },
-        title: "sphstab particles".to_string(),
-        byte_order: ByteOrder::LittleEndian,
-        file_path: None,
-        data: DataSet::UnstructuredGrid {
-            meta: None,
-            pieces: vec![Piece::Inline(Box::new(UnstructuredGridPiece {
-                points: points.into(),
-                cells: Cells {
-                    cell_verts: VertexNumbers::XML {
-                        connectivity: (0..n as u64).collect(),
-                        offsets: (1..=n as u64).collect(),
-                    },
-                    types: vec![CellType::Vertex; n],
-                },
-                data: Attributes {
-                    point,
-                    cell: vec![],
-                },
-            }))],
-        },
-    }
+    vtu::vertex_grid("sphstab particles", &p.x, point)
 }
 
 /// The `.vtu` snapshots of a run and their `.pvd` index.
 pub struct Snapshots {
     dir: PathBuf,
     entries: Vec<(f64, String)>,
-}
-
-/// A snapshot that could not be encoded.
-#[derive(Debug, thiserror::Error)]
-pub enum SnapshotError {
-    /// vtkio failed to encode.
-    #[error("cannot encode the VTK snapshot {path}: {message}")]
-    Encode { path: PathBuf, message: String },
-    /// The file could not be written.
-    #[error(transparent)]
-    Output(#[from] OutputError),
 }
 
 impl Snapshots {
@@ -255,17 +199,10 @@ impl Snapshots {
     }
 
     /// Writes `snapshot_STEP.vtu` and rewrites `snapshots.pvd`.
-    pub fn write(&mut self, p: &Particles, time: f64, step: u64) -> Result<(), SnapshotError> {
+    pub fn write(&mut self, p: &Particles, time: f64, step: u64) -> Result<(), VtuError> {
         let name = format!("snapshot_{step:08}.vtu");
         let path = self.dir.join(&name);
-        let mut bytes = Vec::new();
-        particles_vtk(p)
-            .write_xml(&mut bytes)
-            .map_err(|e| SnapshotError::Encode {
-                path: path.clone(),
-                message: e.to_string(),
-            })?;
-        write_atomic(&path, &bytes)?;
+        vtu::write(&path, particles_vtk(p))?;
         self.entries.push((time, name));
         let mut pvd = String::from(
             "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n",

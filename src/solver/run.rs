@@ -11,7 +11,7 @@ use serde::Serialize;
 
 use super::checkpoint::{Checkpoint, CheckpointError, LoopState, SceneSource};
 use super::growth::fit_growth;
-use super::output::{Diagnostics, DiagnosticsCsv, SnapshotError, Snapshots};
+use super::output::{Diagnostics, DiagnosticsCsv, Snapshots};
 use super::scene::{Running, Scene, Step};
 use crate::io::{OutputError, ensure_dir, write_atomic};
 
@@ -76,7 +76,7 @@ pub enum RunError {
     Output(#[from] OutputError),
     /// A snapshot could not be encoded or written.
     #[error(transparent)]
-    Snapshot(#[from] SnapshotError),
+    Snapshot(#[from] crate::vtu::VtuError),
     /// A checkpoint could not be read or does not fit its scene.
     #[error(transparent)]
     Checkpoint(#[from] CheckpointError),

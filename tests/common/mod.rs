@@ -155,3 +155,33 @@ pub fn bloch_spectrum(closed: &LatticeDispersion, dim: usize, cells: usize, s: f
     spectrum.sort_by(f64::total_cmp);
     spectrum
 }
+
+/// A `.vtu` file read back with vtkio (an independent parser): its points and its point-data
+/// arrays by name, each flattened (3 numbers per point for a vector, 9 for a tensor).
+pub fn read_vtu(
+    path: &std::path::Path,
+) -> (Vec<Vec3>, std::collections::BTreeMap<String, Vec<f64>>) {
+    let vtk = vtkio::Vtk::import(path).expect("a readable .vtu");
+    let vtkio::model::DataSet::UnstructuredGrid { pieces, .. } = vtk.data else {
+        panic!("{}: not an unstructured grid", path.display());
+    };
+    let Some(vtkio::model::Piece::Inline(piece)) = pieces.into_iter().next() else {
+        panic!("{}: no inline piece", path.display())
+    };
+    let points: Vec<f64> = piece.points.cast_into().expect("numeric points");
+    let arrays = piece
+        .data
+        .point
+        .into_iter()
+        .filter_map(|a| match a {
+            vtkio::model::Attribute::DataArray(d) => {
+                Some((d.name, d.data.cast_into().expect("numeric point data")))
+            }
+            _ => None,
+        })
+        .collect();
+    (
+        points.chunks(3).map(|p| [p[0], p[1], p[2]]).collect(),
+        arrays,
+    )
+}
