@@ -8,6 +8,7 @@ use faer::Mat;
 
 use sphstab::kernel::{Kernel, KernelName};
 use sphstab::lattice::{Lattice, LatticeName};
+use sphstab::scheme::forces::Link;
 use sphstab::scheme::shape::ShapeScheme;
 use sphstab::solver::growth::fit_growth;
 use sphstab::solver::lattice_block::periodic_block;
@@ -267,6 +268,52 @@ fn a_rings_inner_edge_lines_a_void_and_its_outer_edge_is_its_boundary() {
             .iter()
             .all(|r| *r == Region::Interior)
     );
+}
+
+/// Where a particle sits does not depend on the order the particles come in (a CSV or snapshot
+/// may list them in any): the ring's particles renumbered so that an inner-edge particle comes
+/// first, then reversed, keep every particle's region. In 2D the z coordinates are all equal,
+/// so no particle is extreme in z (counting one as such would make its patch the boundary).
+#[test]
+fn regions_do_not_depend_on_the_particle_order() {
+    let sim = common::free_body(
+        "shape = \"ring\"\ncentre = [0.0, 0.0]\ninner_radius = 5.0\nouter_radius = 14.0",
+        1.3,
+    );
+    let p = &sim.particles;
+    let links = links_of(p, &sim.neighbours());
+    let r = regions(&p.x, &links);
+    let n = p.len();
+    let inner = (0..n)
+        .find(|&i| r[i] == Region::Void)
+        .expect("a void particle");
+    let mut first_inner: Vec<usize> = (0..n).collect();
+    first_inner.swap(0, inner);
+    let reversed: Vec<usize> = (0..n).rev().collect();
+    for order in [first_inner, reversed] {
+        // order[new] = old; at[old] = new.
+        let mut at = vec![0usize; n];
+        for (new, &old) in order.iter().enumerate() {
+            at[old] = new;
+        }
+        let x: Vec<_> = order.iter().map(|&old| p.x[old]).collect();
+        let l: Vec<Vec<Link>> = order
+            .iter()
+            .map(|&old| {
+                links[old]
+                    .iter()
+                    .map(|k| Link {
+                        j: at[k.j as usize] as u32,
+                        shift: k.shift,
+                    })
+                    .collect()
+            })
+            .collect();
+        let renumbered = regions(&x, &l);
+        for (new, &old) in order.iter().enumerate() {
+            assert_eq!(renumbered[new], r[old], "particle {old} (now {new})");
+        }
+    }
 }
 
 /// A mode confined to one particle (A diagonal, −1 on that particle's x and +1 elsewhere, so

@@ -73,9 +73,25 @@ pub fn regions(x: &[Vec3], links: &[Vec<Link>]) -> Vec<Region> {
     }
     let patches = patch.iter().flatten().map(|&p| p + 1).max().unwrap_or(0);
     let mut outer = vec![false; patches];
-    for &i in extreme.iter().flatten().flat_map(|(lo, hi)| [lo, hi]) {
-        if let Some(p) = patch[i] {
-            outer[p] = true;
+    for axes in &extreme {
+        // Only the axes along which the body extends: in 2D every z is equal, and taking the
+        // particle that happens to come first as "extreme" in z would make its patch, even a
+        // void's, the boundary. A body with no extent at all (one particle) is all boundary.
+        let spread: Vec<&(usize, usize)> = axes
+            .iter()
+            .enumerate()
+            .filter(|(a, (lo, hi))| x[*lo][*a] < x[*hi][*a])
+            .map(|(_, e)| e)
+            .collect();
+        let ends = if spread.is_empty() {
+            vec![&axes[0]]
+        } else {
+            spread
+        };
+        for &i in ends.into_iter().flat_map(|(lo, hi)| [lo, hi]) {
+            if let Some(p) = patch[i] {
+                outer[p] = true;
+            }
         }
     }
     patch
