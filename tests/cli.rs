@@ -872,6 +872,7 @@ fn modes_takes_the_sparse_path_above_the_dense_limit() {
     let v = json(&args);
     assert_eq!(v["matrix_size"], 12_800);
     assert_eq!(v["path"], "sparse");
+    assert_eq!(v["certified"], true);
     let rate = v["modes"][0]["growth_rate"].as_f64().unwrap();
     let kernel = Kernel::new(KernelName::CubicSpline, 2).unwrap();
     let closed = LatticeDispersion::new(&kernel, &Lattice::new(LatticeName::Square), 1.0).unwrap();
@@ -909,8 +910,12 @@ fn modes_takes_the_sparse_path_above_the_dense_limit() {
     let scene = scene.to_str().unwrap();
     let auto = json(&["modes", scene, "--scheme", "corrected", "--format", "json"]);
     assert_eq!(
-        (auto["path"].as_str(), auto["self_adjoint"].as_bool()),
-        (Some("dense"), Some(false))
+        (
+            auto["path"].as_str(),
+            auto["self_adjoint"].as_bool(),
+            auto["certified"].as_bool()
+        ),
+        (Some("dense"), Some(false), Some(true))
     );
     for (args, says) in [
         (

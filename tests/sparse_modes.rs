@@ -13,13 +13,19 @@ use sphstab::stability::configuration::{dynamical_matrix, modes};
 use sphstab::stability::dispersion::LatticeDispersion;
 use sphstab::stability::regions::regions;
 use sphstab::stability::sparse_modes::{
-    SPARSE_TOLERANCE, SymmetricSparse, lowest_sparse_eigenpairs, sparse_modes,
+    Certificate, SPARSE_TOLERANCE, SymmetricSparse, eigenvalues_below, lowest_sparse_eigenpairs,
+    sparse_modes,
 };
 
 /// The five-point Laplacian of an `a × b` grid with Dirichlet ends, minus `c`: eigenvalues
 /// `4 sin²(πi/(2(a+1))) + 4 sin²(πj/(2(b+1))) − c` with eigenvectors
 /// `sin(πir/(a+1)) sin(πjs/(b+1))`, exactly degenerate in pairs (i, j), (j, i) when a = b.
 fn grid_laplacian(a: usize, b: usize, c: f64) -> SymmetricSparse {
+    SymmetricSparse::from_entries(a * b, grid_entries(a, b, c))
+}
+
+/// The entries (row, column, value) of [`grid_laplacian`].
+fn grid_entries(a: usize, b: usize, c: f64) -> Vec<(usize, usize, f64)> {
     let at = |r: usize, s: usize| r + a * s;
     let mut entries = Vec::new();
     for s in 0..b {
@@ -35,7 +41,7 @@ fn grid_laplacian(a: usize, b: usize, c: f64) -> SymmetricSparse {
             }
         }
     }
-    SymmetricSparse::from_entries(a * b, entries)
+    entries
 }
 
 /// On the 30 × 30 grid Laplacian shifted to a negative low end (c = 0.3), the 7 lowest
@@ -156,7 +162,71 @@ fn the_sparse_path_on_periodic_blocks_gives_the_lattice_spectrum() {
         );
         assert!(worst < 1e-9 * scale, "{lat}: {worst:e}");
         assert!(m.self_adjoint && m.asymmetry <= 1e-12);
+        // The certificate's count is the closed-form count below its cut, and takes in the
+        // whole degenerate set the cut is just above.
+        let Certificate::Proven { cut, below } = eigen.certificate else {
+            panic!("{lat}: {:?}", eigen.certificate)
+        };
+        assert_eq!(
+            below,
+            expected.iter().filter(|&&e| e < cut).count(),
+            "{lat}"
+        );
+        assert!(below >= top, "{lat}: {below} below {cut}");
     }
+}
+
+/// The inertia count of the sparse LDLᵀ is exact on the 30 × 30 grid Laplacian (c = 0.3): at a
+/// cut midway between consecutive distinct closed-form eigenvalues (|gap| ≥ 1e-3 here, far
+/// above round-off), it returns the closed-form number below, from the lowest few (where the
+/// sparse path cuts) to a fifth into the spectrum.
+#[test]
+fn the_inertia_counts_the_closed_form_eigenvalues_below_a_cut() {
+    let (a, c) = (30usize, 0.3);
+    let s = grid_laplacian(a, a, c);
+    let mu = |i: usize| {
+        4.0 * (std::f64::consts::PI * i as f64 / (2.0 * (a + 1) as f64))
+            .sin()
+            .powi(2)
+    };
+    let mut exact: Vec<f64> = (1..=a)
+        .flat_map(|i| (1..=a).map(move |j| mu(i) + mu(j) - c))
+        .collect();
+    exact.sort_by(f64::total_cmp);
+    let mut checked = 0;
+    for k in [1usize, 2, 3, 5, 8, 13, 30, 60, 120, 180] {
+        let (below_cut, above_cut) = (exact[k - 1], exact[k]);
+        if above_cut - below_cut < 1e-3 {
+            continue;
+        }
+        let cut = 0.5 * (below_cut + above_cut);
+        let counted = eigenvalues_below(&s, cut).unwrap();
+        assert_eq!(counted, Some(k), "cut {cut} between λ_{k} and λ_{}", k + 1);
+        checked += 1;
+    }
+    assert!(checked >= 6, "only {checked} cuts checked");
+}
+
+/// An eigenvalue of multiplicity 20 below the rest (−1 on 20 isolated unknowns, beside a
+/// 10 × 10 grid Laplacian whose eigenvalues are ≥ 0), asked for once: the first block (1 + 8
+/// vectors) holds only 9 vectors of the eigenspace, the inertia finds 20 below the cut, and the
+/// widened block takes in all 20, proven; the value is −1 to the tolerance.
+#[test]
+fn the_block_is_widened_when_the_inertia_finds_more_below_the_cut() {
+    let n = 100;
+    let mut entries = grid_entries(10, 10, 0.0);
+    entries.extend((n..n + 20).map(|r| (r, r, -1.0)));
+    let s = SymmetricSparse::from_entries(n + 20, entries);
+    let found = lowest_sparse_eigenpairs(&s, 1, &|_, _| {}).unwrap();
+    assert!(
+        (found.values[0] + 1.0).abs() <= SPARSE_TOLERANCE * 9.0,
+        "{}",
+        found.values[0]
+    );
+    let Certificate::Proven { below, .. } = found.certificate else {
+        panic!("{:?}", found.certificate)
+    };
+    assert_eq!(below, 20);
 }
 
 /// On free bodies in tension, the sparse path and the dense one give the same lowest ω²

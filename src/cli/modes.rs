@@ -25,7 +25,7 @@ use crate::solver::simulation::{Simulation, links_of};
 use crate::stability::configuration::{MAX_ORDER, Modes, dynamical_matrix, modes};
 use crate::stability::dispersion::{LatticeDispersion, StabilityError};
 use crate::stability::regions::{Region, regions};
-use crate::stability::sparse_modes::{SPARSE_MAX_ORDER, SPARSE_MAX_TOP, sparse_modes};
+use crate::stability::sparse_modes::{Certificate, SPARSE_MAX_ORDER, SPARSE_MAX_TOP, sparse_modes};
 
 /// Unstable modes of a real particle configuration.
 ///
@@ -47,7 +47,8 @@ use crate::stability::sparse_modes::{SPARSE_MAX_ORDER, SPARSE_MAX_TOP, sparse_mo
 /// 12 000 (2D: 6000 particles); the sparse one, the matrix kept sparse and only its --top (at
 /// most 50) lowest ω², by subspace iteration with a shift proven below the spectrum by faer's
 /// sparse Cholesky, up to order 250 000 in 2D and 48 000 in 3D, for self-adjoint schemes (SPH
-/// with summation density). The default takes the sparse one where it applies.
+/// with summation density), certified by the inertia of an LDLᵀ factorisation (no lower ω²
+/// missed; JSON key `certified`). The default takes the sparse one where it applies.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// A scene file (.toml: its initial particles, kernel, material and scheme), a snapshot
@@ -135,6 +136,9 @@ struct Report {
     matrix_size: usize,
     /// The eigen-solve that ran: `dense` or `sparse`.
     path: SolvePath,
+    /// Whether the reported modes are proven the fastest-growing: always on the dense path
+    /// (every ω²), by the LDLᵀ inertia on the sparse one.
+    certified: bool,
     self_adjoint: bool,
     asymmetry: f64,
     seconds: f64,
@@ -390,8 +394,8 @@ fn dense_path(
     m
 }
 
-/// The sparse path: the --top lowest ω² only.
-fn sparse_path(a: &Args, conf: &Config, order: usize) -> Result<Modes, CliError> {
+/// The sparse path: the --top lowest ω² only, and whether the inertia proved them the lowest.
+fn sparse_path(a: &Args, conf: &Config, order: usize) -> Result<(Modes, bool), CliError> {
     if a.top as usize > SPARSE_MAX_TOP {
         return Err(CliError::BadInput(format!(
             "--top {} is out of range for the sparse path (expected 1..={SPARSE_MAX_TOP})",
@@ -428,7 +432,24 @@ fn sparse_path(a: &Args, conf: &Config, order: usize) -> Result<Modes, CliError>
         eigen.residual,
         t.elapsed().as_secs_f64()
     );
-    Ok(m)
+    let certified = match eigen.certificate {
+        Certificate::Proven { cut, below } => {
+            eprintln!(
+                "sparse path: no mode missed: LDLᵀ inertia puts exactly {below} ω² below \
+                 {cut:.6e}, as many as found"
+            );
+            true
+        }
+        Certificate::Unavailable { cut } => {
+            eprintln!(
+                "sparse path: warning: the LDLᵀ inertia below {cut:.6e} could not be trusted, \
+                 so these are the lowest ω² the iteration found, not proven the lowest (use \
+                 --path dense where the matrix fits)"
+            );
+            false
+        }
+    };
+    Ok((m, certified))
 }
 
 /// The configuration and its reported modes for ParaView: point data `mass`, `region`
@@ -453,23 +474,36 @@ pub fn run(a: &Args) -> Result<(), CliError> {
     let order = conf.dim * conf.x.len();
     check_order("", conf.dim, conf.x.len(), a.top)?;
     let regions = regions(&conf.x, &conf.links);
-    let (m, path) = match a.path {
+    let (m, path, certified) = match a.path {
         SolvePath::Dense if order > MAX_ORDER => {
             return Err(CliError::BadInput(format!(
                 "--path dense: the {order} × {order} matrix is above the dense limit \
                  {MAX_ORDER} (use --path auto or sparse, with --top 1..={SPARSE_MAX_TOP})"
             )));
         }
-        SolvePath::Dense => (dense_path(a, &conf, &regions, order, t)?, SolvePath::Dense),
-        SolvePath::Sparse => (sparse_path(a, &conf, order)?, SolvePath::Sparse),
-        SolvePath::Auto if a.top as usize > SPARSE_MAX_TOP => {
-            (dense_path(a, &conf, &regions, order, t)?, SolvePath::Dense)
+        SolvePath::Dense => (
+            dense_path(a, &conf, &regions, order, t)?,
+            SolvePath::Dense,
+            true,
+        ),
+        SolvePath::Sparse => {
+            let (m, certified) = sparse_path(a, &conf, order)?;
+            (m, SolvePath::Sparse, certified)
         }
+        SolvePath::Auto if a.top as usize > SPARSE_MAX_TOP => (
+            dense_path(a, &conf, &regions, order, t)?,
+            SolvePath::Dense,
+            true,
+        ),
         SolvePath::Auto => match sparse_path(a, &conf, order) {
-            Ok(m) => (m, SolvePath::Sparse),
+            Ok((m, certified)) => (m, SolvePath::Sparse, certified),
             Err(e) if order <= MAX_ORDER => {
                 eprintln!("{e}: taking the dense path");
-                (dense_path(a, &conf, &regions, order, t)?, SolvePath::Dense)
+                (
+                    dense_path(a, &conf, &regions, order, t)?,
+                    SolvePath::Dense,
+                    true,
+                )
             }
             Err(CliError::BadInput(e)) => {
                 return Err(CliError::BadInput(format!(
@@ -483,6 +517,7 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         n_particles: m.n_particles,
         matrix_size: m.matrix_size,
         path,
+        certified,
         self_adjoint: m.self_adjoint,
         asymmetry: m.asymmetry,
         seconds: t.elapsed().as_secs_f64(),

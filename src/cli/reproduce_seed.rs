@@ -709,7 +709,7 @@ pub fn free_body_modes_study(out: &Path, quick: bool) -> Result<Outcome, CliErro
     use crate::stability::configuration::{dynamical_matrix, modes};
     use crate::stability::linearised::{LinearisedDispersion, SchemeChoice};
     use crate::stability::regions::regions;
-    use crate::stability::sparse_modes::{SPARSE_TOLERANCE, sparse_modes};
+    use crate::stability::sparse_modes::{Certificate, SPARSE_TOLERANCE, sparse_modes};
     let mut st = studies()?.free_body_modes;
     if quick {
         st.sides.retain(|&n| n <= 20);
@@ -767,6 +767,22 @@ pub fn free_body_modes_study(out: &Path, quick: bool) -> Result<Outcome, CliErro
             ),
             worst / eigen.norm_bound,
             SPARSE_TOLERANCE,
+        ));
+        // Its certificate against the dense spectrum: the LDLᵀ inertia's count below the cut
+        // is the number of the dense path's ω² there (NaN, failing, if it gave no count).
+        let miscount = match eigen.certificate {
+            Certificate::Proven { cut, below } => {
+                (below as f64 - m.omega2.iter().filter(|&&w| w < cut).count() as f64).abs()
+            }
+            Certificate::Unavailable { .. } => f64::NAN,
+        };
+        checks.push(Check::at_most(
+            format!(
+                "free {side} × {side} body: the sparse path's inertia certificate counts the \
+                 dense path's ω² below its cut (miscount)"
+            ),
+            miscount,
+            0.0,
         ));
         let bulk = m.modes.iter().find(|x| x.boundary_fraction < 0.3);
         checks.push(Check::at_least(

@@ -170,6 +170,17 @@ pub enum StabilityError {
         residual: f64,
         tolerance: f64,
     },
+    /// The inertia of `S − σI` still counts more eigenvalues below σ than the widened block
+    /// found there.
+    #[error(
+        "the sparse eigen-solve missed eigenvalues: {below} lie below {cut:.6e} (LDLᵀ inertia) \
+         but the block found {found} (use --path dense where the matrix fits)"
+    )]
+    SparseMissed {
+        below: usize,
+        found: usize,
+        cut: f64,
+    },
     /// The sparse factorisation could not be made (memory, or an index overflow).
     #[error("the sparse factorisation failed: {0}")]
     SparseFactorisation(String),

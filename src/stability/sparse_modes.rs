@@ -20,6 +20,14 @@
 //! eigenvalue (within `‖r‖²/gap` of its own) and each vector within `‖r‖/gap` of its
 //! eigenvector (Davis–Kahan). Only self-adjoint schemes (SPH with summation density) are
 //! taken; the asymmetry of `S` is measured as on the dense path.
+//!
+//! Converged Ritz values do not by themselves prove that no eigenvalue below them was missed
+//! (a start block nearly orthogonal to an eigenvector would leave it out). The result is
+//! certified by Sylvester's law of inertia: the negative pivots of an `LDLᵀ` factorisation of
+//! `S − σI`, σ just above the `count`-th Ritz value, count the eigenvalues below σ; the Ritz
+//! values below σ are upper bounds of as many distinct eigenvalues (Cauchy interlacing), so
+//! equal counts prove the reported values the lowest (Parlett, *The Symmetric Eigenvalue
+//! Problem*, SIAM 1998, §3.3). A larger count widens the block to take the rest in.
 
 use faer::linalg::solvers::Solve;
 use faer::sparse::linalg::matmul::sparse_dense_matmul;
@@ -168,7 +176,37 @@ pub struct SparseEigen {
     pub iterations: usize,
     /// Numeric Cholesky factorisations made (one per shift tried).
     pub factorisations: usize,
+    /// What the inertia of `S − σI` (σ just above the `count`-th value) proves.
+    pub certificate: Certificate,
 }
+
+/// The proof that no eigenvalue was missed below the reported ones: by Sylvester's law of
+/// inertia, the negative pivots of an `LDLᵀ` factorisation of `S − σI` count the eigenvalues
+/// below σ, and the Ritz values are upper bounds of as many distinct eigenvalues (Cauchy
+/// interlacing), so when the count equals the Ritz values below σ, the reported values are the
+/// lowest eigenvalues of `S`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Certificate {
+    /// Exactly `below` eigenvalues lie below `cut`, as many as the block's Ritz values there.
+    Proven { cut: f64, below: usize },
+    /// The `LDLᵀ` factorisation (no pivoting) hit a zero pivot or solved `S − σI` with a
+    /// backward error above [`INERTIA_BACKWARD_ERROR`], so its count is not trusted.
+    Unavailable { cut: f64 },
+}
+
+/// Largest relative backward error `‖(S − σI)y − b‖ / (‖S − σI‖_G ‖y‖ + ‖b‖)` of a solve with
+/// the `LDLᵀ` factors at which their pivots' signs are trusted: ~10⁶ ε, far below any
+/// eigenvalue's distance to σ that matters (σ sits `CUT_MARGIN`·‖S‖ or more above θ).
+pub const INERTIA_BACKWARD_ERROR: f64 = 1e-10;
+
+/// σ sits this far (relative to ‖S‖_G) above the `count`-th Ritz value, or four block
+/// residuals, whichever is more: partners of a degenerate eigenvalue (within round-off of
+/// it) fall below σ with it.
+const CUT_MARGIN: f64 = 1e-9;
+
+/// Times the block is widened to take in eigenvalues the inertia found below the cut that it
+/// had not.
+const MAX_WIDENINGS: usize = 2;
 
 /// Vectors the block carries beyond the `count` wanted: `count`, at least 8, so that the
 /// convergence ratio `(λ_count − τ)/(λ_{p+1} − τ)` stays away from one even inside a cluster.
@@ -194,8 +232,11 @@ fn factorise(
     }
 }
 
-/// The `count` lowest eigenpairs of `s` (see the module documentation); `progress` is told
-/// each iteration's number and largest relative residual of the wanted pairs.
+/// The `count` lowest eigenpairs of `s` (see the module documentation), with the inertia
+/// certificate that none was missed; `progress` is told each iteration's number and largest
+/// relative residual of the wanted pairs. Where the inertia shows more eigenvalues below the
+/// cut than the block holds there, the block is widened to take them in (at most
+/// [`MAX_WIDENINGS`] times, then [`StabilityError::SparseMissed`]).
 pub fn lowest_sparse_eigenpairs(
     s: &SymmetricSparse,
     count: usize,
@@ -203,7 +244,6 @@ pub fn lowest_sparse_eigenpairs(
 ) -> Result<SparseEigen, StabilityError> {
     let order = s.order;
     let count = count.clamp(1, order.max(1));
-    let p = (count + guard(count)).min(order);
     let (lo, hi) = s.gershgorin();
     let norm = lo.abs().max(hi.abs());
     if order > 0 && !norm.is_finite() {
@@ -221,8 +261,69 @@ pub fn lowest_sparse_eigenpairs(
             shift: 0.0,
             iterations: 0,
             factorisations: 0,
+            certificate: Certificate::Proven {
+                cut: f64::MIN_POSITIVE,
+                below: order,
+            },
         });
     }
+    let (mut wanted, mut iterations, mut factorisations) = (count, 0, 0);
+    for widening in 0..=MAX_WIDENINGS {
+        let run = subspace_iteration(s, wanted, lo, norm, progress)?;
+        iterations += run.iterations;
+        factorisations += run.factorisations;
+        let block_residual = run.residuals[..count]
+            .iter()
+            .map(|r| r * r)
+            .sum::<f64>()
+            .sqrt();
+        let cut = run.theta[count - 1] + norm * (CUT_MARGIN.max(4.0 * block_residual));
+        let found = run.theta.iter().filter(|&&t| t < cut).count();
+        let certificate = match eigenvalues_below(s, cut)? {
+            Some(below) if below <= found => Certificate::Proven { cut, below },
+            Some(below) if widening < MAX_WIDENINGS && below < order => {
+                wanted = below.max(wanted + 1);
+                continue;
+            }
+            Some(below) => return Err(StabilityError::SparseMissed { below, found, cut }),
+            None => Certificate::Unavailable { cut },
+        };
+        return Ok(SparseEigen {
+            values: run.theta[..count].to_vec(),
+            vectors: run.x.subcols(0, count).to_owned(),
+            residual: run.residuals[..count].iter().fold(0.0f64, |a, &b| a.max(b)),
+            norm_bound: norm,
+            shift: run.shift,
+            iterations,
+            factorisations,
+            certificate,
+        });
+    }
+    unreachable!("the last widening returns")
+}
+
+/// A converged block: every Ritz value, the Ritz vectors, the relative residuals of the
+/// `wanted` ones, and the work it took.
+struct Ritz {
+    theta: Vec<f64>,
+    x: Mat<f64>,
+    residuals: Vec<f64>,
+    shift: f64,
+    iterations: usize,
+    factorisations: usize,
+}
+
+/// Subspace iteration with shift-and-invert for the `wanted` lowest eigenpairs of `s`, whose
+/// Gershgorin interval starts at `lo` and bounds the norm by `norm` (module documentation).
+fn subspace_iteration(
+    s: &SymmetricSparse,
+    wanted: usize,
+    lo: f64,
+    norm: f64,
+    progress: &dyn Fn(usize, f64),
+) -> Result<Ritz, StabilityError> {
+    let (order, count) = (s.order, wanted);
+    let p = (count + guard(count)).min(order);
     let symbolic = SymbolicLlt::try_new(s.symbolic(), Side::Lower)
         .map_err(|e| StabilityError::SparseFactorisation(format!("{e:?}")))?;
     // Below the Gershgorin bound by a margin, so that S − τI is definite despite round-off.
@@ -268,11 +369,10 @@ pub fn lowest_sparse_eigenpairs(
         }
         progress(iteration, worst);
         if worst <= SPARSE_TOLERANCE {
-            return Ok(SparseEigen {
-                values: (0..count).map(|k| theta[k]).collect(),
-                vectors: x.subcols(0, count).to_owned(),
-                residual: worst,
-                norm_bound: norm,
+            return Ok(Ritz {
+                theta: (0..p).map(|k| theta[k]).collect(),
+                x,
+                residuals,
                 shift,
                 iterations: iteration,
                 factorisations,
@@ -316,6 +416,99 @@ pub fn lowest_sparse_eigenpairs(
         residual: worst,
         tolerance: SPARSE_TOLERANCE,
     })
+}
+
+/// The number of eigenvalues of `s` below `cut`: the negative pivots of an `LDLᵀ`
+/// factorisation of `S − cut·I` (faer's sparse one, fill-reducing order, no pivoting; Sylvester's
+/// law of inertia), trusted when a solve with it has a backward error at most
+/// [`INERTIA_BACKWARD_ERROR`] (`None` otherwise, or at a zero pivot). Without pivoting the
+/// factorisation is reliable where few eigenvalues lie below the cut, as here (the lowest
+/// few ω²); far into the spectrum it may return `None`.
+pub fn eigenvalues_below(s: &SymmetricSparse, cut: f64) -> Result<Option<usize>, StabilityError> {
+    let (lo, hi) = s.gershgorin();
+    let norm = lo.abs().max(hi.abs());
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::sparse::linalg::cholesky::{
+        LdltRef, SymbolicCholeskyRaw, SymmetricOrdering, factorize_symbolic_cholesky,
+        simplicial::SimplicialLdltRef, supernodal::SupernodalLdltRef,
+    };
+    let failed = |e: &dyn std::fmt::Debug| StabilityError::SparseFactorisation(format!("{e:?}"));
+    let mut shifted = s.values.clone();
+    for &k in &s.diagonal {
+        shifted[k] -= cut;
+    }
+    let a = SparseColMatRef::new(s.symbolic(), &shifted);
+    let symbolic = factorize_symbolic_cholesky(
+        s.symbolic(),
+        Side::Lower,
+        SymmetricOrdering::Amd,
+        Default::default(),
+    )
+    .map_err(|e| failed(&e))?;
+    let par = faer::get_global_parallelism();
+    let mut values = vec![0.0f64; symbolic.len_val()];
+    let mut memory = MemBuffer::try_new(
+        symbolic
+            .factorize_numeric_ldlt_scratch::<f64>(par, Default::default())
+            .or(symbolic.solve_in_place_scratch::<f64>(1, par)),
+    )
+    .map_err(|e| failed(&e))?;
+    let stack = MemStack::new(&mut memory);
+    if symbolic
+        .factorize_numeric_ldlt(
+            &mut values,
+            a,
+            Side::Lower,
+            Default::default(),
+            par,
+            stack,
+            Default::default(),
+        )
+        .is_err()
+    {
+        return Ok(None);
+    }
+    // The pivots: each column's first stored entry (simplicial), each supernode's diagonal
+    // block's diagonal (supernodal).
+    let pivots: Vec<f64> = match symbolic.raw() {
+        SymbolicCholeskyRaw::Simplicial(sym) => {
+            let l = SimplicialLdltRef::new(sym, &values);
+            let col_ptr = sym.col_ptr();
+            (0..s.order).map(|j| l.values()[col_ptr[j]]).collect()
+        }
+        SymbolicCholeskyRaw::Supernodal(sym) => {
+            let l = SupernodalLdltRef::new(sym, &values);
+            (0..sym.n_supernodes())
+                .flat_map(|k| {
+                    let block = l.supernode(k).val();
+                    (0..block.ncols()).map(move |c| block[(c, c)])
+                })
+                .collect()
+        }
+    };
+    if pivots.len() != s.order {
+        return Err(StabilityError::SparseFactorisation(format!(
+            "{} LDLᵀ pivots for order {}",
+            pivots.len(),
+            s.order
+        )));
+    }
+    // The backward error of one solve with a seeded right-hand side.
+    let mut state = 0x1AE7_u64;
+    let b = Mat::<f64>::from_fn(s.order, 1, |_, _| uniform(&mut state));
+    let mut y = b.clone();
+    LdltRef::new(&symbolic, &values).solve_in_place_with_conj(
+        faer::Conj::No,
+        y.as_mut(),
+        par,
+        stack,
+    );
+    let mut ay = Mat::<f64>::zeros(s.order, 1);
+    sparse_dense_matmul(ay.as_mut(), Accum::Replace, a, y.as_ref(), 1.0, par);
+    let backward = (&ay - &b).norm_l2() / ((norm + cut.abs()) * y.norm_l2() + b.norm_l2());
+    // A NaN backward error (a non-finite solve) is not trusted either.
+    let trusted = backward <= INERTIA_BACKWARD_ERROR;
+    Ok(trusted.then(|| pivots.iter().filter(|&&d| d < 0.0).count()))
 }
 
 /// `‖S x_k − θ x_k‖` from the block `x` and its product `sx = S x`.
