@@ -189,8 +189,9 @@ pub struct SparseEigen {
 pub enum Certificate {
     /// Exactly `below` eigenvalues lie below `cut`, as many as the block's Ritz values there.
     Proven { cut: f64, below: usize },
-    /// The `LDLᵀ` factorisation (no pivoting) hit a zero pivot or solved `S − σI` with a
-    /// backward error above [`INERTIA_BACKWARD_ERROR`], so its count is not trusted.
+    /// The `LDLᵀ` factorisation (no pivoting) hit a zero pivot, solved `S − σI` with a
+    /// backward error above [`INERTIA_BACKWARD_ERROR`], or counted fewer eigenvalues below
+    /// the cut than Ritz values (which interlacing forbids), so its count is not trusted.
     Unavailable { cut: f64 },
 }
 
@@ -207,6 +208,9 @@ const CUT_MARGIN: f64 = 1e-9;
 /// Times the block is widened to take in eigenvalues the inertia found below the cut that it
 /// had not.
 const MAX_WIDENINGS: usize = 2;
+
+/// Most eigenvalues a widened block is asked for (it carries twice as many vectors).
+const WIDEST: usize = 2 * SPARSE_MAX_TOP;
 
 /// Vectors the block carries beyond the `count` wanted: `count`, at least 8, so that the
 /// convergence ratio `(λ_count − τ)/(λ_{p+1} − τ)` stays away from one even inside a cluster.
@@ -279,14 +283,17 @@ pub fn lowest_sparse_eigenpairs(
             .sqrt();
         let cut = run.theta[count - 1] + norm * (CUT_MARGIN.max(4.0 * block_residual));
         let found = run.theta.iter().filter(|&&t| t < cut).count();
+        // Interlacing makes `below ≥ found`; fewer would mean the count itself is wrong.
         let certificate = match eigenvalues_below(s, cut)? {
-            Some(below) if below <= found => Certificate::Proven { cut, below },
-            Some(below) if widening < MAX_WIDENINGS && below < order => {
+            Some(below) if below == found => Certificate::Proven { cut, below },
+            Some(below) if below > found && widening < MAX_WIDENINGS && below <= WIDEST => {
                 wanted = below.max(wanted + 1);
                 continue;
             }
-            Some(below) => return Err(StabilityError::SparseMissed { below, found, cut }),
-            None => Certificate::Unavailable { cut },
+            Some(below) if below > found => {
+                return Err(StabilityError::SparseMissed { below, found, cut });
+            }
+            Some(_) | None => Certificate::Unavailable { cut },
         };
         return Ok(SparseEigen {
             values: run.theta[..count].to_vec(),
