@@ -738,28 +738,27 @@ fn momentum_json_has_the_contract_keys() {
     assert!(corrected["relative_momentum_drift"].as_f64().unwrap() > 1e-6);
 }
 
+/// `modes` on a periodic chain of 16 sites in tension (cubic spline, q = 1, s = 0.1).
+const CHAIN_MODES: &[&str] = &[
+    "modes",
+    "--from-lattice",
+    "chain",
+    "--kernel",
+    "cubic-spline",
+    "--spacing",
+    "1",
+    "--stress",
+    "0.1",
+    "--cells",
+    "16",
+];
+
 /// `modes --from-lattice ... --format json` has the contract keys, and on the periodic chain in
 /// tension its fastest mode is the lattice's zone-boundary rate (cubic spline, q = 1, s = 0.1:
 /// γ = √0.8, DESIGN's nearest-neighbour closed form), to 1e-12.
 #[test]
 fn modes_json_has_the_contract_keys_and_the_lattice_rate() {
-    let v = json(&[
-        "modes",
-        "--from-lattice",
-        "chain",
-        "--kernel",
-        "cubic-spline",
-        "--spacing",
-        "1",
-        "--stress",
-        "0.1",
-        "--cells",
-        "16",
-        "--top",
-        "3",
-        "--format",
-        "json",
-    ]);
+    let v = json(&[CHAIN_MODES, &["--top", "3", "--format", "json"]].concat());
     for key in ["n_particles", "matrix_size", "seconds", "modes"] {
         assert!(!v[key].is_null(), "{key}");
     }
@@ -798,23 +797,7 @@ fn modes_json_has_the_contract_keys_and_the_lattice_rate() {
 #[test]
 fn modes_out_writes_the_mode_shapes_for_paraview() {
     let dir = common::binary::fresh("modes_out", "chain");
-    let o = sphstab(&[
-        "modes",
-        "--from-lattice",
-        "chain",
-        "--kernel",
-        "cubic-spline",
-        "--spacing",
-        "1",
-        "--stress",
-        "0.1",
-        "--cells",
-        "16",
-        "--top",
-        "2",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
+    let o = sphstab(&[CHAIN_MODES, &["--top", "2", "--out", dir.to_str().unwrap()]].concat());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     for file in ["modes.png", "modes.svg", "modes.vtu"] {
         assert!(dir.join(file).is_file(), "{file}");
