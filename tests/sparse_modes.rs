@@ -207,6 +207,18 @@ fn the_inertia_counts_the_closed_form_eigenvalues_below_a_cut() {
     assert!(checked >= 6, "only {checked} cuts checked");
 }
 
+/// Where the LDLᵀ without pivoting breaks down, the count is refused rather than guessed:
+/// S = [[c, 1], [1, c]] at the cut c has a zero diagonal, so the first pivot is zero (its
+/// eigenvalues c ± 1 put one below the cut, which a pivoting factorisation would find).
+#[test]
+fn the_inertia_is_refused_where_the_factorisation_breaks_down() {
+    let c = 0.5;
+    let s = SymmetricSparse::from_entries(2, vec![(0, 0, c), (1, 1, c), (0, 1, 1.0), (1, 0, 1.0)]);
+    assert_eq!(eigenvalues_below(&s, c).unwrap(), None);
+    assert_eq!(eigenvalues_below(&s, c + 1.5).unwrap(), Some(2));
+    assert_eq!(eigenvalues_below(&s, c - 1.5).unwrap(), Some(0));
+}
+
 /// An eigenvalue of multiplicity 20 below the rest (−1 on 20 isolated unknowns, beside a
 /// 10 × 10 grid Laplacian whose eigenvalues are ≥ 0), asked for once: the first block (1 + 8
 /// vectors) holds only 9 vectors of the eigenspace, the inertia finds 20 below the cut, and the
