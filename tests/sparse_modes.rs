@@ -164,7 +164,7 @@ fn the_sparse_path_on_periodic_blocks_gives_the_lattice_spectrum() {
         assert!(m.self_adjoint && m.asymmetry <= 1e-12);
         // The certificate's count is the closed-form count below its cut, and takes in the
         // whole degenerate set the cut is just above.
-        let Certificate::Proven { cut, below } = eigen.certificate else {
+        let Certificate::Proven { cut, below, .. } = eigen.certificate else {
             panic!("{lat}: {:?}", eigen.certificate)
         };
         assert_eq!(
@@ -220,25 +220,27 @@ fn the_inertia_is_refused_where_the_factorisation_breaks_down() {
 }
 
 /// An eigenvalue of multiplicity 20 below the rest (−1 on 20 isolated unknowns, beside a
-/// 10 × 10 grid Laplacian whose eigenvalues are ≥ 0), asked for once: the first block (1 + 8
-/// vectors) holds only 9 vectors of the eigenspace, the inertia finds 20 below the cut, and the
-/// widened block takes in all 20, proven; the value is −1 to the tolerance.
+/// 10 × 10 grid Laplacian whose eigenvalues are ≥ 0), asked for once and 9 times: the block
+/// (count + max(count, 8) vectors) holds fewer than 20 of them, the inertia counts 20 below the
+/// cut above −1 and none below the cut under it, so the certificate proves nothing missed
+/// with all 20 tied at the reported value, −1 to the tolerance.
 #[test]
-fn the_block_is_widened_when_the_inertia_finds_more_below_the_cut() {
+fn a_degenerate_set_larger_than_the_block_is_proven_tied() {
     let n = 100;
     let mut entries = grid_entries(10, 10, 0.0);
     entries.extend((n..n + 20).map(|r| (r, r, -1.0)));
     let s = SymmetricSparse::from_entries(n + 20, entries);
-    let found = lowest_sparse_eigenpairs(&s, 1, &|_, _| {}).unwrap();
-    assert!(
-        (found.values[0] + 1.0).abs() <= SPARSE_TOLERANCE * 9.0,
-        "{}",
-        found.values[0]
-    );
-    let Certificate::Proven { below, .. } = found.certificate else {
-        panic!("{:?}", found.certificate)
-    };
-    assert_eq!(below, 20);
+    for count in [1, 9] {
+        let found = lowest_sparse_eigenpairs(&s, count, &|_, _| {}).unwrap();
+        for v in &found.values {
+            assert!((v + 1.0).abs() <= SPARSE_TOLERANCE * 9.0, "{count}: {v}");
+        }
+        let Certificate::Proven { cut, below, tied } = found.certificate else {
+            panic!("{count}: {:?}", found.certificate)
+        };
+        assert_eq!((below, tied), (0, 20), "{count}");
+        assert!(cut < -1.0, "{count}: cut {cut}");
+    }
 }
 
 /// On free bodies in tension, the sparse path and the dense one give the same lowest ω²

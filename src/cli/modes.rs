@@ -433,10 +433,18 @@ fn sparse_path(a: &Args, conf: &Config, order: usize) -> Result<(Modes, bool), C
         t.elapsed().as_secs_f64()
     );
     let certified = match eigen.certificate {
-        Certificate::Proven { cut, below } => {
+        Certificate::Proven { cut, below, tied } => {
             eprintln!(
                 "sparse path: no mode missed: LDLᵀ inertia puts exactly {below} ω² below \
-                 {cut:.6e}, as many as found"
+                 {cut:.6e}, as many as found{}",
+                if tied > 0 {
+                    format!(
+                        ", and {tied} more at the last reported value to 1e-9 (a degenerate \
+                         set of which the table shows some)"
+                    )
+                } else {
+                    String::new()
+                }
             );
             true
         }

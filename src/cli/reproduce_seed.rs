@@ -771,7 +771,7 @@ pub fn free_body_modes_study(out: &Path, quick: bool) -> Result<Outcome, CliErro
         // Its certificate against the dense spectrum: the LDLᵀ inertia's count below the cut
         // is the number of the dense path's ω² there (NaN, failing, if it gave no count).
         let miscount = match eigen.certificate {
-            Certificate::Proven { cut, below } => {
+            Certificate::Proven { cut, below, .. } => {
                 (below as f64 - m.omega2.iter().filter(|&&w| w < cut).count() as f64).abs()
             }
             Certificate::Unavailable { .. } => f64::NAN,

@@ -170,8 +170,8 @@ pub enum StabilityError {
         residual: f64,
         tolerance: f64,
     },
-    /// The inertia of `S − σI` still counts more eigenvalues below σ than the widened block
-    /// found there.
+    /// The inertia of `S − σI`, σ just below the last reported value, counts more
+    /// eigenvalues below σ than the block found there.
     #[error(
         "the sparse eigen-solve missed eigenvalues: {below} lie below {cut:.6e} (LDLᵀ inertia) \
          but the block found {found} (use --path dense where the matrix fits)"

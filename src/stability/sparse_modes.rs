@@ -27,7 +27,9 @@
 //! `S − σI`, σ just above the `count`-th Ritz value, count the eigenvalues below σ; the Ritz
 //! values below σ are upper bounds of as many distinct eigenvalues (Cauchy interlacing), so
 //! equal counts prove the reported values the lowest (Parlett, *The Symmetric Eigenvalue
-//! Problem*, SIAM 1998, §3.3). A larger count widens the block to take the rest in.
+//! Problem*, SIAM 1998, §3.3). Where the count exceeds them, a second cut just below the
+//! last reported value tells partners of a degenerate set larger than the block (the rest of
+//! the count lies between the cuts) from an eigenvalue missed lower down (an error).
 
 use faer::linalg::solvers::Solve;
 use faer::sparse::linalg::matmul::sparse_dense_matmul;
@@ -187,8 +189,11 @@ pub struct SparseEigen {
 /// lowest eigenvalues of `S`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Certificate {
-    /// Exactly `below` eigenvalues lie below `cut`, as many as the block's Ritz values there.
-    Proven { cut: f64, below: usize },
+    /// Exactly `below` eigenvalues lie below `cut`, as many as the block's Ritz values there;
+    /// `tied` more lie between `cut` and `2·CUT_MARGIN‖S‖`-or-so above it, at the last
+    /// reported value to that precision (a degenerate set larger than the block, which the
+    /// report samples; 0 when the cut is above the last reported value).
+    Proven { cut: f64, below: usize, tied: usize },
     /// The `LDLᵀ` factorisation (no pivoting) hit a zero pivot, solved `S − σI` with a
     /// backward error above [`INERTIA_BACKWARD_ERROR`], or counted fewer eigenvalues below
     /// the cut than Ritz values (which interlacing forbids), so its count is not trusted.
@@ -202,15 +207,10 @@ pub const INERTIA_BACKWARD_ERROR: f64 = 1e-10;
 
 /// σ sits this far (relative to ‖S‖_G) above the `count`-th Ritz value, or four block
 /// residuals, whichever is more: partners of a degenerate eigenvalue (within round-off of
-/// it) fall below σ with it.
+/// it) fall below σ with it. Where the block holds fewer of them than lie below σ, a second
+/// cut as far below the value tells a degenerate set larger than the block (proven: nothing
+/// missed below it) from a missed eigenvalue.
 const CUT_MARGIN: f64 = 1e-9;
-
-/// Times the block is widened to take in eigenvalues the inertia found below the cut that it
-/// had not.
-const MAX_WIDENINGS: usize = 2;
-
-/// Most eigenvalues a widened block is asked for (it carries twice as many vectors).
-const WIDEST: usize = 2 * SPARSE_MAX_TOP;
 
 /// Vectors the block carries beyond the `count` wanted: `count`, at least 8, so that the
 /// convergence ratio `(λ_count − τ)/(λ_{p+1} − τ)` stays away from one even inside a cluster.
@@ -238,9 +238,8 @@ fn factorise(
 
 /// The `count` lowest eigenpairs of `s` (see the module documentation), with the inertia
 /// certificate that none was missed; `progress` is told each iteration's number and largest
-/// relative residual of the wanted pairs. Where the inertia shows more eigenvalues below the
-/// cut than the block holds there, the block is widened to take them in (at most
-/// [`MAX_WIDENINGS`] times, then [`StabilityError::SparseMissed`]).
+/// relative residual of the wanted pairs. An eigenvalue below the reported ones that the block
+/// did not find gives [`StabilityError::SparseMissed`].
 pub fn lowest_sparse_eigenpairs(
     s: &SymmetricSparse,
     count: usize,
@@ -268,45 +267,56 @@ pub fn lowest_sparse_eigenpairs(
             certificate: Certificate::Proven {
                 cut: f64::MIN_POSITIVE,
                 below: order,
+                tied: 0,
             },
         });
     }
-    let (mut wanted, mut iterations, mut factorisations) = (count, 0, 0);
-    for widening in 0..=MAX_WIDENINGS {
-        let run = subspace_iteration(s, wanted, lo, norm, progress)?;
-        iterations += run.iterations;
-        factorisations += run.factorisations;
-        let block_residual = run.residuals[..count]
-            .iter()
-            .map(|r| r * r)
-            .sum::<f64>()
-            .sqrt();
-        let cut = run.theta[count - 1] + norm * (CUT_MARGIN.max(4.0 * block_residual));
-        let found = run.theta.iter().filter(|&&t| t < cut).count();
-        // Interlacing makes `below ≥ found`; fewer would mean the count itself is wrong.
-        let certificate = match eigenvalues_below(s, cut)? {
-            Some(below) if below == found => Certificate::Proven { cut, below },
-            Some(below) if below > found && widening < MAX_WIDENINGS && below <= WIDEST => {
-                wanted = below.max(wanted + 1);
-                continue;
+    let run = subspace_iteration(s, count, lo, norm, progress)?;
+    let block_residual = run.residuals.iter().map(|r| r * r).sum::<f64>().sqrt();
+    let margin = norm * CUT_MARGIN.max(4.0 * block_residual);
+    let last = run.theta[count - 1];
+    let found = |cut: f64| run.theta.iter().filter(|&&t| t < cut).count();
+    // Interlacing makes the count at a cut at least the Ritz values found below it; fewer
+    // would mean the count itself is wrong.
+    let certificate = match eigenvalues_below(s, last + margin)? {
+        Some(below) if below == found(last + margin) => Certificate::Proven {
+            cut: last + margin,
+            below,
+            tied: 0,
+        },
+        Some(below) if below > found(last + margin) => {
+            // More eigenvalues than Ritz values below the cut: either partners of the last
+            // value that the block had no room for (a degenerate set larger than it), or a
+            // missed eigenvalue lower down. Just below the last value the counts tell them
+            // apart.
+            match eigenvalues_below(s, last - margin)? {
+                Some(lower) if lower == found(last - margin) => Certificate::Proven {
+                    cut: last - margin,
+                    below: lower,
+                    tied: below - lower,
+                },
+                Some(lower) if lower > found(last - margin) => {
+                    return Err(StabilityError::SparseMissed {
+                        below: lower,
+                        found: found(last - margin),
+                        cut: last - margin,
+                    });
+                }
+                _ => Certificate::Unavailable { cut: last + margin },
             }
-            Some(below) if below > found => {
-                return Err(StabilityError::SparseMissed { below, found, cut });
-            }
-            Some(_) | None => Certificate::Unavailable { cut },
-        };
-        return Ok(SparseEigen {
-            values: run.theta[..count].to_vec(),
-            vectors: run.x.subcols(0, count).to_owned(),
-            residual: run.residuals[..count].iter().fold(0.0f64, |a, &b| a.max(b)),
-            norm_bound: norm,
-            shift: run.shift,
-            iterations,
-            factorisations,
-            certificate,
-        });
-    }
-    unreachable!("the last widening returns")
+        }
+        _ => Certificate::Unavailable { cut: last + margin },
+    };
+    Ok(SparseEigen {
+        values: run.theta[..count].to_vec(),
+        vectors: run.x.subcols(0, count).to_owned(),
+        residual: run.residuals.iter().fold(0.0f64, |a, &b| a.max(b)),
+        norm_bound: norm,
+        shift: run.shift,
+        iterations: run.iterations,
+        factorisations: run.factorisations,
+        certificate,
+    })
 }
 
 /// A converged block: every Ritz value, the Ritz vectors, the relative residuals of the
