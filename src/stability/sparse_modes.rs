@@ -49,8 +49,8 @@ use crate::scheme::forces::{Interaction, Link};
 /// Largest matrix order the sparse path accepts in 1, 2 and 3 dimensions, for a few GB and a
 /// few minutes: the columns hold the particles within twice the support (about 170 entries
 /// per column in 2D, 800 in 3D), and the Cholesky factor's fill grows faster than the order,
-/// much faster in 3D (measured on periodic blocks at q = 1: 2D order 249 218 in 212 s and
-/// 1.8 GB, 3D order 46 875 in 449 s and 3.6 GB).
+/// much faster in 3D (measured on periodic blocks at q = 1: 2D order 249 218 in 147–212 s and
+/// 1.8 GB, 3D order 46 875 in 258–449 s and 3.6 GB, the spread being the machine's).
 pub const SPARSE_MAX_ORDER: [usize; 3] = [1_000_000, 250_000, 48_000];
 
 /// Most modes the sparse path computes (the block holds twice as many vectors).
