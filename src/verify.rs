@@ -355,7 +355,14 @@ fn sparse_distance(
     links: &[Vec<crate::scheme::forces::Link>],
     s: &Mat<f64>,
 ) -> Result<f64, OracleError> {
-    let (sparse, _) = sparse_modes(inter, 2, x, m, links, SPARSE_MODES, &|_, _| {})
+    let regions = crate::stability::regions::regions(x, links);
+    let cloud = crate::scheme::forces::Cloud {
+        dim: 2,
+        x,
+        m,
+        links,
+    };
+    let (sparse, _) = sparse_modes(inter, cloud, &regions, SPARSE_MODES, &|_, _| {})
         .map_err(|e| OracleError::Call(e.to_string()))?;
     let sym = Mat::<f64>::from_fn(s.nrows(), s.ncols(), |r, c| 0.5 * (s[(r, c)] + s[(c, r)]));
     let mut theirs = oracle::eigvalsh(&sym)?;

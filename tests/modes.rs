@@ -35,7 +35,8 @@ fn seeded_growth(cells: usize, sparse: bool) -> (f64, f64) {
     let p = &sim0.particles;
     let links = links_of(p, &sim0.neighbours());
     let m = if sparse {
-        sparse_modes(&model.interaction(), 2, &p.x, &p.m, &links, 1, &|_, _| {})
+        let sites = regions(&p.x, &links);
+        sparse_modes(&model.interaction(), p.cloud(&links), &sites, 1, &|_, _| {})
             .unwrap()
             .0
     } else {

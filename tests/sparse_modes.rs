@@ -141,10 +141,8 @@ fn the_sparse_path_on_periodic_blocks_gives_the_lattice_spectrum() {
         let model = common::fluid_model(kernel.clone(), closed.rho0(), stress, ShapeScheme::Sph);
         let (m, eigen) = sparse_modes(
             &model.interaction(),
-            dim,
-            &block.particles.x,
-            &block.particles.m,
-            &links,
+            block.particles.cloud(&links),
+            &regions(&block.particles.x, &links),
             top,
             &|_, _| {},
         )
@@ -260,8 +258,10 @@ fn the_sparse_path_agrees_with_the_dense_one_on_free_bodies() {
         let links = links_of(p, &sim.neighbours());
         let inter = sim.model.interaction();
         let a = dynamical_matrix(&inter, 2, &p.x, &p.m, &links).unwrap();
-        let dense = modes(&a, 2, &p.m, &regions(&p.x, &links), a.nrows()).unwrap();
-        let (sparse, eigen) = sparse_modes(&inter, 2, &p.x, &p.m, &links, few, &|_, _| {}).unwrap();
+        let sites = regions(&p.x, &links);
+        let dense = modes(&a, 2, &p.m, &sites, a.nrows()).unwrap();
+        let (sparse, eigen) =
+            sparse_modes(&inter, p.cloud(&links), &sites, few, &|_, _| {}).unwrap();
         assert_eq!(sparse.modes.len(), few);
         let norm = dense.omega2.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
         let tol =

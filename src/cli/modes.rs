@@ -395,7 +395,12 @@ fn dense_path(
 }
 
 /// The sparse path: the --top lowest ω² only, and whether the inertia proved them the lowest.
-fn sparse_path(a: &Args, conf: &Config, order: usize) -> Result<(Modes, bool), CliError> {
+fn sparse_path(
+    a: &Args,
+    conf: &Config,
+    regions: &[Region],
+    order: usize,
+) -> Result<(Modes, bool), CliError> {
     if a.top as usize > SPARSE_MAX_TOP {
         return Err(CliError::BadInput(format!(
             "--top {} is out of range for the sparse path (expected 1..={SPARSE_MAX_TOP})",
@@ -409,12 +414,16 @@ fn sparse_path(a: &Args, conf: &Config, order: usize) -> Result<(Modes, bool), C
     );
     let ticker = solve_ticker("sparse eigen-solve {spinner} {elapsed} {msg}");
     let t = Instant::now();
+    let cloud = crate::scheme::forces::Cloud {
+        dim: conf.dim,
+        x: &conf.x,
+        m: &conf.m,
+        links: &conf.links,
+    };
     let out = sparse_modes(
         &conf.interaction,
-        conf.dim,
-        &conf.x,
-        &conf.m,
-        &conf.links,
+        cloud,
+        regions,
         a.top as usize,
         &|it, r| ticker.set_message(format!("iteration {it}, residual {r:.1e}")),
     );
@@ -495,7 +504,7 @@ pub fn run(a: &Args) -> Result<(), CliError> {
             true,
         ),
         SolvePath::Sparse => {
-            let (m, certified) = sparse_path(a, &conf, order)?;
+            let (m, certified) = sparse_path(a, &conf, &regions, order)?;
             (m, SolvePath::Sparse, certified)
         }
         SolvePath::Auto if a.top as usize > SPARSE_MAX_TOP => (
@@ -503,7 +512,7 @@ pub fn run(a: &Args) -> Result<(), CliError> {
             SolvePath::Dense,
             true,
         ),
-        SolvePath::Auto => match sparse_path(a, &conf, order) {
+        SolvePath::Auto => match sparse_path(a, &conf, &regions, order) {
             Ok((m, certified)) => (m, SolvePath::Sparse, certified),
             Err(e) if order <= MAX_ORDER => {
                 eprintln!("{e}: taking the dense path");

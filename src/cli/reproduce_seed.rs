@@ -751,10 +751,11 @@ pub fn free_body_modes_study(out: &Path, quick: bool) -> Result<Outcome, CliErro
         let links = links_of(p, &sim.neighbours());
         let inter = sim.model.interaction();
         let a = dynamical_matrix(&inter, 2, &p.x, &p.m, &links).map_err(failed)?;
-        let m = modes(&a, 2, &p.m, &regions(&p.x, &links), 2 * p.len()).map_err(failed)?;
+        let sites = regions(&p.x, &links);
+        let m = modes(&a, 2, &p.m, &sites, 2 * p.len()).map_err(failed)?;
         // The sparse path (what `modes` takes above the dense limit) on the same body.
         let (sparse, eigen) =
-            sparse_modes(&inter, 2, &p.x, &p.m, &links, 6, &|_, _| {}).map_err(failed)?;
+            sparse_modes(&inter, p.cloud(&links), &sites, 6, &|_, _| {}).map_err(failed)?;
         let worst = sparse
             .omega2
             .iter()

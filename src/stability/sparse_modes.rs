@@ -41,10 +41,10 @@ use super::configuration::{
     JacobianColumn, Modes, SYMMETRY_TOLERANCE, displacement, finish, jacobian_columns,
 };
 use super::dispersion::StabilityError;
-use super::regions::regions;
+use super::regions::Region;
 use crate::lattice::Vec3;
 use crate::random::uniform;
-use crate::scheme::forces::{Interaction, Link};
+use crate::scheme::forces::{Cloud, Interaction};
 
 /// Largest matrix order the sparse path accepts in 1, 2 and 3 dimensions, for a few GB and a
 /// few minutes: the columns hold the particles within twice the support (about 170 entries
@@ -578,19 +578,19 @@ pub fn mass_weighted(columns: &[JacobianColumn], dim: usize, m: &[f64]) -> (Symm
     (SymmetricSparse::from_entries(order, sym), asymmetry)
 }
 
-/// The `top` modes with the smallest ω² of the configuration by the sparse path (where they
-/// sit as [`regions`] finds); `progress` is told each iteration's residual.
+/// The `top` modes with the smallest ω² of the configuration by the sparse path, with
+/// `regions[i]` where particle i sits ([`super::regions::regions`]); `progress` is told each
+/// iteration's residual.
 /// `Modes::omega2` holds only those `top` values. A scheme whose mass-weighted matrix is not
 /// symmetric gives [`StabilityError::NotSelfAdjoint`].
 pub fn sparse_modes(
     inter: &Interaction,
-    dim: usize,
-    x: &[Vec3],
-    m: &[f64],
-    links: &[Vec<Link>],
+    cloud: Cloud<'_, f64>,
+    regions: &[Region],
     top: usize,
     progress: &dyn Fn(usize, f64),
 ) -> Result<(Modes, SparseEigen), StabilityError> {
+    let Cloud { dim, x, m, links } = cloud;
     let n = x.len();
     let columns = jacobian_columns(inter, dim, x, m, links)?;
     let (s, asymmetry) = mass_weighted(&columns, dim, m);
@@ -615,7 +615,7 @@ pub fn sparse_modes(
         asymmetry,
         all,
         eigen.values.clone(),
-        &regions(x, links),
+        regions,
     );
     Ok((modes, eigen))
 }
