@@ -17,7 +17,8 @@
 //! - [`plot`]: plotters figures, one function per kind of figure;
 //! - [`io`]: atomic file output;
 //! - [`vtu`]: ParaView `.vtu` files of particles and their point data;
-//! - [`allocator`]: the binary's malloc policy (freed buffers kept for the next step);
+//! - [`allocator`]: the binary's malloc policy (freed buffers kept for the next step, large
+//!   blocks on huge pages);
 //! - [`cli`]: the `sphstab` command line (argument parsing and output; no numerics).
 //!
 //! Conventions (units h = c = ρ_ref = 1, σ > 0 in tension, q = Δx/h) are those of DESIGN.md.

@@ -5,6 +5,10 @@ use clap::Parser;
 use clap::error::ErrorKind;
 use sphstab::cli::{Cli, one_line, run};
 
+/// Large blocks (the dense solves' matrices, the solver's particle buffers) on huge pages.
+#[global_allocator]
+static ALLOCATOR: sphstab::allocator::HugePages = sphstab::allocator::HugePages;
+
 /// A closed pipe downstream (`sphstab kernels | head -1`) ends the process quietly, as it ends
 /// any Unix filter, instead of a panic in `println!` (Rust starts programs ignoring SIGPIPE).
 #[cfg(unix)]
