@@ -17,7 +17,7 @@ use crate::lattice::{Lattice, LatticeName, Vec3};
 use crate::oracle::{self, OracleError};
 use crate::poly::to_f64;
 use crate::scheme::shape::ShapeScheme;
-use crate::stability::configuration::dynamical_matrix;
+use crate::stability::configuration::{dynamical_matrix, mass_weighted_matrix};
 use crate::stability::dispersion::{LatticeDispersion, Sym3};
 use crate::stability::eigen::eigenvalues_faer;
 use crate::stability::inverse_iteration::lowest_eigenpairs;
@@ -347,13 +347,13 @@ fn mode_shape_distance(a: &Mat<f64>, count: usize) -> Result<f64, OracleError> {
 const SPARSE_MODES: usize = 8;
 
 /// The sparse path's `SPARSE_MODES` lowest ω² against the lowest of scipy's `eigvalsh` of the
-/// dense symmetrised `s`, relative to the largest |eigenvalue|.
+/// dense symmetrised mass-weighted matrix `sym`, relative to the largest |eigenvalue|.
 fn sparse_distance(
     inter: &crate::scheme::forces::Interaction,
     x: &[crate::lattice::Vec3],
     m: &[f64],
     links: &[Vec<crate::scheme::forces::Link>],
-    s: &Mat<f64>,
+    sym: &Mat<f64>,
 ) -> Result<f64, OracleError> {
     let regions = crate::stability::regions::regions(x, links);
     let cloud = crate::scheme::forces::Cloud {
@@ -364,8 +364,7 @@ fn sparse_distance(
     };
     let (sparse, _) = sparse_modes(inter, cloud, &regions, SPARSE_MODES, &|_, _| {})
         .map_err(|e| OracleError::Call(e.to_string()))?;
-    let sym = Mat::<f64>::from_fn(s.nrows(), s.ncols(), |r, c| 0.5 * (s[(r, c)] + s[(c, r)]));
-    let mut theirs = oracle::eigvalsh(&sym)?;
+    let mut theirs = oracle::eigvalsh(sym)?;
     theirs.sort_by(f64::total_cmp);
     let scale = theirs.iter().fold(1e-300_f64, |a, b| a.max(b.abs()));
     Ok(sparse
@@ -374,6 +373,11 @@ fn sparse_distance(
         .zip(&theirs)
         .fold(0.0f64, |w, (a, b)| w.max((a - b).abs()))
         / scale)
+}
+
+/// `(S + Sᵀ)/2`.
+fn symmetrised(s: &Mat<f64>) -> Mat<f64> {
+    Mat::<f64>::from_fn(s.nrows(), s.ncols(), |r, c| 0.5 * (s[(r, c)] + s[(c, r)]))
 }
 
 /// [`sparse_distance`] on a free 12 × 9 body in tension (cubic spline, h = 1.3 Δx).
@@ -391,9 +395,8 @@ fn free_body_sparse_check() -> Result<f64, OracleError> {
     let links = links_of(p, &sim.neighbours());
     let inter = sim.model.interaction();
     let a = dynamical_matrix(&inter, 2, &p.x, &p.m, &links).map_err(|e| call(&e))?;
-    let w = |r: usize| p.m[r / 2].sqrt();
-    let s = Mat::<f64>::from_fn(a.nrows(), a.ncols(), |r, c| w(r) * a[(r, c)] / w(c));
-    sparse_distance(&inter, &p.x, &p.m, &links, &s)
+    let sym = symmetrised(&mass_weighted_matrix(&a, 2, &p.m));
+    sparse_distance(&inter, &p.x, &p.m, &links, &sym)
 }
 
 /// Worst discrepancies on the configuration matrix: faer self-adjoint, faer general (corrected
@@ -436,11 +439,9 @@ fn configuration_checks() -> Result<[f64; 5], OracleError> {
         };
         let a = dynamical_matrix(&model.interaction(), 2, &p.x, &p.m, &links)
             .map_err(|e| OracleError::Call(e.to_string()))?;
-        let w = |r: usize| p.m[r / 2].sqrt();
-        let s = Mat::<f64>::from_fn(a.nrows(), a.ncols(), |r, c| w(r) * a[(r, c)] / w(c));
+        let s = mass_weighted_matrix(&a, 2, &p.m);
         worsts[slot] = if slot == 0 {
-            let sym =
-                Mat::<f64>::from_fn(s.nrows(), s.ncols(), |r, c| 0.5 * (s[(r, c)] + s[(c, r)]));
+            let sym = symmetrised(&s);
             let ours = sym
                 .self_adjoint_eigenvalues(Side::Lower)
                 .map_err(|_| OracleError::Call("faer did not converge".into()))?;
@@ -449,7 +450,7 @@ fn configuration_checks() -> Result<[f64; 5], OracleError> {
                 .map_err(|_| OracleError::Call("the blocked path did not converge".into()))?;
             worsts[2] = spectrum_distance(&real(&blocked), &theirs);
             worsts[3] = mode_shape_distance(&sym, MODE_SHAPES)?;
-            worsts[4] = sparse_distance(&model.interaction(), &p.x, &p.m, &links, &s)?;
+            worsts[4] = sparse_distance(&model.interaction(), &p.x, &p.m, &links, &sym)?;
             spectrum_distance(&real(&ours), &theirs)
         } else {
             spectrum_distance(&faer_general(&s), &oracle::eigvals(&s)?)

@@ -174,6 +174,13 @@ pub fn dynamical_matrix(
     Ok(out)
 }
 
+/// The mass-weighted `S = M^{1/2} A M^{−1/2}` (entry (r, c) times `√(m_{r/dim} / m_{c/dim})`),
+/// symmetric where the scheme is self-adjoint, and similar to `A` (the same ω²) always.
+pub fn mass_weighted_matrix(a: &Mat<f64>, dim: usize, m: &[f64]) -> Mat<f64> {
+    let w = |r: usize| m[r / dim].sqrt();
+    Mat::<f64>::from_fn(a.nrows(), a.ncols(), |r, c| w(r) * a[(r, c)] / w(c))
+}
+
 /// The modes of `A` for particles of masses `m` in dimension `dim`, the `top` most unstable
 /// first; `regions[i]` is where particle i sits ([`super::regions::regions`]).
 pub fn modes(
@@ -185,8 +192,7 @@ pub fn modes(
 ) -> Result<Modes, StabilityError> {
     let order = a.nrows();
     let n = order / dim;
-    let w = |r: usize| m[r / dim].sqrt();
-    let mut s = Mat::<f64>::from_fn(order, order, |r, c| w(r) * a[(r, c)] / w(c));
+    let mut s = mass_weighted_matrix(a, dim, m);
     let (mut asym, mut scale) = (0.0f64, 0.0f64);
     for r in 0..order {
         for c in 0..order {

@@ -81,7 +81,6 @@ impl SymmetricSparse {
     /// the pattern is made symmetric (an entry whose mirror is missing gets a stored zero
     /// there). The caller guarantees the values themselves are symmetric.
     pub fn from_entries(order: usize, mut entries: Vec<(usize, usize, f64)>) -> Self {
-        entries.extend((0..order).map(|r| (r, r, 0.0)));
         let mirrored: Vec<(usize, usize, f64)> = entries
             .iter()
             .filter(|(r, c, _)| r != c)
@@ -89,25 +88,56 @@ impl SymmetricSparse {
             .collect();
         entries.extend(mirrored);
         entries.sort_unstable_by_key(|&(r, c, _)| (c, r));
+        let mut merged: Vec<(usize, usize, f64)> = Vec::with_capacity(entries.len());
+        for (r, c, v) in entries {
+            match merged.last_mut() {
+                Some(last) if (last.0, last.1) == (r, c) => last.2 += v,
+                _ => merged.push((r, c, v)),
+            }
+        }
+        Self::from_sorted(order, merged)
+    }
+
+    /// Compressed columns from `(row, column, value)` entries sorted by (column, row), without
+    /// duplicates, on a symmetric pattern; a diagonal entry missing from them is stored as zero.
+    fn from_sorted(order: usize, entries: impl IntoIterator<Item = (usize, usize, f64)>) -> Self {
         let mut col_ptr = vec![0usize; order + 1];
         let (mut row_idx, mut values) = (Vec::new(), Vec::new());
         let mut diagonal = vec![0usize; order];
-        let mut last: Option<(usize, usize)> = None;
+        // The column being filled, and whether its diagonal entry is stored yet.
+        let (mut column, mut has_diagonal) = (0usize, false);
+        let mut store_diagonal =
+            |c: usize, v: f64, row_idx: &mut Vec<usize>, values: &mut Vec<f64>| {
+                diagonal[c] = values.len();
+                row_idx.push(c);
+                values.push(v);
+            };
         for (r, c, v) in entries {
-            if last == Some((r, c)) {
-                *values.last_mut().expect("a previous entry") += v;
+            while column < c {
+                if !has_diagonal {
+                    store_diagonal(column, 0.0, &mut row_idx, &mut values);
+                }
+                col_ptr[column + 1] = values.len();
+                (column, has_diagonal) = (column + 1, false);
+            }
+            if r == c {
+                store_diagonal(c, v, &mut row_idx, &mut values);
+                has_diagonal = true;
                 continue;
             }
-            last = Some((r, c));
-            if r == c {
-                diagonal[c] = values.len();
+            if r > c && !has_diagonal {
+                store_diagonal(c, 0.0, &mut row_idx, &mut values);
+                has_diagonal = true;
             }
             row_idx.push(r);
             values.push(v);
-            col_ptr[c + 1] = values.len();
         }
-        for c in 0..order {
-            col_ptr[c + 1] = col_ptr[c + 1].max(col_ptr[c]);
+        while column < order {
+            if !has_diagonal {
+                store_diagonal(column, 0.0, &mut row_idx, &mut values);
+            }
+            col_ptr[column + 1] = values.len();
+            (column, has_diagonal) = (column + 1, false);
         }
         SymmetricSparse {
             order,
@@ -559,6 +589,8 @@ pub fn mass_weighted(columns: &[JacobianColumn], dim: usize, m: &[f64]) -> (Symm
         .collect();
     drop(entries);
     keyed.sort_unstable_by_key(|e| e.0);
+    // Sorted by (row, column) on a symmetric pattern with symmetric values: read with the two
+    // swapped, the list is S's entries sorted by (column, row), as compressed columns need.
     let (mut sym, mut asym, mut scale) = (Vec::with_capacity(keyed.len() / 2), 0.0f64, 0.0f64);
     let mut i = 0;
     while i < keyed.len() {
@@ -571,11 +603,11 @@ pub fn mass_weighted(columns: &[JacobianColumn], dim: usize, m: &[f64]) -> (Symm
         }
         asym = asym.max((a - b).abs());
         scale = scale.max(a.abs());
-        sym.push((key.0, key.1, 0.5 * (a + b)));
+        sym.push((key.1, key.0, 0.5 * (a + b)));
     }
     drop(keyed);
     let asymmetry = if scale > 0.0 { asym / scale } else { 0.0 };
-    (SymmetricSparse::from_entries(order, sym), asymmetry)
+    (SymmetricSparse::from_sorted(order, sym), asymmetry)
 }
 
 /// The `top` modes with the smallest ω² of the configuration by the sparse path, with
@@ -618,4 +650,55 @@ pub fn sparse_modes(
         regions,
     );
     Ok((modes, eigen))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::SymmetricSparse;
+
+    /// The stored matrix, densified, and whether every column keeps its rows sorted and its
+    /// diagonal where `diagonal` says.
+    fn dense(s: &SymmetricSparse) -> (Vec<Vec<f64>>, bool) {
+        let mut d = vec![vec![0.0; s.order]; s.order];
+        let mut well_formed = true;
+        for (c, span) in s.col_ptr.windows(2).enumerate() {
+            let rows = &s.row_idx[span[0]..span[1]];
+            well_formed &= rows.windows(2).all(|w| w[0] < w[1]);
+            well_formed &= s.row_idx[s.diagonal[c]] == c;
+            for (&r, &v) in rows.iter().zip(&s.values[span[0]..span[1]]) {
+                d[r][c] = v;
+            }
+        }
+        (d, well_formed)
+    }
+
+    #[test]
+    fn entries_are_summed_mirrored_and_given_every_diagonal() {
+        // 4 × 4: (0, 2) given once with its mirror, (1, 3) twice without it, the diagonal of
+        // rows 1 and 3 missing, column 0's diagonal given in two parts.
+        let entries = vec![
+            (0, 2, 5.0),
+            (2, 0, 5.0),
+            (3, 1, 1.5),
+            (3, 1, 0.5),
+            (0, 0, 1.0),
+            (0, 0, 2.0),
+            (2, 2, -4.0),
+        ];
+        let s = SymmetricSparse::from_entries(4, entries);
+        let (d, well_formed) = dense(&s);
+        assert!(well_formed);
+        let expected = [
+            [3.0, 0.0, 5.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0],
+            [5.0, 0.0, -4.0, 0.0],
+            [0.0, 2.0, 0.0, 0.0],
+        ];
+        for (row, want) in d.iter().zip(expected) {
+            assert_eq!(row.as_slice(), want.as_slice());
+        }
+        // The pattern: 4 diagonals (two stored zeros), (0, 2) and (2, 0), (3, 1) and its
+        // zero mirror (1, 3).
+        assert_eq!(s.stored(), 8);
+    }
 }
