@@ -121,6 +121,100 @@ fn the_sparse_path_finds_the_closed_form_spectrum_with_its_degeneracies() {
     }
 }
 
+/// The offsets within `radius` of the origin on the integer lattice (the origin excluded).
+fn offsets(radius: f64) -> Vec<[i64; 3]> {
+    let k = radius.floor() as i64;
+    let mut out = Vec::new();
+    for x in -k..=k {
+        for y in -k..=k {
+            for z in -k..=k {
+                let d2 = (x * x + y * y + z * z) as f64;
+                if d2 > 0.0 && d2 < radius * radius {
+                    out.push([x, y, z]);
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The graph Laplacian of a periodic `a³` lattice whose sites are coupled to every site within
+/// `radius` (as SPH couples a particle to those within its support), minus `c`: eigenvalues
+/// `Σ_d 2 sin²(k·d/2) − c` over the offsets d, k = 2π(m₁, m₂, m₃)/a (Bloch).
+fn wide_periodic_laplacian(a: usize, radius: f64, c: f64) -> SymmetricSparse {
+    let n = a as i64;
+    let at = |x: i64, y: i64, z: i64| {
+        (x.rem_euclid(n) + n * (y.rem_euclid(n) + n * z.rem_euclid(n))) as usize
+    };
+    let d = offsets(radius);
+    let mut entries = Vec::new();
+    for z in 0..n {
+        for y in 0..n {
+            for x in 0..n {
+                let r = at(x, y, z);
+                entries.push((r, r, d.len() as f64 - c));
+                for o in &d {
+                    entries.push((r, at(x + o[0], y + o[1], z + o[2]), -1.0));
+                }
+            }
+        }
+    }
+    SymmetricSparse::from_entries(a * a * a, entries)
+}
+
+/// Nested dissection on a periodic 16³ lattice coupled within 2.6 spacings (4096 unknowns, 80
+/// couplings each) gives a smaller Cholesky factor than AMD, so it is the order kept; in that
+/// order the 7 lowest eigenvalues (k = 0 and the six k = 2π/16 along ±x, ±y, ±z) are Bloch's
+/// within `tol ‖S‖_G`, proven by the inertia count in the same order.
+#[test]
+fn nested_dissection_is_kept_where_it_fills_less_and_changes_no_eigenvalue() {
+    let (a, radius, c) = (16usize, 2.6, 0.05);
+    let s = wide_periodic_laplacian(a, radius, c)
+        .with_positions(&|r| [(r % a) as f64, ((r / a) % a) as f64, (r / (a * a)) as f64])
+        .unwrap();
+    let order = s.fill_order().expect("chosen");
+    eprintln!(
+        "factor entries: {} with nested dissection, {} with AMD",
+        order.dissection_factor_entries, order.amd_factor_entries
+    );
+    assert!(order.dissection);
+    assert!(order.dissection_factor_entries < order.amd_factor_entries);
+    let found = lowest_sparse_eigenpairs(&s, 7, &|_, _| {}).unwrap();
+    let h = 2.0 * std::f64::consts::PI / a as f64;
+    let first = offsets(radius)
+        .iter()
+        .map(|o| 2.0 * (0.5 * h * o[0] as f64).sin().powi(2))
+        .sum::<f64>();
+    let exact = [
+        -c,
+        first - c,
+        first - c,
+        first - c,
+        first - c,
+        first - c,
+        first - c,
+    ];
+    let norm = 2.0 * offsets(radius).len() as f64 + c;
+    for (k, (got, want)) in found.values.iter().zip(exact).enumerate() {
+        assert!(
+            (got - want).abs() <= SPARSE_TOLERANCE * norm,
+            "λ_{k}: {got} against {want}"
+        );
+    }
+    assert!(
+        matches!(
+            found.certificate,
+            Certificate::Proven {
+                below: 7,
+                tied: 0,
+                ..
+            }
+        ),
+        "{:?}",
+        found.certificate
+    );
+}
+
 /// A periodic block's lowest ω² by the sparse path are the lowest of the union of the
 /// closed-form lattice spectra over the commensurate wavevectors (Bloch), to 1e-9 of the
 /// largest ω² as on the dense path: a chain of 400 sites and a 40 × 40 square block in tension,

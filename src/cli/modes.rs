@@ -441,6 +441,19 @@ fn sparse_path(
         eigen.residual,
         t.elapsed().as_secs_f64()
     );
+    if let Some(fill) = eigen.fill {
+        eprintln!(
+            "sparse path: Cholesky factor in {} order: {} entries (nested dissection {}, AMD {})",
+            if fill.dissection {
+                "nested-dissection"
+            } else {
+                "AMD"
+            },
+            fill.dissection_factor_entries.min(fill.amd_factor_entries),
+            fill.dissection_factor_entries,
+            fill.amd_factor_entries
+        );
+    }
     let certified = match eigen.certificate {
         Certificate::Proven { cut, below, tied } => {
             eprintln!(

@@ -31,9 +31,12 @@
 //! last reported value tells partners of a degenerate set larger than the block (the rest of
 //! the count lies between the cuts) from an eigenvalue missed lower down (an error).
 
-use faer::linalg::solvers::Solve;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::perm::PermRef;
+use faer::sparse::linalg::cholesky::{
+    LltRef, SymbolicCholesky, SymmetricOrdering, factorize_symbolic_cholesky,
+};
 use faer::sparse::linalg::matmul::sparse_dense_matmul;
-use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Accum, Mat, MatRef, Side};
 
@@ -74,6 +77,37 @@ pub struct SymmetricSparse {
     values: Vec<f64>,
     /// Index into `values` of each column's diagonal entry.
     diagonal: Vec<usize>,
+    /// The factorisations' fill-reducing order, once chosen ([`SymmetricSparse::with_positions`];
+    /// faer's AMD otherwise).
+    fill_order: Option<FillOrder>,
+}
+
+/// Nested dissection is kept only where its Cholesky factor holds at most this fraction of
+/// AMD's entries: its factor costs more time per entry. Measured (two threads, `modes
+/// --path sparse --top 6`, q = 1): on the square 200² block it held 0.97× AMD's entries and
+/// took 24.7 and 26.4 s against 23.1 and 25.0 s; on the sc 16³ block 0.85× and 25.6 s
+/// against 29.1 s (585 MB against 655 MB).
+pub const DISSECTION_MARGIN: f64 = 0.9;
+
+/// The fill-reducing order the factorisations use: nested dissection
+/// ([`super::dissection`]) or faer's approximate minimum degree (see [`DISSECTION_MARGIN`]).
+#[derive(Clone, Debug)]
+struct FillOrder {
+    /// `forward[new] = old`, and its inverse.
+    forward: Vec<usize>,
+    inverse: Vec<usize>,
+    summary: FillSummary,
+}
+
+/// Which fill-reducing order was kept, and what the two orders' factors hold.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FillSummary {
+    /// Whether nested dissection was kept (AMD otherwise).
+    pub dissection: bool,
+    /// Entries of the Cholesky factor in the nested-dissection order.
+    pub dissection_factor_entries: usize,
+    /// ... and in AMD's.
+    pub amd_factor_entries: usize,
 }
 
 impl SymmetricSparse {
@@ -145,7 +179,74 @@ impl SymmetricSparse {
             row_idx,
             values,
             diagonal,
+            fill_order: None,
         }
+    }
+
+    /// The same matrix, its factorisations ordered by nested dissection of the unknowns at
+    /// `point(r)` where that gives a Cholesky factor of at most [`DISSECTION_MARGIN`] times
+    /// AMD's entries, by AMD otherwise (both symbolic factorisations are made here, once).
+    pub fn with_positions(mut self, point: &dyn Fn(usize) -> Vec3) -> Result<Self, StabilityError> {
+        let failed =
+            |e: &dyn std::fmt::Debug| StabilityError::SparseFactorisation(format!("{e:?}"));
+        let symbolic = |ordering| {
+            factorize_symbolic_cholesky(self.symbolic(), Side::Lower, ordering, Default::default())
+                .map_err(|e| failed(&e))
+        };
+        let amd = symbolic(SymmetricOrdering::Amd)?;
+        let forward = super::dissection::nested_dissection(&self.col_ptr, &self.row_idx, point);
+        let mut inverse = vec![0usize; self.order];
+        for (new, &old) in forward.iter().enumerate() {
+            inverse[old] = new;
+        }
+        let dissected = symbolic(SymmetricOrdering::Custom(PermRef::new_checked(
+            &forward, &inverse, self.order,
+        )))?;
+        let amd_factor_entries = amd.len_val();
+        let kept = (dissected.len_val() as f64) <= DISSECTION_MARGIN * amd_factor_entries as f64;
+        self.fill_order = Some(if kept {
+            FillOrder {
+                forward,
+                inverse,
+                summary: FillSummary {
+                    dissection: true,
+                    dissection_factor_entries: dissected.len_val(),
+                    amd_factor_entries,
+                },
+            }
+        } else {
+            let (forward, inverse) = match amd.perm() {
+                Some(p) => (p.arrays().0.to_vec(), p.arrays().1.to_vec()),
+                None => ((0..self.order).collect(), (0..self.order).collect()),
+            };
+            FillOrder {
+                forward,
+                inverse,
+                summary: FillSummary {
+                    dissection: false,
+                    dissection_factor_entries: dissected.len_val(),
+                    amd_factor_entries,
+                },
+            }
+        });
+        Ok(self)
+    }
+
+    /// The fill-reducing order chosen by [`SymmetricSparse::with_positions`], if any.
+    pub fn fill_order(&self) -> Option<FillSummary> {
+        self.fill_order.as_ref().map(|f| f.summary)
+    }
+
+    /// The symbolic Cholesky factorisation of the pattern in the fill-reducing order.
+    fn symbolic_cholesky(&self) -> Result<SymbolicCholesky<usize>, StabilityError> {
+        let ordering = match &self.fill_order {
+            Some(f) => {
+                SymmetricOrdering::Custom(PermRef::new_checked(&f.forward, &f.inverse, self.order))
+            }
+            None => SymmetricOrdering::Amd,
+        };
+        factorize_symbolic_cholesky(self.symbolic(), Side::Lower, ordering, Default::default())
+            .map_err(|e| StabilityError::SparseFactorisation(format!("{e:?}")))
     }
 
     /// Order of the matrix.
@@ -210,6 +311,8 @@ pub struct SparseEigen {
     pub factorisations: usize,
     /// What the inertia of `S − σI` (σ just above the `count`-th value) proves.
     pub certificate: Certificate,
+    /// The factorisations' fill-reducing order (None: faer's AMD, no positions given).
+    pub fill: Option<FillSummary>,
 }
 
 /// The proof that no eigenvalue was missed below the reported ones: by Sylvester's law of
@@ -248,22 +351,35 @@ fn guard(count: usize) -> usize {
     count.max(8)
 }
 
-/// A Cholesky factorisation of `S − τI`, or `None` when it is not positive definite.
+/// The values of the Cholesky factor of `S − τI` on `symbolic`'s structure, or `None` when it
+/// is not positive definite.
 fn factorise(
     s: &SymmetricSparse,
-    symbolic: &SymbolicLlt<usize>,
+    symbolic: &SymbolicCholesky<usize>,
     shift: f64,
-) -> Result<Option<Llt<usize, f64>>, StabilityError> {
+) -> Result<Option<Vec<f64>>, StabilityError> {
     let mut shifted = s.values.clone();
     for &k in &s.diagonal {
         shifted[k] -= shift;
     }
     let m = SparseColMatRef::new(s.symbolic(), &shifted);
-    match Llt::try_new_with_symbolic(symbolic.clone(), m, Side::Lower) {
-        Ok(llt) => Ok(Some(llt)),
-        Err(faer::sparse::linalg::LltError::Numeric(_)) => Ok(None),
-        Err(e) => Err(StabilityError::SparseFactorisation(format!("{e:?}"))),
-    }
+    let par = faer::get_global_parallelism();
+    let mut memory =
+        MemBuffer::try_new(symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()))
+            .map_err(|e| StabilityError::SparseFactorisation(format!("{e:?}")))?;
+    let mut l = vec![0.0f64; symbolic.len_val()];
+    let positive = symbolic
+        .factorize_numeric_llt(
+            &mut l,
+            m,
+            Side::Lower,
+            Default::default(),
+            par,
+            MemStack::new(&mut memory),
+            Default::default(),
+        )
+        .is_ok();
+    Ok(positive.then_some(l))
 }
 
 /// The `count` lowest eigenpairs of `s` (see the module documentation), with the inertia
@@ -299,6 +415,7 @@ pub fn lowest_sparse_eigenpairs(
                 below: order,
                 tied: 0,
             },
+            fill: s.fill_order(),
         });
     }
     let run = subspace_iteration(s, count, lo, norm, progress)?;
@@ -346,6 +463,7 @@ pub fn lowest_sparse_eigenpairs(
         iterations: run.iterations,
         factorisations: run.factorisations,
         certificate,
+        fill: s.fill_order(),
     })
 }
 
@@ -371,8 +489,7 @@ fn subspace_iteration(
 ) -> Result<Ritz, StabilityError> {
     let (order, count) = (s.order, wanted);
     let p = (count + guard(count)).min(order);
-    let symbolic = SymbolicLlt::try_new(s.symbolic(), Side::Lower)
-        .map_err(|e| StabilityError::SparseFactorisation(format!("{e:?}")))?;
+    let symbolic = s.symbolic_cholesky()?;
     // Below the Gershgorin bound by a margin, so that S − τI is definite despite round-off.
     let mut shift = lo - 1e-6 * norm;
     let mut factorisations = 1;
@@ -388,10 +505,17 @@ fn subspace_iteration(
     let mut x = Mat::<f64>::from_fn(order, p, |_, _| uniform(&mut state));
     x = x.qr().compute_thin_Q();
     let par = faer::get_global_parallelism();
+    let mut solve_memory = MemBuffer::try_new(symbolic.solve_in_place_scratch::<f64>(p, par))
+        .map_err(|e| StabilityError::SparseFactorisation(format!("{e:?}")))?;
     let mut sx = Mat::<f64>::zeros(order, p);
     let mut worst = f64::INFINITY;
     for iteration in 1..=MAX_ITERATIONS {
-        llt.solve_in_place(x.as_mut());
+        LltRef::new(&symbolic, &llt).solve_in_place_with_conj(
+            faer::Conj::No,
+            x.as_mut(),
+            par,
+            MemStack::new(&mut solve_memory),
+        );
         let q = x.qr().compute_thin_Q();
         sparse_dense_matmul(
             sx.as_mut(),
@@ -466,7 +590,7 @@ fn subspace_iteration(
 }
 
 /// The number of eigenvalues of `s` below `cut`: the negative pivots of an `LDLᵀ`
-/// factorisation of `S − cut·I` (faer's sparse one, fill-reducing order, no pivoting; Sylvester's
+/// factorisation of `S − cut·I` (faer's sparse one, in `s`'s fill-reducing order, no pivoting; Sylvester's
 /// law of inertia), trusted when a solve with it has a backward error at most
 /// [`INERTIA_BACKWARD_ERROR`] (`None` otherwise, or at a zero pivot). Without pivoting the
 /// factorisation is reliable where few eigenvalues lie below the cut, as here (the lowest
@@ -474,10 +598,8 @@ fn subspace_iteration(
 pub fn eigenvalues_below(s: &SymmetricSparse, cut: f64) -> Result<Option<usize>, StabilityError> {
     let (lo, hi) = s.gershgorin();
     let norm = lo.abs().max(hi.abs());
-    use faer::dyn_stack::{MemBuffer, MemStack};
     use faer::sparse::linalg::cholesky::{
-        LdltRef, SymbolicCholeskyRaw, SymmetricOrdering, factorize_symbolic_cholesky,
-        simplicial::SimplicialLdltRef, supernodal::SupernodalLdltRef,
+        LdltRef, SymbolicCholeskyRaw, simplicial::SimplicialLdltRef, supernodal::SupernodalLdltRef,
     };
     let failed = |e: &dyn std::fmt::Debug| StabilityError::SparseFactorisation(format!("{e:?}"));
     let mut shifted = s.values.clone();
@@ -485,13 +607,7 @@ pub fn eigenvalues_below(s: &SymmetricSparse, cut: f64) -> Result<Option<usize>,
         shifted[k] -= cut;
     }
     let a = SparseColMatRef::new(s.symbolic(), &shifted);
-    let symbolic = factorize_symbolic_cholesky(
-        s.symbolic(),
-        Side::Lower,
-        SymmetricOrdering::Amd,
-        Default::default(),
-    )
-    .map_err(|e| failed(&e))?;
+    let symbolic = s.symbolic_cholesky()?;
     let par = faer::get_global_parallelism();
     let mut values = vec![0.0f64; symbolic.len_val()];
     let mut memory = MemBuffer::try_new(
@@ -630,6 +746,7 @@ pub fn sparse_modes(
     if asymmetry > SYMMETRY_TOLERANCE {
         return Err(StabilityError::NotSelfAdjoint { asymmetry });
     }
+    let s = s.with_positions(&|r| x[r / dim])?;
     let eigen = lowest_sparse_eigenpairs(&s, top, progress)?;
     let all: Vec<(f64, f64, Vec<Vec3>)> = eigen
         .values
