@@ -23,6 +23,15 @@ fn vm_flags(address: usize) -> Option<Vec<String>> {
     None
 }
 
+/// Asserts that the mapping holding `address` carries MADV_HUGEPAGE (`hg` in its VmFlags).
+fn assert_advised(address: usize, what: &str) {
+    let flags = vm_flags(address).expect("the block's mapping is in /proc/self/smaps");
+    assert!(
+        flags.iter().any(|f| f == "hg"),
+        "no MADV_HUGEPAGE on {what}: {flags:?}"
+    );
+}
+
 /// Whether this kernel has transparent huge pages at all (the advice is refused otherwise).
 fn kernel_has_huge_pages() -> bool {
     std::fs::read_to_string("/sys/kernel/mm/transparent_hugepage/enabled")
@@ -40,12 +49,7 @@ fn a_large_block_is_advised_for_huge_pages_and_keeps_its_contents() {
     for (i, b) in block.iter_mut().enumerate().step_by(4096) {
         *b = (i / 4096) as u8;
     }
-    let middle = block.as_ptr() as usize + block.len() / 2;
-    let flags = vm_flags(middle).expect("the block's mapping is in /proc/self/smaps");
-    assert!(
-        flags.iter().any(|f| f == "hg"),
-        "no MADV_HUGEPAGE on the block: {flags:?}"
-    );
+    assert_advised(block.as_ptr() as usize + block.len() / 2, "the block");
     assert!(
         block
             .iter()
@@ -67,12 +71,7 @@ fn a_block_grown_past_the_threshold_is_advised_and_keeps_its_contents() {
     for i in 0..count as u64 {
         grown.push(i.wrapping_mul(0x9E37_79B9_7F4A_7C15));
     }
-    let middle = grown.as_ptr() as usize + grown.len() * 4;
-    let flags = vm_flags(middle).expect("the block's mapping is in /proc/self/smaps");
-    assert!(
-        flags.iter().any(|f| f == "hg"),
-        "no MADV_HUGEPAGE after realloc: {flags:?}"
-    );
+    assert_advised(grown.as_ptr() as usize + grown.len() * 4, "the grown block");
     assert!(
         grown
             .iter()
