@@ -40,7 +40,7 @@ def roots(c):
 
 def timed(kind, b, n, repeat):
     a = np.array(_mat(b, n))
-    f = sl.eigvalsh if kind == "self-adjoint" else sl.eigvals
+    f = {"self-adjoint": sl.eigvalsh, "general": sl.eigvals, "hessenberg": sl.hessenberg}[kind]
     ts = []
     for _ in range(repeat):
         t = time.perf_counter()
@@ -161,7 +161,8 @@ pub fn roots(coeffs: &[f64]) -> Result<Vec<Complex64>, OracleError> {
 }
 
 /// The median over `repeat` runs of scipy's eigenvalue solve (`kind` "self-adjoint" or
-/// "general") of `m`, in seconds, timed inside Python.
+/// "general") of `m`, or of its Hessenberg reduction alone (`kind` "hessenberg",
+/// `scipy.linalg.hessenberg`: LAPACK's `dgehrd`), in seconds, timed inside Python.
 pub fn time_eigenvalues(m: &Mat<f64>, kind: &str, repeat: usize) -> Result<f64, OracleError> {
     Python::attach(|py| {
         let b = PyBytes::new(py, &bytes(m));

@@ -58,3 +58,42 @@ fn a_missing_scipy_is_a_clear_message() {
         "{err}"
     );
 }
+
+/// `bench eigen` times faer against scipy on the same matrices and splits the general solves
+/// into the Hessenberg reduction and the rest: every row has the contract's keys, the scipy
+/// column and its ratio are filled (the feature is on), and the reduction columns are filled
+/// on general rows only, each a positive time below that of the whole solve it is part of
+/// (measured at 10–20 % of it at n = 200 and 500, far outside the spread of repeats).
+#[test]
+fn bench_eigen_reports_both_libraries_and_the_reduction_split() {
+    let o = Command::new(env!("CARGO_BIN_EXE_sphstab"))
+        .args([
+            "bench", "eigen", "--sizes", "300", "--repeat", "3", "--format", "json",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rows: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let rows = rows.as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    for r in rows {
+        let time = |k: &str| r[k].as_f64().filter(|t| t.is_finite() && *t > 0.0);
+        assert_eq!(r["n"], 300);
+        let (faer, scipy) = (
+            time("faer_seconds").unwrap(),
+            time("scipy_seconds").unwrap(),
+        );
+        assert!((time("ratio").unwrap() - faer / scipy).abs() <= 1e-12 * faer / scipy);
+        match r["kind"].as_str().unwrap() {
+            "general" => {
+                assert!(time("faer_reduction_seconds").unwrap() < faer);
+                assert!(time("scipy_reduction_seconds").unwrap() < scipy);
+            }
+            "self-adjoint" => {
+                assert!(r["faer_reduction_seconds"].is_null());
+                assert!(r["scipy_reduction_seconds"].is_null());
+            }
+            other => panic!("kind {other}"),
+        }
+    }
+}

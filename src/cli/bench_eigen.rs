@@ -2,7 +2,9 @@
 //! the same matrices, in the same process, both on the same number of threads (one by
 //! default). Self-adjoint rows also time the toolkit's own path
 //! ([`crate::stability::tridiagonal`]: blocked tridiagonalisation on faer's matrix product and
-//! the root-free QL), which is what `verify` and large configuration spectra use.
+//! the root-free QL), which is what `verify` and large configuration spectra use. General rows
+//! also time both libraries' Hessenberg reduction alone, which splits each solve into the
+//! reduction and the QR.
 
 use std::time::Instant;
 
@@ -39,6 +41,13 @@ pub struct EigenRow {
     /// ... and on the toolkit's (every eigenvalue, the [`MODES_TOP`] lowest eigenvectors by
     /// inverse iteration: [`lowest_eigenpairs`]), which `modes` takes; null on general rows.
     pub modes_toolkit_seconds: Option<f64>,
+    /// Median time of faer's Hessenberg reduction alone (`hessenberg_in_place`, with the
+    /// block size faer's own eigen-solve uses); null on self-adjoint rows. The rest of
+    /// `faer_seconds` is the Hessenberg QR.
+    pub faer_reduction_seconds: Option<f64>,
+    /// ... and of LAPACK's (`scipy.linalg.hessenberg`, i.e. `dgehrd`); null on self-adjoint
+    /// rows or without the scipy feature.
+    pub scipy_reduction_seconds: Option<f64>,
 }
 
 /// Eigenvectors wanted in the `modes` timings (`sphstab modes`' default `--top`).
@@ -67,6 +76,32 @@ fn matrix(n: usize, symmetric: bool, seed: u64) -> Mat<f64> {
     } else {
         m
     }
+}
+
+/// faer's Hessenberg reduction of a copy of `m` with the block size its general eigen-solve
+/// uses (`evd`: QR's recommended block size for order n − 1); always succeeds.
+fn hessenberg_reduction(m: &Mat<f64>, par: faer::Par) -> bool {
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::linalg::evd::hessenberg::{hessenberg_in_place, hessenberg_in_place_scratch};
+    let n = m.nrows();
+    let block = faer::linalg::qr::no_pivoting::factor::recommended_block_size::<f64>(n - 1, n - 1);
+    let mut h = m.clone();
+    let mut householder = Mat::<f64>::zeros(block, n - 1);
+    let mut memory = MemBuffer::new(hessenberg_in_place_scratch::<f64>(
+        n,
+        block,
+        par,
+        Default::default(),
+    ));
+    hessenberg_in_place(
+        h.as_mut(),
+        householder.as_mut(),
+        par,
+        MemStack::new(&mut memory),
+        Default::default(),
+    );
+    std::hint::black_box(&h);
+    true
 }
 
 /// Wall time of one call of `solve`, which reports convergence.
@@ -124,6 +159,7 @@ pub fn bench_eigen(
             // during the run falls on all three alike; medians of each.
             let (mut faer, mut toolkit, mut scipy) = (Vec::new(), Vec::new(), Vec::new());
             let (mut modes_faer, mut modes_toolkit) = (Vec::new(), Vec::new());
+            let (mut faer_reduction, mut scipy_reduction) = (Vec::new(), Vec::new());
             for _ in 0..r {
                 faer.push(timed_once(|| {
                     if symmetric {
@@ -142,6 +178,10 @@ pub fn bench_eigen(
                     })?);
                 }
                 scipy.extend(scipy_time(&m, kind, 1)?);
+                if !symmetric {
+                    faer_reduction.push(timed_once(|| hessenberg_reduction(&m, par))?);
+                    scipy_reduction.extend(scipy_time(&m, "hessenberg", 1)?);
+                }
             }
             let of = |mut v: Vec<f64>| (!v.is_empty()).then(|| median(&mut v));
             let faer_seconds = median(&mut faer);
@@ -158,6 +198,8 @@ pub fn bench_eigen(
                 toolkit_ratio: toolkit_seconds.and_then(over),
                 modes_faer_seconds: of(modes_faer),
                 modes_toolkit_seconds: of(modes_toolkit),
+                faer_reduction_seconds: of(faer_reduction),
+                scipy_reduction_seconds: of(scipy_reduction),
             });
         }
     }
@@ -185,6 +227,22 @@ pub fn bench_eigen(
                     opt(r.toolkit_ratio, &|x| format!("{x:.2}")),
                     opt(r.modes_faer_seconds, &|x| format!("{x:.4}")),
                     opt(r.modes_toolkit_seconds, &|x| format!("{x:.4}"))
+                );
+            }
+            println!(
+                "\nGeneral solves split into the Hessenberg reduction and the QR (total − reduction, from the medians of separate runs):\n\n| n | faer reduction [s] | scipy reduction [s] | faer QR [s] | scipy QR [s] |\n|---|---|---|---|---|"
+            );
+            for r in rows.iter().filter(|r| r.kind == "general") {
+                let opt = |x: Option<f64>| x.map_or("-".into(), |x| format!("{x:.4}"));
+                let rest =
+                    |total: Option<f64>, part: Option<f64>| total.zip(part).map(|(t, p)| t - p);
+                println!(
+                    "| {} | {} | {} | {} | {} |",
+                    r.n,
+                    opt(r.faer_reduction_seconds),
+                    opt(r.scipy_reduction_seconds),
+                    opt(rest(Some(r.faer_seconds), r.faer_reduction_seconds)),
+                    opt(rest(r.scipy_seconds, r.scipy_reduction_seconds))
                 );
             }
         }
