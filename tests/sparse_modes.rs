@@ -177,7 +177,7 @@ fn nested_dissection_is_kept_where_it_fills_less_and_changes_no_eigenvalue() {
         "factor entries: {} with nested dissection, {} with AMD",
         order.dissection_factor_entries, order.amd_factor_entries
     );
-    assert!(order.dissection);
+    assert!(order.dissection());
     assert!(order.dissection_factor_entries < order.amd_factor_entries);
     let found = lowest_sparse_eigenpairs(&s, 7, &|_, _| {}).unwrap();
     let h = 2.0 * std::f64::consts::PI / a as f64;

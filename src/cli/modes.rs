@@ -444,12 +444,16 @@ fn sparse_path(
     if let Some(fill) = eigen.fill {
         eprintln!(
             "sparse path: Cholesky factor in {} order: {} entries (nested dissection {}, AMD {})",
-            if fill.dissection {
+            if fill.dissection() {
                 "nested-dissection"
             } else {
                 "AMD"
             },
-            fill.dissection_factor_entries.min(fill.amd_factor_entries),
+            if fill.dissection() {
+                fill.dissection_factor_entries
+            } else {
+                fill.amd_factor_entries
+            },
             fill.dissection_factor_entries,
             fill.amd_factor_entries
         );

@@ -39,6 +39,7 @@ use faer::sparse::linalg::cholesky::{
 use faer::sparse::linalg::matmul::sparse_dense_matmul;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Accum, Mat, MatRef, Side};
+use std::sync::OnceLock;
 
 use super::configuration::{
     JacobianColumn, Modes, SYMMETRY_TOLERANCE, displacement, finish, jacobian_columns,
@@ -69,7 +70,7 @@ const MAX_ITERATIONS: usize = 600;
 
 /// A sparse symmetric matrix in compressed columns, both triangles stored, every diagonal
 /// entry present (so that a shift changes only values).
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub struct SymmetricSparse {
     order: usize,
     col_ptr: Vec<usize>,
@@ -77,9 +78,11 @@ pub struct SymmetricSparse {
     values: Vec<f64>,
     /// Index into `values` of each column's diagonal entry.
     diagonal: Vec<usize>,
-    /// The factorisations' fill-reducing order, once chosen ([`SymmetricSparse::with_positions`];
-    /// faer's AMD otherwise).
-    fill_order: Option<FillOrder>,
+    /// The symbolic Cholesky factorisation every numeric one reuses, made once: in the order
+    /// [`SymmetricSparse::with_positions`] chose, or faer's AMD on first use.
+    factor_structure: OnceLock<SymbolicCholesky<usize>>,
+    /// What `with_positions` measured of the two orders.
+    fill: Option<FillSummary>,
 }
 
 /// Nested dissection is kept only where its Cholesky factor holds at most this fraction of
@@ -89,25 +92,22 @@ pub struct SymmetricSparse {
 /// against 29.1 s (585 MB against 655 MB).
 pub const DISSECTION_MARGIN: f64 = 0.9;
 
-/// The fill-reducing order the factorisations use: nested dissection
-/// ([`super::dissection`]) or faer's approximate minimum degree (see [`DISSECTION_MARGIN`]).
-#[derive(Clone, Debug)]
-struct FillOrder {
-    /// `forward[new] = old`, and its inverse.
-    forward: Vec<usize>,
-    inverse: Vec<usize>,
-    summary: FillSummary,
-}
-
-/// Which fill-reducing order was kept, and what the two orders' factors hold.
+/// What the two fill-reducing orders' Cholesky factors hold: nested dissection
+/// ([`super::dissection`]) and faer's approximate minimum degree.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FillSummary {
-    /// Whether nested dissection was kept (AMD otherwise).
-    pub dissection: bool,
     /// Entries of the Cholesky factor in the nested-dissection order.
     pub dissection_factor_entries: usize,
     /// ... and in AMD's.
     pub amd_factor_entries: usize,
+}
+
+impl FillSummary {
+    /// Whether nested dissection is the order kept (within [`DISSECTION_MARGIN`] of AMD's
+    /// entries), AMD otherwise.
+    pub fn dissection(&self) -> bool {
+        self.dissection_factor_entries as f64 <= DISSECTION_MARGIN * self.amd_factor_entries as f64
+    }
 }
 
 impl SymmetricSparse {
@@ -179,13 +179,15 @@ impl SymmetricSparse {
             row_idx,
             values,
             diagonal,
-            fill_order: None,
+            factor_structure: OnceLock::new(),
+            fill: None,
         }
     }
 
     /// The same matrix, its factorisations ordered by nested dissection of the unknowns at
     /// `point(r)` where that gives a Cholesky factor of at most [`DISSECTION_MARGIN`] times
-    /// AMD's entries, by AMD otherwise (both symbolic factorisations are made here, once).
+    /// AMD's entries, by AMD otherwise (both symbolic factorisations are made here, and the
+    /// kept one serves every numeric factorisation).
     pub fn with_positions(mut self, point: &dyn Fn(usize) -> Vec3) -> Result<Self, StabilityError> {
         let failed =
             |e: &dyn std::fmt::Debug| StabilityError::SparseFactorisation(format!("{e:?}"));
@@ -202,51 +204,35 @@ impl SymmetricSparse {
         let dissected = symbolic(SymmetricOrdering::Custom(PermRef::new_checked(
             &forward, &inverse, self.order,
         )))?;
-        let amd_factor_entries = amd.len_val();
-        let kept = (dissected.len_val() as f64) <= DISSECTION_MARGIN * amd_factor_entries as f64;
-        self.fill_order = Some(if kept {
-            FillOrder {
-                forward,
-                inverse,
-                summary: FillSummary {
-                    dissection: true,
-                    dissection_factor_entries: dissected.len_val(),
-                    amd_factor_entries,
-                },
-            }
-        } else {
-            let (forward, inverse) = match amd.perm() {
-                Some(p) => (p.arrays().0.to_vec(), p.arrays().1.to_vec()),
-                None => ((0..self.order).collect(), (0..self.order).collect()),
-            };
-            FillOrder {
-                forward,
-                inverse,
-                summary: FillSummary {
-                    dissection: false,
-                    dissection_factor_entries: dissected.len_val(),
-                    amd_factor_entries,
-                },
-            }
-        });
+        let fill = FillSummary {
+            dissection_factor_entries: dissected.len_val(),
+            amd_factor_entries: amd.len_val(),
+        };
+        self.factor_structure = OnceLock::from(if fill.dissection() { dissected } else { amd });
+        self.fill = Some(fill);
         Ok(self)
     }
 
-    /// The fill-reducing order chosen by [`SymmetricSparse::with_positions`], if any.
+    /// What [`SymmetricSparse::with_positions`] measured of the two fill-reducing orders, if it
+    /// was called.
     pub fn fill_order(&self) -> Option<FillSummary> {
-        self.fill_order.as_ref().map(|f| f.summary)
+        self.fill
     }
 
-    /// The symbolic Cholesky factorisation of the pattern in the fill-reducing order.
-    fn symbolic_cholesky(&self) -> Result<SymbolicCholesky<usize>, StabilityError> {
-        let ordering = match &self.fill_order {
-            Some(f) => {
-                SymmetricOrdering::Custom(PermRef::new_checked(&f.forward, &f.inverse, self.order))
-            }
-            None => SymmetricOrdering::Amd,
-        };
-        factorize_symbolic_cholesky(self.symbolic(), Side::Lower, ordering, Default::default())
-            .map_err(|e| StabilityError::SparseFactorisation(format!("{e:?}")))
+    /// The symbolic Cholesky factorisation of the pattern in the fill-reducing order (made on
+    /// first use with AMD where no order was chosen).
+    fn symbolic_cholesky(&self) -> Result<&SymbolicCholesky<usize>, StabilityError> {
+        if let Some(symbolic) = self.factor_structure.get() {
+            return Ok(symbolic);
+        }
+        let amd = factorize_symbolic_cholesky(
+            self.symbolic(),
+            Side::Lower,
+            SymmetricOrdering::Amd,
+            Default::default(),
+        )
+        .map_err(|e| StabilityError::SparseFactorisation(format!("{e:?}")))?;
+        Ok(self.factor_structure.get_or_init(|| amd))
     }
 
     /// Order of the matrix.
@@ -495,7 +481,7 @@ fn subspace_iteration(
     let mut factorisations = 1;
     // S − τI is strictly diagonally dominant with a positive diagonal here: a failure would
     // be round-off's, on a matrix graded beyond 1/ε.
-    let mut llt = factorise(s, &symbolic, shift)?.ok_or_else(|| {
+    let mut llt = factorise(s, symbolic, shift)?.ok_or_else(|| {
         StabilityError::SparseFactorisation(
             "S − τI below the Gershgorin bound did not factorise".into(),
         )
@@ -510,7 +496,7 @@ fn subspace_iteration(
     let mut sx = Mat::<f64>::zeros(order, p);
     let mut worst = f64::INFINITY;
     for iteration in 1..=MAX_ITERATIONS {
-        LltRef::new(&symbolic, &llt).solve_in_place_with_conj(
+        LltRef::new(symbolic, &llt).solve_in_place_with_conj(
             faer::Conj::No,
             x.as_mut(),
             par,
@@ -562,7 +548,7 @@ fn subspace_iteration(
             let mut closer = None;
             while theta[0] - step > shift {
                 factorisations += 1;
-                if let Some(f) = factorise(s, &symbolic, theta[0] - step)? {
+                if let Some(f) = factorise(s, symbolic, theta[0] - step)? {
                     closer = Some(f);
                     shift = theta[0] - step;
                     break;
@@ -573,7 +559,7 @@ fn subspace_iteration(
                 Some(f) => f,
                 None => {
                     factorisations += 1;
-                    factorise(s, &symbolic, shift)?.ok_or_else(|| {
+                    factorise(s, symbolic, shift)?.ok_or_else(|| {
                         StabilityError::SparseFactorisation(
                             "S − τI no longer factorises at a shift where it did".into(),
                         )
@@ -660,7 +646,7 @@ pub fn eigenvalues_below(s: &SymmetricSparse, cut: f64) -> Result<Option<usize>,
     let mut state = 0x1AE7_u64;
     let b = Mat::<f64>::from_fn(s.order, 1, |_, _| uniform(&mut state));
     let mut y = b.clone();
-    LdltRef::new(&symbolic, &values).solve_in_place_with_conj(
+    LdltRef::new(symbolic, &values).solve_in_place_with_conj(
         faer::Conj::No,
         y.as_mut(),
         par,
