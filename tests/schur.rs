@@ -1,0 +1,178 @@
+//! The toolkit's general eigenvalue path (`stability::schur`: faer's Hessenberg reduction, then
+//! the multishift QR with aggressive early deflation) against exact spectra and faer's solver.
+//!
+//! Sizes are chosen around the algorithm's switches: below 75 only the double-shift QR runs;
+//! from 75 the multishift sweeps and deflation windows; from 590 the windows (96) exceed 75 and
+//! are themselves reduced by the multishift QR.
+
+use faer::{Mat, Par};
+use num_complex::Complex64;
+use sphstab::random::uniform;
+use sphstab::stability::schur::general_eigenvalues;
+
+/// Largest distance from each eigenvalue of `a` to the nearest unused one of `b` (a greedy
+/// matching, so that a missing or doubled eigenvalue counts).
+fn matched_distance(a: &[Complex64], b: &[Complex64]) -> f64 {
+    assert_eq!(a.len(), b.len(), "spectra of different sizes");
+    let mut used = vec![false; b.len()];
+    let mut worst = 0.0_f64;
+    for x in a {
+        let (mut best, mut at) = (f64::INFINITY, 0);
+        for (j, y) in b.iter().enumerate() {
+            let d = (x - y).norm();
+            if !used[j] && d < best {
+                (best, at) = (d, j);
+            }
+        }
+        used[at] = true;
+        worst = worst.max(best);
+    }
+    worst
+}
+
+fn random(n: usize, seed: u64) -> Mat<f64> {
+    let mut state = seed;
+    Mat::from_fn(n, n, |_, _| uniform(&mut state))
+}
+
+/// A random orthogonal matrix: the Q of a random matrix's QR factorisation.
+fn orthogonal(n: usize, seed: u64) -> Mat<f64> {
+    random(n, seed).qr().compute_Q()
+}
+
+/// `Q D Qᵀ` for a block-diagonal `D` with real eigenvalues and 2×2 rotations-with-scaling
+/// `[a b; −b a]` (eigenvalues `a ± ib`): a normal matrix with a known, perfectly conditioned
+/// spectrum.
+fn normal_with_spectrum(n: usize, seed: u64) -> (Mat<f64>, Vec<Complex64>) {
+    let mut d = Mat::<f64>::zeros(n, n);
+    let mut spectrum = Vec::new();
+    let mut state = seed ^ 0x5eed;
+    let mut i = 0;
+    while i < n {
+        let a = 3.0 * uniform(&mut state);
+        if i + 1 < n && i % 3 == 0 {
+            let b = 0.1 + uniform(&mut state).abs();
+            d[(i, i)] = a;
+            d[(i + 1, i + 1)] = a;
+            d[(i, i + 1)] = b;
+            d[(i + 1, i)] = -b;
+            spectrum.push(Complex64::new(a, b));
+            spectrum.push(Complex64::new(a, -b));
+            i += 2;
+        } else {
+            d[(i, i)] = a;
+            spectrum.push(Complex64::new(a, 0.0));
+            i += 1;
+        }
+    }
+    let q = orthogonal(n, seed);
+    (&q * &d * q.transpose(), spectrum)
+}
+
+#[test]
+fn a_normal_matrix_gives_its_known_spectrum_at_every_switch_of_the_algorithm() {
+    // Normal, so each eigenvalue moves by at most the backward error ‖E‖₂ = O(n ε ‖A‖₂);
+    // ‖A‖₂ ≤ 3.2 here and 1e-11 leaves room for n ε ≈ 1.6e-13 times a modest constant.
+    for (n, seed) in [
+        (1, 1),
+        (2, 2),
+        (3, 3),
+        (40, 4),
+        (74, 5),
+        (76, 6),
+        (300, 7),
+        (700, 8),
+    ] {
+        let (a, exact) = normal_with_spectrum(n, seed);
+        let ours = general_eigenvalues(a.as_ref(), Par::Seq).expect("converges");
+        let err = matched_distance(&ours, &exact);
+        assert!(err < 1e-11, "n = {n}: eigenvalue error {err:.2e}");
+    }
+}
+
+#[test]
+fn random_matrices_agree_with_faer_and_their_eigenvalues_sum_to_the_trace() {
+    // Random non-normal matrices: eigenvalue condition numbers grow like √n, so two
+    // backward-stable solvers differ by about κ n ε ‖A‖; 1e-9 ‖A‖_F is far above that
+    // (measured ≤ 5e-13 at n = 1000) and far below any real error.
+    for (n, seed) in [(5, 11), (60, 12), (150, 13), (420, 14), (650, 15)] {
+        let a = random(n, seed);
+        let ours = general_eigenvalues(a.as_ref(), Par::Seq).expect("converges");
+        let theirs = a.eigenvalues().expect("faer converges");
+        let scale = a.norm_l2();
+        let err = matched_distance(&ours, &theirs) / scale;
+        assert!(err < 1e-9, "n = {n}: distance to faer's {err:.2e}");
+        let trace: f64 = (0..n).map(|i| a[(i, i)]).sum();
+        let sum: Complex64 = ours.iter().sum();
+        assert!(
+            (sum.re - trace).abs() < 1e-12 * n as f64 * scale && sum.im.abs() < 1e-12 * scale,
+            "n = {n}: eigenvalue sum {sum} against the trace {trace}"
+        );
+        // Real matrix: the spectrum is closed under conjugation.
+        let conjugates: Vec<Complex64> = ours.iter().map(|z| z.conj()).collect();
+        assert!(matched_distance(&ours, &conjugates) < 1e-9 * scale);
+    }
+}
+
+#[test]
+fn the_cyclic_shift_needs_exceptional_shifts_and_gives_the_roots_of_unity() {
+    // The cyclic permutation (already Hessenberg, orthogonal): every Francis double shift from
+    // its trailing 2×2 leaves it unchanged, so only the exceptional shifts make progress.
+    // Its eigenvalues are the n-th roots of unity; well conditioned (normal).
+    for n in [12, 100, 300] {
+        let a = Mat::<f64>::from_fn(n, n, |i, j| if i == (j + 1) % n { 1.0 } else { 0.0 });
+        let ours = general_eigenvalues(a.as_ref(), Par::Seq).expect("converges");
+        let roots: Vec<Complex64> = (0..n)
+            .map(|k| Complex64::from_polar(1.0, std::f64::consts::TAU * k as f64 / n as f64))
+            .collect();
+        let err = matched_distance(&ours, &roots);
+        assert!(err < 1e-11, "n = {n}: {err:.2e}");
+    }
+}
+
+#[test]
+fn reducible_triangular_and_zero_matrices_are_exact() {
+    // Upper triangular: the eigenvalues are the diagonal, and every subdiagonal is already
+    // zero, so the QR only reads them off.
+    let n = 200;
+    let mut state = 21;
+    let t = Mat::<f64>::from_fn(n, n, |i, j| if i <= j { uniform(&mut state) } else { 0.0 });
+    let ours = general_eigenvalues(t.as_ref(), Par::Seq).expect("converges");
+    let diagonal: Vec<Complex64> = (0..n).map(|i| Complex64::new(t[(i, i)], 0.0)).collect();
+    assert!(matched_distance(&ours, &diagonal) < 1e-13);
+    // Block diagonal of random blocks (the reduction keeps the zero couplings, the QR splits
+    // there): the union of the blocks' spectra.
+    let (n1, n2) = (90, 130);
+    let (b1, b2) = (random(n1, 22), random(n2, 23));
+    let a = Mat::<f64>::from_fn(n1 + n2, n1 + n2, |i, j| match (i < n1, j < n1) {
+        (true, true) => b1[(i, j)],
+        (false, false) => b2[(i - n1, j - n1)],
+        _ => 0.0,
+    });
+    let ours = general_eigenvalues(a.as_ref(), Par::Seq).expect("converges");
+    let mut union = general_eigenvalues(b1.as_ref(), Par::Seq).expect("converges");
+    union.extend(general_eigenvalues(b2.as_ref(), Par::Seq).expect("converges"));
+    assert!(matched_distance(&ours, &union) < 1e-11);
+    // Zero and identity: exact.
+    for (m, value) in [
+        (Mat::<f64>::zeros(120, 120), 0.0),
+        (Mat::<f64>::identity(120, 120), 1.0),
+    ] {
+        let ours = general_eigenvalues(m.as_ref(), Par::Seq).expect("converges");
+        assert!(ours.iter().all(|z| *z == Complex64::new(value, 0.0)));
+    }
+}
+
+#[test]
+fn non_finite_input_is_refused() {
+    let mut a = random(10, 31);
+    a[(3, 4)] = f64::NAN;
+    assert!(general_eigenvalues(a.as_ref(), Par::Seq).is_err());
+    a[(3, 4)] = f64::INFINITY;
+    assert!(general_eigenvalues(a.as_ref(), Par::Seq).is_err());
+    assert!(
+        general_eigenvalues(Mat::<f64>::zeros(0, 0).as_ref(), Par::Seq)
+            .expect("empty")
+            .is_empty()
+    );
+}
