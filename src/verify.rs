@@ -23,6 +23,7 @@ use crate::stability::eigen::eigenvalues_faer;
 use crate::stability::inverse_iteration::lowest_eigenpairs;
 use crate::stability::leapfrog::{amplification_matrix, stable_dt};
 use crate::stability::linearised::{LinearisedDispersion, SchemeChoice};
+use crate::stability::schur::general_eigenvalues;
 use crate::stability::sparse_modes::sparse_modes;
 use crate::stability::tridiagonal::symmetric_eigenvalues;
 
@@ -72,6 +73,11 @@ fn real(v: &[f64]) -> Vec<Complex64> {
 
 fn faer_general(m: &Mat<f64>) -> Vec<Complex64> {
     m.eigenvalues().unwrap_or_default()
+}
+
+fn toolkit_general(m: &Mat<f64>) -> Result<Vec<Complex64>, OracleError> {
+    general_eigenvalues(m.as_ref(), faer::Par::Seq)
+        .map_err(|_| OracleError::Call("the multishift QR did not converge".into()))
 }
 
 /// The leading `dim × dim` block of a [`Sym3`] as a faer matrix.
@@ -196,6 +202,7 @@ pub fn verify() -> Result<Vec<Check>, OracleError> {
         toolkit_worst,
         shape_worst,
         sparse_worst,
+        general_toolkit_worst,
     ] = configuration_checks()?;
     out.push(check(
         "finite configuration, SPH, self-adjoint",
@@ -261,6 +268,25 @@ pub fn verify() -> Result<Vec<Check>, OracleError> {
         2,
         sparse_worst.max(free_body_sparse_check()?),
         1e-10,
+    ));
+    // 7b. The toolkit's general path (`stability::schur`: faer's reduction, its own multishift
+    //     QR) against eigvals, on the corrected-SPH configuration matrix of family 4 and on
+    //     random matrices either side of the QR's switches (double-shift below 75, recursive
+    //     deflation windows from 590).
+    let mut worst = general_toolkit_worst;
+    let orders = [1usize, 2, 60, 150, 700];
+    for &n in &orders {
+        let a = Mat::<f64>::from_fn(n, n, |_, _| crate::random::uniform(&mut state));
+        worst = worst.max(spectrum_distance(
+            &toolkit_general(&a)?,
+            &oracle::eigvals(&a)?,
+        ));
+    }
+    out.push(check(
+        "dense general, multishift QR path, general",
+        orders.len() + 1,
+        worst,
+        1e-8,
     ));
     // 8. Kernel polynomials: the exact real roots of every piece of W'' against numpy.roots.
     let mut worst = 0.0f64;
@@ -400,9 +426,9 @@ fn free_body_sparse_check() -> Result<f64, OracleError> {
 }
 
 /// Worst discrepancies on the configuration matrix: faer self-adjoint, faer general (corrected
-/// SPH), the toolkit's blocked path (self-adjoint), its lowest eigenvectors, and the sparse
-/// path's lowest ω².
-fn configuration_checks() -> Result<[f64; 5], OracleError> {
+/// SPH), the toolkit's blocked path (self-adjoint), its lowest eigenvectors, the sparse
+/// path's lowest ω², and the toolkit's general path (corrected SPH).
+fn configuration_checks() -> Result<[f64; 6], OracleError> {
     use crate::solver::lattice_block::periodic_block;
     use crate::solver::neighbours::NeighbourList;
     use crate::solver::simulation::links_of;
@@ -418,7 +444,7 @@ fn configuration_checks() -> Result<[f64; 5], OracleError> {
     let nl = NeighbourList::build_for(&block.particles, &block.domain, &kernel, 1.0);
     let links = links_of(&block.particles, &nl);
     let p = &block.particles;
-    let mut worsts = [0.0f64; 5];
+    let mut worsts = [0.0f64; 6];
     for (slot, scheme) in [ShapeScheme::Sph, ShapeScheme::Corrected]
         .into_iter()
         .enumerate()
@@ -453,7 +479,9 @@ fn configuration_checks() -> Result<[f64; 5], OracleError> {
             worsts[4] = sparse_distance(&model.interaction(), &p.x, &p.m, &links, &sym)?;
             spectrum_distance(&real(&ours), &theirs)
         } else {
-            spectrum_distance(&faer_general(&s), &oracle::eigvals(&s)?)
+            let theirs = oracle::eigvals(&s)?;
+            worsts[5] = spectrum_distance(&toolkit_general(&s)?, &theirs);
+            spectrum_distance(&faer_general(&s), &theirs)
         };
     }
     Ok(worsts)

@@ -1,10 +1,11 @@
 //! `sphstab bench eigen`: faer's eigenvalue solves against scipy's LAPACK (feature `scipy`) on
 //! the same matrices, in the same process, both on the same number of threads (one by
-//! default). Self-adjoint rows also time the toolkit's own path
-//! ([`crate::stability::tridiagonal`]: blocked tridiagonalisation on faer's matrix product and
-//! the root-free QL), which is what `verify` and large configuration spectra use. General rows
-//! also time both libraries' Hessenberg reduction alone, which splits each solve into the
-//! reduction and the QR.
+//! default). Both kinds also time the toolkit's own path: self-adjoint rows
+//! [`crate::stability::tridiagonal`] (blocked tridiagonalisation on faer's matrix product and
+//! the root-free QL), which `verify` and large configuration spectra use; general rows
+//! [`crate::stability::schur`] (faer's Hessenberg reduction, then the toolkit's multishift QR
+//! with aggressive early deflation). General rows also time both libraries' Hessenberg
+//! reduction alone, which splits each solve into the reduction and the QR.
 
 use std::time::Instant;
 
@@ -15,6 +16,7 @@ use super::{CliError, to_json};
 use crate::cost::median;
 use crate::random::uniform;
 use crate::stability::inverse_iteration::lowest_eigenpairs;
+use crate::stability::schur::general_eigenvalues;
 use crate::stability::tridiagonal::symmetric_eigenvalues;
 
 /// One timed size and kind (JSON keys are a contract).
@@ -30,8 +32,9 @@ pub struct EigenRow {
     pub scipy_seconds: Option<f64>,
     /// `faer_seconds / scipy_seconds`.
     pub ratio: Option<f64>,
-    /// Median time of the toolkit's blocked self-adjoint path (null for general rows, where
-    /// the toolkit uses faer's).
+    /// Median time of the toolkit's own path: blocked tridiagonalisation and root-free QL
+    /// (self-adjoint rows), faer's Hessenberg reduction and the toolkit's multishift QR
+    /// (general rows).
     pub toolkit_seconds: Option<f64>,
     /// `toolkit_seconds / scipy_seconds`.
     pub toolkit_ratio: Option<f64>,
@@ -168,10 +171,14 @@ pub fn bench_eigen(
                         m.eigenvalues().is_ok()
                     }
                 })?);
-                if symmetric {
-                    toolkit.push(timed_once(|| {
+                toolkit.push(timed_once(|| {
+                    if symmetric {
                         symmetric_eigenvalues(m.as_ref(), par).is_ok()
-                    })?);
+                    } else {
+                        general_eigenvalues(m.as_ref(), par).is_ok()
+                    }
+                })?);
+                if symmetric {
                     modes_faer.push(timed_once(|| m.self_adjoint_eigen(Side::Lower).is_ok())?);
                     modes_toolkit.push(timed_once(|| {
                         lowest_eigenpairs(m.as_ref(), MODES_TOP, par).is_ok()
@@ -230,18 +237,19 @@ pub fn bench_eigen(
                 );
             }
             println!(
-                "\nGeneral solves split into the Hessenberg reduction and the QR (total − reduction, from the medians of separate runs):\n\n| n | faer reduction [s] | scipy reduction [s] | faer QR [s] | scipy QR [s] |\n|---|---|---|---|---|"
+                "\nGeneral solves split into the Hessenberg reduction and the QR (total − reduction, from the medians of separate runs; the toolkit's path uses faer's reduction):\n\n| n | faer reduction [s] | scipy reduction [s] | faer QR [s] | toolkit QR [s] | scipy QR [s] |\n|---|---|---|---|---|---|"
             );
             for r in rows.iter().filter(|r| r.kind == "general") {
                 let opt = |x: Option<f64>| x.map_or("-".into(), |x| format!("{x:.4}"));
                 let rest =
                     |total: Option<f64>, part: Option<f64>| total.zip(part).map(|(t, p)| t - p);
                 println!(
-                    "| {} | {} | {} | {} | {} |",
+                    "| {} | {} | {} | {} | {} | {} |",
                     r.n,
                     opt(r.faer_reduction_seconds),
                     opt(r.scipy_reduction_seconds),
                     opt(rest(Some(r.faer_seconds), r.faer_reduction_seconds)),
+                    opt(rest(r.toolkit_seconds, r.faer_reduction_seconds)),
                     opt(rest(r.scipy_seconds, r.scipy_reduction_seconds))
                 );
             }
