@@ -94,11 +94,13 @@ fn bench_eigen_reports_both_libraries_and_the_reduction_split() {
         match r["kind"].as_str().unwrap() {
             "general" => {
                 assert!(time("faer_reduction_seconds").unwrap() < faer.min(toolkit));
+                assert!(time("toolkit_qr_seconds").unwrap() < toolkit);
                 assert!(time("scipy_reduction_seconds").unwrap() < scipy);
             }
             "self-adjoint" => {
                 assert!(r["faer_reduction_seconds"].is_null());
                 assert!(r["scipy_reduction_seconds"].is_null());
+                assert!(r["toolkit_qr_seconds"].is_null());
             }
             other => panic!("kind {other}"),
         }

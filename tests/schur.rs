@@ -176,3 +176,23 @@ fn non_finite_input_is_refused() {
             .is_empty()
     );
 }
+
+#[test]
+fn the_hessenberg_entry_point_reads_only_the_hessenberg_part() {
+    // Junk below the subdiagonal must not be read: the eigenvalues are those of the clean
+    // Hessenberg matrix, which general_eigenvalues (reduction included) gives independently.
+    let n = 160;
+    let mut state = 41;
+    let clean = Mat::<f64>::from_fn(
+        n,
+        n,
+        |i, j| {
+            if i <= j + 1 { uniform(&mut state) } else { 0.0 }
+        },
+    );
+    let junk = Mat::<f64>::from_fn(n, n, |i, j| if i > j + 1 { 1e3 } else { clean[(i, j)] });
+    let ours = sphstab::stability::schur::hessenberg_eigenvalues(junk.as_ref(), Par::Seq)
+        .expect("converges");
+    let reference = general_eigenvalues(clean.as_ref(), Par::Seq).expect("converges");
+    assert!(matched_distance(&ours, &reference) < 1e-10);
+}

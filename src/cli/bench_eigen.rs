@@ -16,7 +16,7 @@ use super::{CliError, to_json};
 use crate::cost::median;
 use crate::random::uniform;
 use crate::stability::inverse_iteration::lowest_eigenpairs;
-use crate::stability::schur::general_eigenvalues;
+use crate::stability::schur::{general_eigenvalues, hessenberg_eigenvalues};
 use crate::stability::tridiagonal::symmetric_eigenvalues;
 
 /// One timed size and kind (JSON keys are a contract).
@@ -51,6 +51,9 @@ pub struct EigenRow {
     /// ... and of LAPACK's (`scipy.linalg.hessenberg`, i.e. `dgehrd`); null on self-adjoint
     /// rows or without the scipy feature.
     pub scipy_reduction_seconds: Option<f64>,
+    /// Median time of the toolkit's multishift QR alone, on faer's reduction of the matrix
+    /// ([`hessenberg_eigenvalues`]); null on self-adjoint rows.
+    pub toolkit_qr_seconds: Option<f64>,
 }
 
 /// Eigenvectors wanted in the `modes` timings (`sphstab modes`' default `--top`).
@@ -82,8 +85,9 @@ fn matrix(n: usize, symmetric: bool, seed: u64) -> Mat<f64> {
 }
 
 /// faer's Hessenberg reduction of a copy of `m` with the block size its general eigen-solve
-/// uses (`evd`: QR's recommended block size for order n − 1); always succeeds.
-fn hessenberg_reduction(m: &Mat<f64>, par: faer::Par) -> bool {
+/// uses (`evd`: QR's recommended block size for order n − 1); the reflectors are left below
+/// the subdiagonal.
+fn hessenberg_reduction(m: &Mat<f64>, par: faer::Par) -> Mat<f64> {
     use faer::dyn_stack::{MemBuffer, MemStack};
     use faer::linalg::evd::hessenberg::{hessenberg_in_place, hessenberg_in_place_scratch};
     let n = m.nrows();
@@ -103,8 +107,7 @@ fn hessenberg_reduction(m: &Mat<f64>, par: faer::Par) -> bool {
         MemStack::new(&mut memory),
         Default::default(),
     );
-    std::hint::black_box(&h);
-    true
+    h
 }
 
 /// Wall time of one call of `solve`, which reports convergence.
@@ -163,6 +166,7 @@ pub fn bench_eigen(
             let (mut faer, mut toolkit, mut scipy) = (Vec::new(), Vec::new(), Vec::new());
             let (mut modes_faer, mut modes_toolkit) = (Vec::new(), Vec::new());
             let (mut faer_reduction, mut scipy_reduction) = (Vec::new(), Vec::new());
+            let mut toolkit_qr = Vec::new();
             for _ in 0..r {
                 faer.push(timed_once(|| {
                     if symmetric {
@@ -186,7 +190,12 @@ pub fn bench_eigen(
                 }
                 scipy.extend(scipy_time(&m, kind, 1)?);
                 if !symmetric {
-                    faer_reduction.push(timed_once(|| hessenberg_reduction(&m, par))?);
+                    let t = Instant::now();
+                    let h = hessenberg_reduction(&m, par);
+                    faer_reduction.push(t.elapsed().as_secs_f64());
+                    toolkit_qr.push(timed_once(|| {
+                        hessenberg_eigenvalues(h.as_ref(), par).is_ok()
+                    })?);
                     scipy_reduction.extend(scipy_time(&m, "hessenberg", 1)?);
                 }
             }
@@ -207,6 +216,7 @@ pub fn bench_eigen(
                 modes_toolkit_seconds: of(modes_toolkit),
                 faer_reduction_seconds: of(faer_reduction),
                 scipy_reduction_seconds: of(scipy_reduction),
+                toolkit_qr_seconds: of(toolkit_qr),
             });
         }
     }
@@ -237,7 +247,7 @@ pub fn bench_eigen(
                 );
             }
             println!(
-                "\nGeneral solves split into the Hessenberg reduction and the QR (total − reduction, from the medians of separate runs; the toolkit's path uses faer's reduction):\n\n| n | faer reduction [s] | scipy reduction [s] | faer QR [s] | toolkit QR [s] | scipy QR [s] |\n|---|---|---|---|---|---|"
+                "\nGeneral solves split into the Hessenberg reduction and the QR (faer's and scipy's QR: total − reduction, from the medians of separate runs; the toolkit's QR timed alone on faer's reduction):\n\n| n | faer reduction [s] | scipy reduction [s] | faer QR [s] | toolkit QR [s] | scipy QR [s] |\n|---|---|---|---|---|---|"
             );
             for r in rows.iter().filter(|r| r.kind == "general") {
                 let opt = |x: Option<f64>| x.map_or("-".into(), |x| format!("{x:.4}"));
@@ -249,7 +259,7 @@ pub fn bench_eigen(
                     opt(r.faer_reduction_seconds),
                     opt(r.scipy_reduction_seconds),
                     opt(rest(Some(r.faer_seconds), r.faer_reduction_seconds)),
-                    opt(rest(r.toolkit_seconds, r.faer_reduction_seconds)),
+                    opt(r.toolkit_qr_seconds),
                     opt(rest(r.scipy_seconds, r.scipy_reduction_seconds))
                 );
             }

@@ -51,18 +51,39 @@ const PANEL: usize = 512;
 /// `par` is the parallelism of the reduction and of the matrix products. Non-finite entries, or
 /// a QR that does not converge, give `EvdError::NoConvergence`.
 pub fn general_eigenvalues(a: MatRef<'_, f64>, par: Par) -> Result<Vec<Complex64>, EvdError> {
+    check_square_and_finite(a)?;
+    let mut h = Square::from_hessenberg(a, par);
+    eigenvalues_of(&mut h, par)
+}
+
+/// Every eigenvalue of the upper Hessenberg `h` (entries below the subdiagonal are not read):
+/// [`general_eigenvalues`] without the reduction.
+pub fn hessenberg_eigenvalues(h: MatRef<'_, f64>, par: Par) -> Result<Vec<Complex64>, EvdError> {
+    check_square_and_finite(h)?;
+    let n = h.nrows();
+    let mut m = Square::zeros(n);
+    for j in 0..n {
+        for i in 0..(j + 2).min(n) {
+            m[(i, j)] = h[(i, j)];
+        }
+    }
+    eigenvalues_of(&mut m, par)
+}
+
+fn check_square_and_finite(a: MatRef<'_, f64>) -> Result<(), EvdError> {
     let n = a.nrows();
-    assert_eq!(n, a.ncols(), "general_eigenvalues needs a square matrix");
+    assert_eq!(n, a.ncols(), "eigenvalues of a square matrix only");
     if (0..n).any(|j| (0..n).any(|i| !a[(i, j)].is_finite())) {
         return Err(EvdError::NoConvergence);
     }
-    if n == 0 {
-        return Ok(Vec::new());
-    }
-    let mut h = Square::from_hessenberg(a, par);
+    Ok(())
+}
+
+/// The multishift QR on the whole of the Hessenberg `h`, eigenvalues only.
+fn eigenvalues_of(h: &mut Square, par: Par) -> Result<Vec<Complex64>, EvdError> {
+    let n = h.n;
     let (mut wr, mut wi) = (vec![0.0; n], vec![0.0; n]);
-    let unconverged = multishift_qr(&mut h, None, false, 0, n, (&mut wr, &mut wi), true, par);
-    if unconverged > 0 {
+    if multishift_qr(h, None, false, 0, n, (&mut wr, &mut wi), true, par) > 0 {
         return Err(EvdError::NoConvergence);
     }
     Ok(wr

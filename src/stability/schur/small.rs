@@ -14,13 +14,26 @@ pub(super) const SAFE_MIN: f64 = f64::MIN_POSITIVE;
 const EXCEPTIONAL_EVERY: usize = 10;
 
 /// The Householder reflector `H = I − τ [1; w][1; w]ᵀ` with `H [α; x] = [β; 0]`: returns
-/// `(τ, β)` and overwrites `x` with `w` (`dlarfg`; `τ = 0`, `β = α` when `x = 0`).
+/// `(τ, β)` and overwrites `x` with `w` (`dlarfg`; `τ = 0`, `β = α` when `x = 0`). The norm is
+/// a plain square root of the sum of squares where no square can overflow or underflow, and
+/// a chain of `hypot` otherwise.
 pub(super) fn reflector(alpha: f64, x: &mut [f64]) -> (f64, f64) {
-    let norm = x.iter().fold(0.0_f64, |s, &v| s.hypot(v));
-    if norm == 0.0 {
+    const SAFE: std::ops::RangeInclusive<f64> = 1e-150..=1e150;
+    let squares = x.iter().map(|v| v * v).sum::<f64>() + alpha * alpha;
+    let plain = x
+        .iter()
+        .chain([&alpha])
+        .all(|v| *v == 0.0 || SAFE.contains(&v.abs()));
+    let xnorm_zero = x.iter().all(|v| *v == 0.0);
+    if xnorm_zero {
         return (0.0, alpha);
     }
-    let beta = -alpha.hypot(norm).copysign(alpha);
+    let norm = if plain {
+        squares.sqrt()
+    } else {
+        x.iter().fold(alpha.abs(), |s, &v| s.hypot(v))
+    };
+    let beta = -norm.copysign(alpha);
     let tau = (beta - alpha) / beta;
     let scale = 1.0 / (alpha - beta);
     x.iter_mut().for_each(|v| *v *= scale);
