@@ -16,7 +16,7 @@ use super::{CliError, to_json};
 use crate::cost::median;
 use crate::random::uniform;
 use crate::stability::inverse_iteration::lowest_eigenpairs;
-use crate::stability::schur::{general_eigenvalues, hessenberg_eigenvalues};
+use crate::stability::schur::{general_eigenvalues, hessenberg_eigenvalues, hessenberg_reduction};
 use crate::stability::tridiagonal::symmetric_eigenvalues;
 
 /// One timed size and kind (JSON keys are a contract).
@@ -82,32 +82,6 @@ fn matrix(n: usize, symmetric: bool, seed: u64) -> Mat<f64> {
     } else {
         m
     }
-}
-
-/// faer's Hessenberg reduction of a copy of `m` with the block size its general eigen-solve
-/// uses (`evd`: QR's recommended block size for order n − 1); the reflectors are left below
-/// the subdiagonal.
-fn hessenberg_reduction(m: &Mat<f64>, par: faer::Par) -> Mat<f64> {
-    use faer::dyn_stack::{MemBuffer, MemStack};
-    use faer::linalg::evd::hessenberg::{hessenberg_in_place, hessenberg_in_place_scratch};
-    let n = m.nrows();
-    let block = faer::linalg::qr::no_pivoting::factor::recommended_block_size::<f64>(n - 1, n - 1);
-    let mut h = m.clone();
-    let mut householder = Mat::<f64>::zeros(block, n - 1);
-    let mut memory = MemBuffer::new(hessenberg_in_place_scratch::<f64>(
-        n,
-        block,
-        par,
-        Default::default(),
-    ));
-    hessenberg_in_place(
-        h.as_mut(),
-        householder.as_mut(),
-        par,
-        MemStack::new(&mut memory),
-        Default::default(),
-    );
-    h
 }
 
 /// Wall time of one call of `solve`, which reports convergence.
@@ -191,7 +165,8 @@ pub fn bench_eigen(
                 scipy.extend(scipy_time(&m, kind, 1)?);
                 if !symmetric {
                     let t = Instant::now();
-                    let h = hessenberg_reduction(&m, par);
+                    let mut h = m.clone();
+                    hessenberg_reduction(h.as_mut(), par);
                     faer_reduction.push(t.elapsed().as_secs_f64());
                     toolkit_qr.push(timed_once(|| {
                         hessenberg_eigenvalues(h.as_ref(), par).is_ok()

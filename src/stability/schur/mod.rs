@@ -70,6 +70,31 @@ pub fn hessenberg_eigenvalues(h: MatRef<'_, f64>, par: Par) -> Result<Vec<Comple
     eigenvalues_of(&mut m, par)
 }
 
+/// faer's blocked Hessenberg reduction `A = Q H Qᵀ` in place, with the block size faer's own
+/// eigen-solve uses (QR's recommended block size for order n − 1): `H` in the upper Hessenberg
+/// part, the reflectors of `Q` below it.
+pub fn hessenberg_reduction(a: MatMut<'_, f64>, par: Par) {
+    let n = a.nrows();
+    if n <= 2 {
+        return;
+    }
+    let block = faer::linalg::qr::no_pivoting::factor::recommended_block_size::<f64>(n - 1, n - 1);
+    let mut householder = Mat::<f64>::zeros(block, n - 1);
+    let mut memory = MemBuffer::new(hessenberg_in_place_scratch::<f64>(
+        n,
+        block,
+        par,
+        Default::default(),
+    ));
+    hessenberg_in_place(
+        a,
+        householder.as_mut(),
+        par,
+        MemStack::new(&mut memory),
+        Default::default(),
+    );
+}
+
 fn check_square_and_finite(a: MatRef<'_, f64>) -> Result<(), EvdError> {
     let n = a.nrows();
     assert_eq!(n, a.ncols(), "eigenvalues of a square matrix only");
@@ -113,31 +138,13 @@ impl Square {
         m
     }
 
-    /// faer's blocked Hessenberg reduction of `a` (QR's recommended block size, as faer's own
-    /// eigen-solve), with the reflectors below the subdiagonal cleared.
+    /// [`hessenberg_reduction`] of `a`, with the reflectors below the subdiagonal cleared.
     fn from_hessenberg(a: MatRef<'_, f64>, par: Par) -> Self {
         let n = a.nrows();
         let mut m = Square::zeros(n);
         let mut view = m.view_mut(0, 0, n, n);
         view.copy_from(a);
-        if n > 2 {
-            let block =
-                faer::linalg::qr::no_pivoting::factor::recommended_block_size::<f64>(n - 1, n - 1);
-            let mut householder = Mat::<f64>::zeros(block, n - 1);
-            let mut memory = MemBuffer::new(hessenberg_in_place_scratch::<f64>(
-                n,
-                block,
-                par,
-                Default::default(),
-            ));
-            hessenberg_in_place(
-                view,
-                householder.as_mut(),
-                par,
-                MemStack::new(&mut memory),
-                Default::default(),
-            );
-        }
+        hessenberg_reduction(view, par);
         for j in 0..n {
             for i in j + 2..n {
                 m[(i, j)] = 0.0;
