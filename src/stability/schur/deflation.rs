@@ -20,7 +20,7 @@ use faer::linalg::householder::{
 use faer::{Conj, Mat};
 
 use super::reorder::{block_order, move_block_up};
-use super::small::{SAFE_MIN, ULP, double_shift_qr, reflector, standardise};
+use super::small::{SAFE_MIN, ULP, double_shift_qr, reflector, standardise_at};
 use super::{NMIN, Square, multiply_left, multiply_right, multishift_qr};
 
 /// What one deflation step found.
@@ -73,12 +73,7 @@ pub(super) fn aggressive_early_deflation(
             deflated: 0,
         };
     }
-    let mut t = Square::zeros(jw);
-    for j in 0..jw {
-        for i in 0..(j + 2).min(jw) {
-            t[(i, j)] = h[(kwtop + i, kwtop + j)];
-        }
-    }
+    let mut t = Square::hessenberg_part(h.view(kwtop, kwtop, jw, jw));
     let mut v = Square::identity(jw);
     let (wr_w, wi_w) = (&mut wr[kwtop..=kbot], &mut wi[kwtop..=kbot]);
     let unconverged = if recursive && jw > NMIN {
@@ -132,13 +127,7 @@ pub(super) fn aggressive_early_deflation(
             wi[kwtop + i - 1] = 0.0;
             i -= 1;
         } else {
-            let e = standardise(
-                t[(i - 2, i - 2)],
-                t[(i - 2, i - 1)],
-                t[(i - 1, i - 2)],
-                t[(i - 1, i - 1)],
-            )
-            .eigenvalues;
+            let e = standardise_at(&t, i - 2).eigenvalues;
             (wr[kwtop + i - 2], wi[kwtop + i - 2]) = e[0];
             (wr[kwtop + i - 1], wi[kwtop + i - 1]) = e[1];
             i -= 2;

@@ -33,7 +33,7 @@ use faer::{Accum, Mat, MatMut, MatRef, Par};
 use num_complex::Complex64;
 
 use deflation::aggressive_early_deflation;
-use small::{double_shift_qr, standardise};
+use small::{double_shift_qr, standardise, standardise_at};
 
 /// Below this order the double-shift QR is used (LAPACK's `NMIN`, `iparmq` ISPEC 12).
 pub const NMIN: usize = 75;
@@ -60,14 +60,7 @@ pub fn general_eigenvalues(a: MatRef<'_, f64>, par: Par) -> Result<Vec<Complex64
 /// [`general_eigenvalues`] without the reduction.
 pub fn hessenberg_eigenvalues(h: MatRef<'_, f64>, par: Par) -> Result<Vec<Complex64>, EvdError> {
     check_square_and_finite(h)?;
-    let n = h.nrows();
-    let mut m = Square::zeros(n);
-    for j in 0..n {
-        for i in 0..(j + 2).min(n) {
-            m[(i, j)] = h[(i, j)];
-        }
-    }
-    eigenvalues_of(&mut m, par)
+    eigenvalues_of(&mut Square::hessenberg_part(h), par)
 }
 
 /// faer's blocked Hessenberg reduction `A = Q H Qᵀ` in place, with the block size faer's own
@@ -140,14 +133,18 @@ impl Square {
 
     /// [`hessenberg_reduction`] of `a`, with the reflectors below the subdiagonal cleared.
     fn from_hessenberg(a: MatRef<'_, f64>, par: Par) -> Self {
+        let mut m = a.to_owned();
+        hessenberg_reduction(m.as_mut(), par);
+        Square::hessenberg_part(m.as_ref())
+    }
+
+    /// The upper Hessenberg part of the square `a` (zeros below the subdiagonal).
+    fn hessenberg_part(a: MatRef<'_, f64>) -> Self {
         let n = a.nrows();
         let mut m = Square::zeros(n);
-        let mut view = m.view_mut(0, 0, n, n);
-        view.copy_from(a);
-        hessenberg_reduction(view, par);
         for j in 0..n {
-            for i in j + 2..n {
-                m[(i, j)] = 0.0;
+            for i in 0..(j + 2).min(n) {
+                m[(i, j)] = a[(i, j)];
             }
         }
         m
@@ -419,12 +416,7 @@ fn select_shifts(
     let mut ks = ks;
     if kbot + 1 - ks <= ns / 2 {
         ks = kbot + 1 - ns;
-        let mut w = Square::zeros(ns);
-        for j in 0..ns {
-            for i in 0..(j + 2).min(ns) {
-                w[(i, j)] = h[(ks + i, ks + j)];
-            }
-        }
+        let mut w = Square::hessenberg_part(h.view(ks, ks, ns, ns));
         let (wr_s, wi_s) = (&mut wr[ks..=kbot], &mut wi[ks..=kbot]);
         let unconverged = if ns > NMIN {
             multishift_qr(&mut w, None, false, 0, ns, (wr_s, wi_s), false, par)
@@ -433,13 +425,7 @@ fn select_shifts(
         };
         ks += unconverged;
         if ks >= kbot {
-            let e = standardise(
-                h[(kbot - 1, kbot - 1)],
-                h[(kbot - 1, kbot)],
-                h[(kbot, kbot - 1)],
-                h[(kbot, kbot)],
-            )
-            .eigenvalues;
+            let e = standardise_at(h, kbot - 1).eigenvalues;
             (wr[kbot - 1], wi[kbot - 1]) = e[0];
             (wr[kbot], wi[kbot]) = e[1];
             ks = kbot - 1;

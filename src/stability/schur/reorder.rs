@@ -248,7 +248,7 @@ fn invariant_basis(x: &[[f64; 2]; 2], n1: usize, n2: usize) -> [[f64; 4]; 4] {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::stability::schur::small::standardise;
+    use crate::stability::schur::small::standardise_at;
 
     /// An upper quasi-triangular matrix with 2×2 standard blocks at `pairs` (eigenvalues
     /// `a ± ib`) and 1×1 blocks elsewhere, random above the blocks.
@@ -273,8 +273,7 @@ mod tests {
         if block_order(t, p) == 1 {
             vec![(t[(p, p)], 0.0)]
         } else {
-            let e = standardise(t[(p, p)], t[(p, p + 1)], t[(p + 1, p)], t[(p + 1, p + 1)]);
-            e.eigenvalues.to_vec()
+            standardise_at(t, p).eigenvalues.to_vec()
         }
     }
 

@@ -135,6 +135,11 @@ pub(super) fn standardise(a: f64, b: f64, c: f64, d: f64) -> Standard2x2 {
     }
 }
 
+/// [`standardise`] of the 2×2 block of `m` at `(p, p)`.
+pub(super) fn standardise_at(m: &Square, p: usize) -> Standard2x2 {
+    standardise(m[(p, p)], m[(p, p + 1)], m[(p + 1, p)], m[(p + 1, p + 1)])
+}
+
 /// Applies the plane rotation `(x, y) ← (cs x + sn y, cs y − sn x)` elementwise (`drot`).
 pub(super) fn rotate(x: &mut [f64], y: &mut [f64], (cs, sn): (f64, f64)) {
     for (x, y) in x.iter_mut().zip(y.iter_mut()) {
@@ -174,7 +179,7 @@ pub(super) fn standardise_in_place(
     rows_start: usize,
     cols_end: usize,
 ) -> [(f64, f64); 2] {
-    let s = standardise(t[(p, p)], t[(p, p + 1)], t[(p + 1, p)], t[(p + 1, p + 1)]);
+    let s = standardise_at(t, p);
     t[(p, p)] = s.block[0];
     t[(p, p + 1)] = s.block[1];
     t[(p + 1, p)] = s.block[2];
