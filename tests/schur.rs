@@ -1,5 +1,6 @@
-//! The toolkit's general eigenvalue path (`stability::schur`: faer's Hessenberg reduction, then
-//! the multishift QR with aggressive early deflation) against exact spectra and faer's solver.
+//! The toolkit's general eigenvalue path (`stability::schur`: the blocked Hessenberg reduction,
+//! then the multishift QR with aggressive early deflation) against exact spectra, faer's solver,
+//! and the definition of the reduction (an orthogonal similarity to Hessenberg form).
 //!
 //! Sizes are chosen around the algorithm's switches: below 75 only the double-shift QR runs;
 //! from 75 the multishift sweeps and deflation windows; from 590 the windows (96) exceed 75 and
@@ -8,7 +9,7 @@
 use faer::{Mat, Par};
 use num_complex::Complex64;
 use sphstab::random::uniform;
-use sphstab::stability::schur::general_eigenvalues;
+use sphstab::stability::schur::{general_eigenvalues, hessenberg_reduction};
 
 /// Largest distance from each eigenvalue of `a` to the nearest unused one of `b` (a greedy
 /// matching, so that a missing or doubled eigenvalue counts).
@@ -195,4 +196,41 @@ fn the_hessenberg_entry_point_reads_only_the_hessenberg_part() {
         .expect("converges");
     let reference = general_eigenvalues(clean.as_ref(), Par::Seq).expect("converges");
     assert!(matched_distance(&ours, &reference) < 1e-10);
+}
+
+#[test]
+fn the_reduction_is_an_orthogonal_similarity_to_hessenberg_form() {
+    // Rebuild Q = H₀ ⋯ H_{n−3} from the stored reflectors and τ, then check QᵀQ = I and
+    // Q H Qᵀ = A. Householder reductions are backward stable, ‖Q H Qᵀ − A‖ ≤ c n ε ‖A‖ with a
+    // modest c (Higham, Accuracy and Stability of Numerical Algorithms, 2nd ed., §19.3); the
+    // bound 10 n ε ‖A‖_F is loose enough for every summation order and tight enough that one
+    // wrong sign or a skipped update (an O(1) error) fails. Sizes straddle the 32-column panel:
+    // below it, one panel, one plus a column, and several with a remainder.
+    for (n, seed) in [(1, 1), (2, 2), (3, 3), (4, 4), (31, 5), (33, 6), (35, 7), (64, 8), (65, 9), (150, 10)] {
+        let a = random(n, seed);
+        let mut reduced = a.clone();
+        let tau = hessenberg_reduction(reduced.as_mut(), Par::Seq);
+        assert_eq!(tau.len(), n.saturating_sub(1));
+        let mut q = Mat::<f64>::identity(n, n);
+        for c in (0..n.saturating_sub(2)).rev() {
+            // q ← H_c q with v = [0 … 0, 1, reduced[c+2.., c]].
+            let v: Vec<f64> = (0..n)
+                .map(|i| match i {
+                    i if i <= c => 0.0,
+                    i if i == c + 1 => 1.0,
+                    i => reduced[(i, c)],
+                })
+                .collect();
+            for j in 0..n {
+                let dot: f64 = (0..n).map(|i| v[i] * q[(i, j)]).sum();
+                (0..n).for_each(|i| q[(i, j)] -= tau[c] * v[i] * dot);
+            }
+        }
+        let h = Mat::from_fn(n, n, |i, j| if i <= j + 1 { reduced[(i, j)] } else { 0.0 });
+        let tolerance = 10.0 * n as f64 * f64::EPSILON * a.norm_l2().max(1.0);
+        let orthogonality = (q.transpose() * &q - Mat::<f64>::identity(n, n)).norm_l2();
+        let residual = (&q * &h * q.transpose() - &a).norm_l2();
+        assert!(orthogonality <= tolerance, "n = {n}: ‖QᵀQ − I‖ = {orthogonality:.2e}");
+        assert!(residual <= tolerance, "n = {n}: ‖Q H Qᵀ − A‖ = {residual:.2e} > {tolerance:.2e}");
+    }
 }

@@ -3,13 +3,15 @@
 //! default). Both kinds also time the toolkit's own path: self-adjoint rows
 //! [`crate::stability::tridiagonal`] (blocked tridiagonalisation on faer's matrix product and
 //! the root-free QL), which `verify` and large configuration spectra use; general rows
-//! [`crate::stability::schur`] (faer's Hessenberg reduction, then the toolkit's multishift QR
-//! with aggressive early deflation). General rows also time both libraries' Hessenberg
-//! reduction alone, which splits each solve into the reduction and the QR.
+//! [`crate::stability::schur`] (the toolkit's blocked Hessenberg reduction, then its multishift
+//! QR with aggressive early deflation). General rows also time each path's Hessenberg reduction
+//! alone, which splits each solve into the reduction and the QR.
 
 use std::time::Instant;
 
-use faer::{Mat, Side};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::evd::hessenberg::{hessenberg_in_place, hessenberg_in_place_scratch};
+use faer::{Mat, MatMut, Par, Side};
 use serde::Serialize;
 
 use super::{CliError, to_json};
@@ -33,7 +35,7 @@ pub struct EigenRow {
     /// `faer_seconds / scipy_seconds`.
     pub ratio: Option<f64>,
     /// Median time of the toolkit's own path: blocked tridiagonalisation and root-free QL
-    /// (self-adjoint rows), faer's Hessenberg reduction and the toolkit's multishift QR
+    /// (self-adjoint rows), the toolkit's blocked Hessenberg reduction and multishift QR
     /// (general rows).
     pub toolkit_seconds: Option<f64>,
     /// `toolkit_seconds / scipy_seconds`.
@@ -51,8 +53,11 @@ pub struct EigenRow {
     /// ... and of LAPACK's (`scipy.linalg.hessenberg`, i.e. `dgehrd`); null on self-adjoint
     /// rows or without the scipy feature.
     pub scipy_reduction_seconds: Option<f64>,
-    /// Median time of the toolkit's multishift QR alone, on faer's reduction of the matrix
-    /// ([`hessenberg_eigenvalues`]); null on self-adjoint rows.
+    /// Median time of the toolkit's Hessenberg reduction alone ([`hessenberg_reduction`]);
+    /// null on self-adjoint rows.
+    pub toolkit_reduction_seconds: Option<f64>,
+    /// Median time of the toolkit's multishift QR alone, on the toolkit's reduction of the
+    /// matrix ([`hessenberg_eigenvalues`]); null on self-adjoint rows.
     pub toolkit_qr_seconds: Option<f64>,
 }
 
@@ -83,6 +88,31 @@ fn matrix(n: usize, symmetric: bool, seed: u64) -> Mat<f64> {
         m
     }
 }
+
+/// faer's blocked Hessenberg reduction `A = Q H Qᵀ` in place, with the block size faer's own
+/// eigen-solve uses (QR's recommended block size for order n − 1).
+fn faer_hessenberg_reduction(a: MatMut<'_, f64>, par: Par) {
+    let n = a.nrows();
+    if n <= 2 {
+        return;
+    }
+    let block = faer::linalg::qr::no_pivoting::factor::recommended_block_size::<f64>(n - 1, n - 1);
+    let mut householder = Mat::<f64>::zeros(block, n - 1);
+    let mut memory = MemBuffer::new(hessenberg_in_place_scratch::<f64>(
+        n,
+        block,
+        par,
+        Default::default(),
+    ));
+    hessenberg_in_place(
+        a,
+        householder.as_mut(),
+        par,
+        MemStack::new(&mut memory),
+        Default::default(),
+    );
+}
+
 
 /// Wall time of one call of `solve`, which reports convergence.
 fn timed_once(solve: impl Fn() -> bool) -> Result<f64, CliError> {
@@ -140,7 +170,7 @@ pub fn bench_eigen(
             let (mut faer, mut toolkit, mut scipy) = (Vec::new(), Vec::new(), Vec::new());
             let (mut modes_faer, mut modes_toolkit) = (Vec::new(), Vec::new());
             let (mut faer_reduction, mut scipy_reduction) = (Vec::new(), Vec::new());
-            let mut toolkit_qr = Vec::new();
+            let (mut toolkit_reduction, mut toolkit_qr) = (Vec::new(), Vec::new());
             for _ in 0..r {
                 faer.push(timed_once(|| {
                     if symmetric {
@@ -165,9 +195,12 @@ pub fn bench_eigen(
                 scipy.extend(scipy_time(&m, kind, 1)?);
                 if !symmetric {
                     let t = Instant::now();
+                    faer_hessenberg_reduction(m.clone().as_mut(), par);
+                    faer_reduction.push(t.elapsed().as_secs_f64());
+                    let t = Instant::now();
                     let mut h = m.clone();
                     hessenberg_reduction(h.as_mut(), par);
-                    faer_reduction.push(t.elapsed().as_secs_f64());
+                    toolkit_reduction.push(t.elapsed().as_secs_f64());
                     toolkit_qr.push(timed_once(|| {
                         hessenberg_eigenvalues(h.as_ref(), par).is_ok()
                     })?);
@@ -191,6 +224,7 @@ pub fn bench_eigen(
                 modes_toolkit_seconds: of(modes_toolkit),
                 faer_reduction_seconds: of(faer_reduction),
                 scipy_reduction_seconds: of(scipy_reduction),
+                toolkit_reduction_seconds: of(toolkit_reduction),
                 toolkit_qr_seconds: of(toolkit_qr),
             });
         }
@@ -222,16 +256,17 @@ pub fn bench_eigen(
                 );
             }
             println!(
-                "\nGeneral solves split into the Hessenberg reduction and the QR (faer's and scipy's QR: total − reduction, from the medians of separate runs; the toolkit's QR timed alone on faer's reduction):\n\n| n | faer reduction [s] | scipy reduction [s] | faer QR [s] | toolkit QR [s] | scipy QR [s] |\n|---|---|---|---|---|---|"
+                "\nGeneral solves split into the Hessenberg reduction and the QR (faer's and scipy's QR: total − reduction, from the medians of separate runs; the toolkit's QR timed alone on its own reduction):\n\n| n | faer reduction [s] | toolkit reduction [s] | scipy reduction [s] | faer QR [s] | toolkit QR [s] | scipy QR [s] |\n|---|---|---|---|---|---|---|"
             );
             for r in rows.iter().filter(|r| r.kind == "general") {
                 let opt = |x: Option<f64>| x.map_or("-".into(), |x| format!("{x:.4}"));
                 let rest =
                     |total: Option<f64>, part: Option<f64>| total.zip(part).map(|(t, p)| t - p);
                 println!(
-                    "| {} | {} | {} | {} | {} | {} |",
+                    "| {} | {} | {} | {} | {} | {} | {} |",
                     r.n,
                     opt(r.faer_reduction_seconds),
+                    opt(r.toolkit_reduction_seconds),
                     opt(r.scipy_reduction_seconds),
                     opt(rest(Some(r.faer_seconds), r.faer_reduction_seconds)),
                     opt(r.toolkit_qr_seconds),

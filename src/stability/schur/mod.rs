@@ -1,5 +1,5 @@
-//! Eigenvalues of a dense real general matrix: faer's blocked Hessenberg reduction followed by
-//! the toolkit's small-bulge multishift QR with aggressive early deflation (Braman, Byers &
+//! Eigenvalues of a dense real general matrix: the toolkit's blocked Hessenberg reduction
+//! ([`reduction`]) followed by its small-bulge multishift QR with aggressive early deflation (Braman, Byers &
 //! Mathias, "The multishift QR algorithm. Part I: maintaining well-focused shifts and level 3
 //! performance" and "Part II: aggressive early deflation", SIAM J. Matrix Anal. Appl. 23 (2002)
 //! 929–947 and 948–973; LAPACK's `dhseqr`/`dlaqr0`).
@@ -11,22 +11,25 @@
 //! multishift QR itself, as LAPACK's `dlaqr3` does, and `sphstab bench eigen` times the result
 //! against LAPACK.
 //!
-//! The pieces: [`small`] (reflectors, the standard 2×2 form, the double-shift QR), [`reorder`]
+//! The pieces: [`reduction`] (the blocked reduction to Hessenberg form, on the matrix–vector
+//! product of [`matvec`]), [`small`] (reflectors, the standard 2×2 form, the double-shift QR), [`reorder`]
 //! (swapping Schur blocks), [`deflation`] (the aggressive early deflation) and [`sweep`] (the
 //! chase of a chain of small bulges with its far-from-diagonal updates as matrix products). All
 //! transformations are orthogonal, so the eigenvalues are backward stable: each is an exact
 //! eigenvalue of `A + E` with `‖E‖ = O(ε ‖A‖)`.
 
 mod deflation;
+mod matvec;
+mod reduction;
 mod reorder;
 mod small;
 mod sweep;
 
+pub use reduction::hessenberg_reduction;
+
 use std::ops::{Index, IndexMut, Range};
 
-use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::evd::EvdError;
-use faer::linalg::evd::hessenberg::{hessenberg_in_place, hessenberg_in_place_scratch};
 use faer::linalg::matmul::matmul;
 use faer::reborrow::{Reborrow, ReborrowMut};
 use faer::{Accum, Mat, MatMut, MatRef, Par};
@@ -61,31 +64,6 @@ pub fn general_eigenvalues(a: MatRef<'_, f64>, par: Par) -> Result<Vec<Complex64
 pub fn hessenberg_eigenvalues(h: MatRef<'_, f64>, par: Par) -> Result<Vec<Complex64>, EvdError> {
     check_square_and_finite(h)?;
     eigenvalues_of(&mut Square::hessenberg_part(h), par)
-}
-
-/// faer's blocked Hessenberg reduction `A = Q H Qᵀ` in place, with the block size faer's own
-/// eigen-solve uses (QR's recommended block size for order n − 1): `H` in the upper Hessenberg
-/// part, the reflectors of `Q` below it.
-pub fn hessenberg_reduction(a: MatMut<'_, f64>, par: Par) {
-    let n = a.nrows();
-    if n <= 2 {
-        return;
-    }
-    let block = faer::linalg::qr::no_pivoting::factor::recommended_block_size::<f64>(n - 1, n - 1);
-    let mut householder = Mat::<f64>::zeros(block, n - 1);
-    let mut memory = MemBuffer::new(hessenberg_in_place_scratch::<f64>(
-        n,
-        block,
-        par,
-        Default::default(),
-    ));
-    hessenberg_in_place(
-        a,
-        householder.as_mut(),
-        par,
-        MemStack::new(&mut memory),
-        Default::default(),
-    );
 }
 
 fn check_square_and_finite(a: MatRef<'_, f64>) -> Result<(), EvdError> {
