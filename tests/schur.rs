@@ -206,7 +206,18 @@ fn the_reduction_is_an_orthogonal_similarity_to_hessenberg_form() {
     // bound 10 n ε ‖A‖_F is loose enough for every summation order and tight enough that one
     // wrong sign or a skipped update (an O(1) error) fails. Sizes straddle the 32-column panel:
     // below it, one panel, one plus a column, and several with a remainder.
-    for (n, seed) in [(1, 1), (2, 2), (3, 3), (4, 4), (31, 5), (33, 6), (35, 7), (64, 8), (65, 9), (150, 10)] {
+    for (n, seed) in [
+        (1, 1),
+        (2, 2),
+        (3, 3),
+        (4, 4),
+        (31, 5),
+        (33, 6),
+        (35, 7),
+        (64, 8),
+        (65, 9),
+        (150, 10),
+    ] {
         let a = random(n, seed);
         let mut reduced = a.clone();
         let tau = hessenberg_reduction(reduced.as_mut(), Par::Seq);
@@ -230,7 +241,13 @@ fn the_reduction_is_an_orthogonal_similarity_to_hessenberg_form() {
         let tolerance = 10.0 * n as f64 * f64::EPSILON * a.norm_l2().max(1.0);
         let orthogonality = (q.transpose() * &q - Mat::<f64>::identity(n, n)).norm_l2();
         let residual = (&q * &h * q.transpose() - &a).norm_l2();
-        assert!(orthogonality <= tolerance, "n = {n}: ‖QᵀQ − I‖ = {orthogonality:.2e}");
-        assert!(residual <= tolerance, "n = {n}: ‖Q H Qᵀ − A‖ = {residual:.2e} > {tolerance:.2e}");
+        assert!(
+            orthogonality <= tolerance,
+            "n = {n}: ‖QᵀQ − I‖ = {orthogonality:.2e}"
+        );
+        assert!(
+            residual <= tolerance,
+            "n = {n}: ‖Q H Qᵀ − A‖ = {residual:.2e} > {tolerance:.2e}"
+        );
     }
 }

@@ -64,16 +64,10 @@ pub struct EigenRow {
 /// Eigenvectors wanted in the `modes` timings (`sphstab modes`' default `--top`).
 pub const MODES_TOP: usize = 5;
 
-/// Repetitions at order n: `repeat`, at most 3 from n = 2000 and 1 from n = 4000 (a general
-/// solve of order 4000 takes tens of seconds on one core).
+/// Repetitions at order n: `repeat`, at most 3 from n = 2000 (a general solve of order 4000
+/// takes tens of seconds on one core, and three give a median that one slow run cannot move).
 fn repeats(n: usize, repeat: u32) -> usize {
-    let cap = if n >= 4000 {
-        1
-    } else if n >= 2000 {
-        3
-    } else {
-        7
-    };
+    let cap = if n >= 2000 { 3 } else { 7 };
     (repeat as usize).clamp(1, cap)
 }
 
@@ -112,7 +106,6 @@ fn faer_hessenberg_reduction(a: MatMut<'_, f64>, par: Par) {
         Default::default(),
     );
 }
-
 
 /// Wall time of one call of `solve`, which reports convergence.
 fn timed_once(solve: impl Fn() -> bool) -> Result<f64, CliError> {

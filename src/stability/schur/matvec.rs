@@ -35,14 +35,7 @@ pub(super) fn matrix_vector(a: MatRef<'_, f64>, x: ColRef<'_, f64>, mut y: ColMu
         unsafe { avx512::matrix_vector(&columns, x.as_slice(), y.as_slice_mut()) };
         return;
     }
-    matmul(
-        y.as_mat_mut(),
-        Accum::Replace,
-        a,
-        x.as_mat(),
-        1.0,
-        Par::Seq,
-    );
+    matmul(y.as_mat_mut(), Accum::Replace, a, x.as_mat(), 1.0, Par::Seq);
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -118,7 +111,15 @@ mod tests {
     fn the_product_agrees_with_faer_for_every_remainder() {
         let mut state = 7u64;
         let big = Mat::from_fn(70, 70, |_, _| crate::random::uniform(&mut state) - 0.5);
-        for (m, n) in [(1, 1), (7, 3), (8, 8), (9, 17), (64, 64), (61, 59), (70, 70)] {
+        for (m, n) in [
+            (1, 1),
+            (7, 3),
+            (8, 8),
+            (9, 17),
+            (64, 64),
+            (61, 59),
+            (70, 70),
+        ] {
             let a = big.as_ref().submatrix(70 - m, 70 - n, m, n);
             let x = Col::from_fn(n, |_| crate::random::uniform(&mut state) - 0.5);
             let mut ours = Col::<f64>::from_fn(m, |_| f64::NAN);

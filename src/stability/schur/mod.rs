@@ -111,9 +111,14 @@ impl Square {
 
     /// [`hessenberg_reduction`] of `a`, with the reflectors below the subdiagonal cleared.
     fn from_hessenberg(a: MatRef<'_, f64>, par: Par) -> Self {
-        let mut m = a.to_owned();
-        hessenberg_reduction(m.as_mut(), par);
-        Square::hessenberg_part(m.as_ref())
+        let n = a.nrows();
+        let mut m = Square::zeros(n);
+        m.view_mut(0, 0, n, n).copy_from(a);
+        hessenberg_reduction(m.view_mut(0, 0, n, n), par);
+        for j in 0..n.saturating_sub(2) {
+            m.data[j * n + j + 2..(j + 1) * n].fill(0.0);
+        }
+        m
     }
 
     /// The upper Hessenberg part of the square `a` (zeros below the subdiagonal).

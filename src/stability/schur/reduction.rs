@@ -36,7 +36,11 @@ const BLOCK: usize = 32;
 pub fn hessenberg_reduction(mut a: MatMut<'_, f64>, par: Par) -> Vec<f64> {
     let n = a.nrows();
     assert_eq!(n, a.ncols(), "Hessenberg reduction of a square matrix only");
-    assert_eq!(a.row_stride(), 1, "Hessenberg reduction of a column-major matrix only");
+    assert_eq!(
+        a.row_stride(),
+        1,
+        "Hessenberg reduction of a column-major matrix only"
+    );
     let mut tau = vec![0.0; n.saturating_sub(1)];
     if n < 3 {
         return tau;
@@ -78,7 +82,13 @@ impl Workspace {
 
 /// Reduces columns `p..p + width` (`dlahr2`): forms their reflectors, `V`, `T` and `Y = A V T`,
 /// and brings the panel's own rows `p + 1..n` up to date.
-fn reduce_panel(mut a: MatMut<'_, f64>, p: usize, width: usize, w: &mut Workspace, tau: &mut [f64]) {
+fn reduce_panel(
+    mut a: MatMut<'_, f64>,
+    p: usize,
+    width: usize,
+    w: &mut Workspace,
+    tau: &mut [f64],
+) {
     let n = a.nrows();
     let m = n - p - 1;
     let seq = Par::Seq;
@@ -92,13 +102,30 @@ fn reduce_panel(mut a: MatMut<'_, f64>, p: usize, width: usize, w: &mut Workspac
             matmul(b.rb_mut().as_mat_mut(), Accum::Add, y, v_row, -1.0, seq);
             let [s, r] = &mut w.short;
             let (mut s, mut r) = (s.subrows_mut(0, j), r.subrows_mut(0, j));
-            matmul(s.rb_mut().as_mat_mut(), Accum::Replace, v.transpose(), b.rb().as_mat(), 1.0, seq);
+            matmul(
+                s.rb_mut().as_mat_mut(),
+                Accum::Replace,
+                v.transpose(),
+                b.rb().as_mat(),
+                1.0,
+                seq,
+            );
             let t = w.t.as_ref().submatrix(0, 0, j, j);
-            matmul(r.rb_mut().as_mat_mut(), Accum::Replace, t.transpose(), s.rb().as_mat(), 1.0, seq);
+            matmul(
+                r.rb_mut().as_mat_mut(),
+                Accum::Replace,
+                t.transpose(),
+                s.rb().as_mat(),
+                1.0,
+                seq,
+            );
             matmul(b.as_mat_mut(), Accum::Add, v, r.rb().as_mat(), -1.0, seq);
         }
         let column = a.rb_mut().col_mut(c).subrows_mut(c + 1, n - c - 1);
-        let column = column.try_as_col_major_mut().expect("unit row stride").as_slice_mut();
+        let column = column
+            .try_as_col_major_mut()
+            .expect("unit row stride")
+            .as_slice_mut();
         let (head, tail) = column.split_first_mut().expect("c ≤ n − 3");
         let (tau_c, beta) = reflector(*head, tail);
         *head = beta;
@@ -106,7 +133,9 @@ fn reduce_panel(mut a: MatMut<'_, f64>, p: usize, width: usize, w: &mut Workspac
         let mut v_j = w.v.col_mut(j).subrows_mut(0, m);
         v_j.rb_mut().subrows_mut(0, j).fill(0.0);
         v_j[j] = 1.0;
-        v_j.rb_mut().subrows_mut(j + 1, m - j - 1).copy_from(faer::ColRef::from_slice(tail));
+        v_j.rb_mut()
+            .subrows_mut(j + 1, m - j - 1)
+            .copy_from(faer::ColRef::from_slice(tail));
 
         let (y_before, y_rest) = w.y.as_mut().split_at_col_mut(j);
         let mut y_j = y_rest.col_mut(0).subrows_mut(p + 1, m);
@@ -121,17 +150,45 @@ fn reduce_panel(mut a: MatMut<'_, f64>, p: usize, width: usize, w: &mut Workspac
         let [s, _] = &mut w.short;
         let mut s = s.subrows_mut(0, j);
         let v_before = v.subcols(0, j);
-        matmul(s.rb_mut().as_mat_mut(), Accum::Replace, v_before.transpose(), v.col(j).as_mat(), 1.0, seq);
+        matmul(
+            s.rb_mut().as_mat_mut(),
+            Accum::Replace,
+            v_before.transpose(),
+            v.col(j).as_mat(),
+            1.0,
+            seq,
+        );
         let y_before = y_before.rb().submatrix(p + 1, 0, m, j);
-        matmul(y_j.rb_mut().as_mat_mut(), Accum::Add, y_before, s.rb().as_mat(), -1.0, seq);
+        matmul(
+            y_j.rb_mut().as_mat_mut(),
+            Accum::Add,
+            y_before,
+            s.rb().as_mat(),
+            -1.0,
+            seq,
+        );
         y_j.iter_mut().for_each(|x| *x *= tau_c);
         let t_before = t_before.rb().submatrix(0, 0, j, j);
-        matmul(t_j.rb_mut().subrows_mut(0, j).as_mat_mut(), Accum::Replace, t_before, s.rb().as_mat(), -tau_c, seq);
+        matmul(
+            t_j.rb_mut().subrows_mut(0, j).as_mat_mut(),
+            Accum::Replace,
+            t_before,
+            s.rb().as_mat(),
+            -tau_c,
+            seq,
+        );
         t_j[j] = tau_c;
     }
     let v = w.v.as_ref().submatrix(0, 0, m, width);
     let mut top = w.product.as_mut().submatrix_mut(0, 0, p + 1, width);
-    matmul(top.rb_mut(), Accum::Replace, a.rb().submatrix(0, p + 1, p + 1, m), v, 1.0, Par::Seq);
+    matmul(
+        top.rb_mut(),
+        Accum::Replace,
+        a.rb().submatrix(0, p + 1, p + 1, m),
+        v,
+        1.0,
+        Par::Seq,
+    );
     let t = w.t.as_ref().submatrix(0, 0, width, width);
     let y_top = w.y.as_mut().submatrix_mut(0, 0, p + 1, width);
     matmul(y_top, Accum::Replace, top.rb(), t, 1.0, Par::Seq);
@@ -148,9 +205,23 @@ fn update_trailing(mut a: MatMut<'_, f64>, p: usize, width: usize, w: &mut Works
     let y = w.y.as_ref().subcols(0, width);
     let top = a.rb_mut().submatrix_mut(0, p + 1, p + 1, width - 1);
     let y_top = y.subrows(0, p + 1);
-    matmul(top, Accum::Add, y_top, v.subrows(0, width - 1).transpose(), -1.0, par);
+    matmul(
+        top,
+        Accum::Add,
+        y_top,
+        v.subrows(0, width - 1).transpose(),
+        -1.0,
+        par,
+    );
     let right = a.rb_mut().submatrix_mut(0, p + width, n, trailing);
-    matmul(right, Accum::Add, y, v.subrows(width - 1, trailing).transpose(), -1.0, par);
+    matmul(
+        right,
+        Accum::Add,
+        y,
+        v.subrows(width - 1, trailing).transpose(),
+        -1.0,
+        par,
+    );
 
     let t = w.t.as_ref().submatrix(0, 0, width, width);
     let mut vt = w.product.as_mut().submatrix_mut(0, 0, m, width);
