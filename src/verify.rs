@@ -269,7 +269,7 @@ pub fn verify() -> Result<Vec<Check>, OracleError> {
         sparse_worst.max(free_body_sparse_check()?),
         1e-10,
     ));
-    // 7b. The toolkit's general path (`stability::schur`: faer's reduction, its own multishift
+    // 7b. The toolkit's general path (`stability::schur`: its blocked reduction and multishift
     //     QR) against eigvals, on the corrected-SPH configuration matrix of family 4 and on
     //     random matrices either side of the QR's switches (double-shift below 75, recursive
     //     deflation windows from 590).

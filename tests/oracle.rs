@@ -93,12 +93,16 @@ fn bench_eigen_reports_both_libraries_and_the_reduction_split() {
         );
         match r["kind"].as_str().unwrap() {
             "general" => {
-                assert!(time("faer_reduction_seconds").unwrap() < faer.min(toolkit));
+                // Each part of a path against that path's whole solve (at n = 300 the
+                // reduction is about a quarter of it, the QR three quarters).
+                assert!(time("faer_reduction_seconds").unwrap() < faer);
+                assert!(time("toolkit_reduction_seconds").unwrap() < toolkit);
                 assert!(time("toolkit_qr_seconds").unwrap() < toolkit);
                 assert!(time("scipy_reduction_seconds").unwrap() < scipy);
             }
             "self-adjoint" => {
                 assert!(r["faer_reduction_seconds"].is_null());
+                assert!(r["toolkit_reduction_seconds"].is_null());
                 assert!(r["scipy_reduction_seconds"].is_null());
                 assert!(r["toolkit_qr_seconds"].is_null());
             }
