@@ -21,7 +21,7 @@
 
 use faer::linalg::matmul::matmul;
 use faer::reborrow::{Reborrow, ReborrowMut};
-use faer::{Accum, Col, Mat, MatMut, Par};
+use faer::{Accum, Col, ColMut, ColRef, Mat, MatMut, MatRef, Par};
 
 use super::matvec::matrix_vector;
 use super::small::reflector;
@@ -49,7 +49,7 @@ pub fn hessenberg_reduction(mut a: MatMut<'_, f64>, par: Par) -> Vec<f64> {
     let mut p = 0;
     while p < n - 2 {
         let width = BLOCK.min(n - 2 - p);
-        reduce_panel(a.rb_mut(), p, width, &mut work, &mut tau[p..p + width]);
+        reduce_panel(a.rb_mut(), p, width, &mut work, &mut tau[p..p + width], par);
         update_trailing(a.rb_mut(), p, width, &mut work, par);
         p += width;
     }
@@ -88,38 +88,25 @@ fn reduce_panel(
     width: usize,
     w: &mut Workspace,
     tau: &mut [f64],
+    par: Par,
 ) {
     let n = a.nrows();
     let m = n - p - 1;
-    let seq = Par::Seq;
     for j in 0..width {
         let c = p + j;
         if j > 0 {
+            // b ← b − Y V[c, :]ᵀ, then b ← b − V Tᵀ Vᵀ b (s = Vᵀ b, r = Tᵀ s).
             let v = w.v.as_ref().submatrix(0, 0, m, j);
             let mut b = a.rb_mut().col_mut(c).subrows_mut(p + 1, m);
             let y = w.y.as_ref().submatrix(p + 1, 0, m, j);
-            let v_row = w.v.as_ref().submatrix(j - 1, 0, 1, j).transpose();
-            matmul(b.rb_mut().as_mat_mut(), Accum::Add, y, v_row, -1.0, seq);
+            let v_c = w.v.as_ref().row(j - 1).subcols(0, j).transpose();
+            product(b.rb_mut(), Accum::Add, y, v_c, -1.0);
             let [s, r] = &mut w.short;
             let (mut s, mut r) = (s.subrows_mut(0, j), r.subrows_mut(0, j));
-            matmul(
-                s.rb_mut().as_mat_mut(),
-                Accum::Replace,
-                v.transpose(),
-                b.rb().as_mat(),
-                1.0,
-                seq,
-            );
+            product(s.rb_mut(), Accum::Replace, v.transpose(), b.rb(), 1.0);
             let t = w.t.as_ref().submatrix(0, 0, j, j);
-            matmul(
-                r.rb_mut().as_mat_mut(),
-                Accum::Replace,
-                t.transpose(),
-                s.rb().as_mat(),
-                1.0,
-                seq,
-            );
-            matmul(b.as_mat_mut(), Accum::Add, v, r.rb().as_mat(), -1.0, seq);
+            product(r.rb_mut(), Accum::Replace, t.transpose(), s.rb(), 1.0);
+            product(b, Accum::Add, v, r.rb(), -1.0);
         }
         let column = a.rb_mut().col_mut(c).subrows_mut(c + 1, n - c - 1);
         let column = column
@@ -137,61 +124,54 @@ fn reduce_panel(
             .subrows_mut(j + 1, m - j - 1)
             .copy_from(faer::ColRef::from_slice(tail));
 
+        // y = τ (A[p+1.., c+1..] v − Y (Vᵀ v)) and T[..j, j] = −τ T (Vᵀ v), with s = Vᵀ v.
         let (y_before, y_rest) = w.y.as_mut().split_at_col_mut(j);
         let mut y_j = y_rest.col_mut(0).subrows_mut(p + 1, m);
         let v = w.v.as_ref().submatrix(0, 0, m, j + 1);
+        let v_j = v.col(j);
         matrix_vector(
             a.rb().submatrix(p + 1, c + 1, m, m - j),
-            v.col(j).subrows(j, m - j),
+            v_j.subrows(j, m - j),
             y_j.rb_mut(),
         );
-        let (t_before, t_rest) = w.t.as_mut().split_at_col_mut(j);
-        let mut t_j = t_rest.col_mut(0);
         let [s, _] = &mut w.short;
         let mut s = s.subrows_mut(0, j);
-        let v_before = v.subcols(0, j);
-        matmul(
-            s.rb_mut().as_mat_mut(),
+        product(
+            s.rb_mut(),
             Accum::Replace,
-            v_before.transpose(),
-            v.col(j).as_mat(),
+            v.subcols(0, j).transpose(),
+            v_j,
             1.0,
-            seq,
         );
         let y_before = y_before.rb().submatrix(p + 1, 0, m, j);
-        matmul(
-            y_j.rb_mut().as_mat_mut(),
-            Accum::Add,
-            y_before,
-            s.rb().as_mat(),
-            -1.0,
-            seq,
-        );
+        product(y_j.rb_mut(), Accum::Add, y_before, s.rb(), -1.0);
         y_j.iter_mut().for_each(|x| *x *= tau_c);
+        let (t_before, t_rest) = w.t.as_mut().split_at_col_mut(j);
+        let mut t_j = t_rest.col_mut(0);
         let t_before = t_before.rb().submatrix(0, 0, j, j);
-        matmul(
-            t_j.rb_mut().subrows_mut(0, j).as_mat_mut(),
+        product(
+            t_j.rb_mut().subrows_mut(0, j),
             Accum::Replace,
             t_before,
-            s.rb().as_mat(),
+            s.rb(),
             -tau_c,
-            seq,
         );
         t_j[j] = tau_c;
     }
+    // Y's rows 0..=p: A[0..=p, p+1..] V T.
     let v = w.v.as_ref().submatrix(0, 0, m, width);
-    let mut top = w.product.as_mut().submatrix_mut(0, 0, p + 1, width);
-    matmul(
-        top.rb_mut(),
-        Accum::Replace,
-        a.rb().submatrix(0, p + 1, p + 1, m),
-        v,
-        1.0,
-        Par::Seq,
-    );
+    let mut av = w.product.as_mut().submatrix_mut(0, 0, p + 1, width);
+    let a_top = a.rb().submatrix(0, p + 1, p + 1, m);
+    matmul(av.rb_mut(), Accum::Replace, a_top, v, 1.0, par);
     let t = w.t.as_ref().submatrix(0, 0, width, width);
     let y_top = w.y.as_mut().submatrix_mut(0, 0, p + 1, width);
-    matmul(y_top, Accum::Replace, top.rb(), t, 1.0, Par::Seq);
+    matmul(y_top, Accum::Replace, av.rb(), t, 1.0, par);
+}
+
+/// `dst ← alpha a x` (`Accum::Replace`) or `dst + alpha a x` (`Accum::Add`) for the panel's
+/// small products, one thread.
+fn product(dst: ColMut<'_, f64>, accum: Accum, a: MatRef<'_, f64>, x: ColRef<'_, f64>, alpha: f64) {
+    matmul(dst.as_mat_mut(), accum, a, x.as_mat(), alpha, Par::Seq);
 }
 
 /// Applies the panel's block reflector to everything [`reduce_panel`] left: rows `0..=p` of the
