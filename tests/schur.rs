@@ -9,7 +9,9 @@
 use faer::{Mat, Par};
 use num_complex::Complex64;
 use sphstab::random::uniform;
-use sphstab::stability::schur::{general_eigenvalues, hessenberg_reduction};
+use sphstab::stability::schur::{
+    HessenbergForm, canonical_phase, general_eigenvalues, hessenberg_reduction,
+};
 
 /// Largest distance from each eigenvalue of `a` to the nearest unused one of `b` (a greedy
 /// matching, so that a missing or doubled eigenvalue counts).
@@ -250,4 +252,139 @@ fn the_reduction_is_an_orthogonal_similarity_to_hessenberg_form() {
             "n = {n}: ‖Q H Qᵀ − A‖ = {residual:.2e} > {tolerance:.2e}"
         );
     }
+}
+
+/// `‖A x − λ x‖₂` for the unit `x`.
+fn residual(a: &Mat<f64>, lambda: Complex64, x: &[Complex64]) -> f64 {
+    let n = a.nrows();
+    (0..n)
+        .map(|i| {
+            let ax: Complex64 = (0..n).map(|j| a[(i, j)] * x[j]).sum();
+            (ax - lambda * x[i]).norm_sqr()
+        })
+        .sum::<f64>()
+        .sqrt()
+}
+
+#[test]
+fn inverse_iteration_gives_eigenvectors_of_real_and_complex_eigenvalues() {
+    // Random non-normal matrices, every fifth eigenvalue (real ones and complex pairs). The
+    // growth test accepts y = (H − λI)⁻¹ x only when ‖y‖₁ ≥ 0.1/√n from ‖x‖₁ = n ε ‖H‖₁, so
+    // the unit vector's residual is at most 10 n^{3/2} ε ‖H‖₁ in the 1-norm (and so in the
+    // 2-norm), Q being orthogonal; the solve's own backward error is smaller. Each vector is
+    // also faer's up to a phase (|x^H y| = 1 to 1e-8: the eigenvalues are separated by more
+    // than 1e-3 ‖A‖, so both vectors are within κ ε ‖A‖ / gap ≪ 1e-8 of the truth).
+    for (n, seed) in [(3, 41), (40, 42), (120, 43)] {
+        let a = random(n, seed);
+        let form = HessenbergForm::reduce(a.as_ref(), Par::Seq).unwrap();
+        let all = form.eigenvalues(Par::Seq).unwrap();
+        let chosen: Vec<Complex64> = all.iter().copied().step_by(5).collect();
+        let vectors = form.eigenvectors(&chosen).unwrap();
+        let norm1 = (0..n)
+            .map(|j| (0..n).map(|i| a[(i, j)].abs()).sum::<f64>())
+            .fold(0.0, f64::max);
+        let bound = 10.0 * (n as f64).powf(1.5) * f64::EPSILON * norm1;
+        let theirs = a.eigen().unwrap();
+        assert!(
+            chosen.iter().any(|l| l.im != 0.0),
+            "n = {n}: a complex eigenvalue is tested"
+        );
+        for (lambda, x) in chosen.iter().zip(&vectors) {
+            let unit = x.iter().map(|v| v.norm_sqr()).sum::<f64>().sqrt();
+            assert!((unit - 1.0).abs() < 1e-12);
+            let r = residual(&a, *lambda, x);
+            assert!(
+                r <= bound,
+                "n = {n}, λ = {lambda}: residual {r:.2e} > {bound:.2e}"
+            );
+            let k = (0..n)
+                .min_by(|&i, &j| {
+                    (theirs.S()[i] - lambda)
+                        .norm()
+                        .total_cmp(&(theirs.S()[j] - lambda).norm())
+                })
+                .unwrap();
+            let gap = all
+                .iter()
+                .filter(|m| (*m - lambda).norm() > 1e-9 * norm1)
+                .map(|m| (m - lambda).norm())
+                .fold(f64::INFINITY, f64::min);
+            if gap > 1e-3 * norm1 {
+                let y = theirs.U().col(k);
+                let ynorm = (0..n).map(|i| y[i].norm_sqr()).sum::<f64>().sqrt();
+                let overlap = (0..n).map(|i| x[i].conj() * y[i]).sum::<Complex64>().norm() / ynorm;
+                assert!(
+                    (overlap - 1.0).abs() < 1e-8,
+                    "n = {n}, λ = {lambda}: |x^H y| = {overlap}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn a_double_eigenvalue_gets_two_independent_eigenvectors() {
+    // Q diag(2, 2, 3, …) Qᵀ: the QR returns 2 twice (to round-off), and each copy's inverse
+    // iteration would find the same vector were the second not orthogonalised against the
+    // first inside the cluster. Both must be eigenvectors (the residual bound of the test
+    // above) and orthogonal to round-off (1e-10 ≫ the √ε-cluster's effect on a normal matrix).
+    let n = 30;
+    let q = orthogonal(n, 51);
+    let d = Mat::from_fn(n, n, |i, j| {
+        if i == j {
+            if i < 2 { 2.0 } else { 3.0 + i as f64 }
+        } else {
+            0.0
+        }
+    });
+    let a = &q * &d * q.transpose();
+    let form = HessenbergForm::reduce(a.as_ref(), Par::Seq).unwrap();
+    let twos: Vec<Complex64> = form
+        .eigenvalues(Par::Seq)
+        .unwrap()
+        .into_iter()
+        .filter(|l| (l - 2.0).norm() < 1e-10)
+        .collect();
+    assert_eq!(twos.len(), 2, "the double eigenvalue is found twice");
+    let v = form.eigenvectors(&twos).unwrap();
+    let norm1 = (0..n)
+        .map(|j| (0..n).map(|i| a[(i, j)].abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    let bound = 10.0 * (n as f64).powf(1.5) * f64::EPSILON * norm1;
+    for (lambda, x) in twos.iter().zip(&v) {
+        assert!(residual(&a, *lambda, x) <= bound);
+    }
+    let overlap = v[0]
+        .iter()
+        .zip(&v[1])
+        .map(|(x, y)| x.conj() * y)
+        .sum::<Complex64>()
+        .norm();
+    assert!(overlap < 1e-10, "|x₁^H x₂| = {overlap:e}");
+}
+
+#[test]
+fn the_canonical_phase_makes_the_sum_of_squares_real_and_keeps_real_vectors_real() {
+    // i·(3, 4)/5 turns back to a real vector; a general complex vector gets Σ x_i² ≥ 0 real,
+    // and the norm of its real part is the largest over 72 trial phases (to 1e-12).
+    let mut x = vec![Complex64::new(0.0, 0.6), Complex64::new(0.0, 0.8)];
+    canonical_phase(&mut x);
+    assert!(x.iter().all(|v| v.im.abs() < 1e-15) && (x[0].re.abs() - 0.6).abs() < 1e-15);
+    let mut y = vec![
+        Complex64::new(0.3, 0.4),
+        Complex64::new(-0.5, 0.2),
+        Complex64::new(0.1, -0.6),
+    ];
+    canonical_phase(&mut y);
+    let square: Complex64 = y.iter().map(|v| v * v).sum();
+    assert!(square.im.abs() < 1e-15 && square.re >= 0.0);
+    let real_norm = |t: f64| {
+        y.iter()
+            .map(|v| (v * Complex64::from_polar(1.0, t)).re.powi(2))
+            .sum::<f64>()
+    };
+    let best = (0..72)
+        .map(|k| real_norm(k as f64 * std::f64::consts::PI / 36.0))
+        .fold(0.0, f64::max);
+    assert!(real_norm(0.0) >= best - 1e-12);
 }

@@ -12,19 +12,24 @@
 //! Hessian of the energy and the mass-weighted `S = M^{1/2} A M^{−1/2}` is symmetric, with real
 //! ω² and orthogonal modes: the toolkit's blocked tridiagonalisation ([`super::tridiagonal`])
 //! gives every ω² and inverse iteration the few wanted modes ([`super::inverse_iteration`]);
-//! faer's self-adjoint solver is used when many are wanted. Otherwise (corrected SPH, MLS)
-//! faer's general solver is used. The choice is made by measuring the asymmetry of S.
+//! faer's self-adjoint solver is used when many are wanted. Otherwise (corrected SPH, MLS) the
+//! toolkit's Hessenberg reduction and QR ([`super::schur`]) give every ω² and inverse iteration
+//! on the Hessenberg form the few wanted modes, or faer's general solver every mode when many
+//! are wanted; complex modes are turned to [`super::schur::canonical_phase`] before their real
+//! part is drawn. The choice is made by measuring the asymmetry of S.
 //!
 //! A periodic configuration's spectrum is the union of the lattice D(k) spectra over the
 //! commensurate k (Bloch's theorem; checked in the tests to 1e-9).
 
 use faer::{Mat, Side};
+use num_complex::Complex64;
 use num_dual::Dual64;
 use rayon::prelude::*;
 
 use super::dispersion::StabilityError;
 use super::inverse_iteration::lowest_eigenpairs;
 use super::regions::Region;
+use super::schur::{HessenbergForm, canonical_phase};
 use crate::lattice::Vec3;
 use crate::scheme::forces::{Cloud, Interaction, Link};
 
@@ -32,9 +37,9 @@ use crate::scheme::forces::{Cloud, Interaction, Link};
 /// copies): 2D configurations of 6000 particles.
 pub const MAX_ORDER: usize = 12_000;
 
-/// The self-adjoint path computes eigenvectors by inverse iteration when at most `order /
-/// FEW_MODES` are wanted (`2n²` flops each, against faer's `O(n³)` for all of them), and takes
-/// faer's full decomposition otherwise.
+/// Both paths compute eigenvectors by inverse iteration when at most `order / FEW_MODES` are
+/// wanted (`O(n²)` flops each, against faer's `O(n³)` for all of them), and take faer's full
+/// decomposition otherwise.
 pub const FEW_MODES: usize = 8;
 
 /// Relative asymmetry of the mass-weighted matrix below which it is treated as symmetric
@@ -235,22 +240,54 @@ pub fn modes(
         let omega2: Vec<f64> = (0..order).map(|k| vals[k]).collect();
         return Ok(finish(n, order, true, asymmetry, all, omega2, regions));
     }
-    let evd = s.eigen()?;
-    let (u, vals) = (evd.U(), evd.S());
-    // Fastest-growing first; among equal rates (every stable mode's is 0), lowest Re ω².
-    let mut idx: Vec<usize> = (0..order).collect();
+    let wanted = order.min(top.max(1));
+    // (the wanted ω², their eigenvectors, every ω²)
+    let (chosen, vectors, vals) = if wanted <= order / FEW_MODES {
+        // Every ω² from the toolkit's Hessenberg QR, and only the wanted eigenvectors
+        // (inverse iteration on the Hessenberg form, carried back through the reflectors).
+        let par = faer::get_global_parallelism();
+        let form = HessenbergForm::reduce(s.as_ref(), par)?;
+        let vals = form.eigenvalues(par)?;
+        let chosen: Vec<Complex64> = by_growth_rate(&vals)[..wanted]
+            .iter()
+            .map(|&k| vals[k])
+            .collect();
+        let vectors = form.eigenvectors(&chosen)?;
+        (chosen, vectors, vals)
+    } else {
+        let evd = s.eigen()?;
+        let (u, vals) = (evd.U(), evd.S());
+        let vals: Vec<Complex64> = (0..order).map(|k| vals[k]).collect();
+        let idx = &by_growth_rate(&vals)[..wanted];
+        let vectors = idx
+            .iter()
+            .map(|&k| {
+                let mut v: Vec<Complex64> = (0..order).map(|r| u[(r, k)]).collect();
+                canonical_phase(&mut v);
+                v
+            })
+            .collect();
+        (idx.iter().map(|&k| vals[k]).collect(), vectors, vals)
+    };
+    for (lambda, v) in chosen.iter().zip(&vectors) {
+        all.push((lambda.re, lambda.im, shape_of(&|r| v[r].re)));
+    }
+    let mut omega2: Vec<f64> = vals.iter().map(|z| z.re).collect();
+    omega2.sort_by(f64::total_cmp);
+    Ok(finish(n, order, false, asymmetry, all, omega2, regions))
+}
+
+/// Indices of `vals` (ω²), fastest-growing first; among equal rates (every stable mode's is 0),
+/// lowest Re ω², then lowest Im ω².
+fn by_growth_rate(vals: &[Complex64]) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..vals.len()).collect();
     idx.sort_by(|&x, &y| {
         growth_rate(vals[y].re, vals[y].im)
             .total_cmp(&growth_rate(vals[x].re, vals[x].im))
             .then(vals[x].re.total_cmp(&vals[y].re))
             .then(vals[x].im.total_cmp(&vals[y].im))
     });
-    for &k in idx.iter().take(top.max(1)) {
-        all.push((vals[k].re, vals[k].im, shape_of(&|r| u[(r, k)].re)));
-    }
-    let mut omega2: Vec<f64> = (0..order).map(|k| vals[k].re).collect();
-    omega2.sort_by(f64::total_cmp);
-    Ok(finish(n, order, false, asymmetry, all, omega2, regions))
+    idx
 }
 
 /// The growth rate `Re √(−ω²)` of `ω² = re + i·im` (principal root: never negative).

@@ -24,8 +24,10 @@ mod reduction;
 mod reorder;
 mod small;
 mod sweep;
+mod vectors;
 
 pub use reduction::hessenberg_reduction;
+pub use vectors::canonical_phase;
 
 use std::ops::{Index, IndexMut, Range};
 
@@ -54,9 +56,68 @@ const PANEL: usize = 512;
 /// `par` is the parallelism of the reduction and of the matrix products. Non-finite entries, or
 /// a QR that does not converge, give `EvdError::NoConvergence`.
 pub fn general_eigenvalues(a: MatRef<'_, f64>, par: Par) -> Result<Vec<Complex64>, EvdError> {
-    check_square_and_finite(a)?;
-    let mut h = Square::from_hessenberg(a, par);
-    eigenvalues_of(&mut h, par)
+    HessenbergForm::reduce(a, par)?.eigenvalues(par)
+}
+
+/// A real square matrix reduced to Hessenberg form, `A = Q H Qᵀ` ([`hessenberg_reduction`]),
+/// kept for its eigenvalues and the eigenvectors of chosen ones.
+pub struct HessenbergForm {
+    /// `H` in the upper Hessenberg part, the reflectors of `Q` below it.
+    reduced: Square,
+    tau: Vec<f64>,
+}
+
+impl HessenbergForm {
+    /// Reduces `a`; non-finite entries give `EvdError::NoConvergence`.
+    pub fn reduce(a: MatRef<'_, f64>, par: Par) -> Result<Self, EvdError> {
+        check_square_and_finite(a)?;
+        let n = a.nrows();
+        let mut reduced = Square::zeros(n);
+        reduced.view_mut(0, 0, n, n).copy_from(a);
+        let tau = hessenberg_reduction(reduced.view_mut(0, 0, n, n), par);
+        Ok(HessenbergForm { reduced, tau })
+    }
+
+    /// Every eigenvalue, by the multishift QR on a copy of `H`.
+    pub fn eigenvalues(&self, par: Par) -> Result<Vec<Complex64>, EvdError> {
+        let n = self.reduced.n;
+        eigenvalues_of(
+            &mut Square::hessenberg_part(self.reduced.view(0, 0, n, n)),
+            par,
+        )
+    }
+
+    /// Unit right eigenvectors `x` (`A x = λ x`) for the eigenvalues `lambdas` (e.g. some of
+    /// [`HessenbergForm::eigenvalues`]): inverse iteration on `H` ([`vectors`]), carried back by
+    /// `Q`, each turned by [`canonical_phase`]. A failed iteration gives
+    /// `EvdError::NoConvergence`.
+    pub fn eigenvectors(&self, lambdas: &[Complex64]) -> Result<Vec<Vec<Complex64>>, EvdError> {
+        let mut vectors = vectors::hessenberg_eigenvectors(&self.reduced, lambdas)?;
+        for x in &mut vectors {
+            self.back_transform(x);
+            canonical_phase(x);
+        }
+        Ok(vectors)
+    }
+
+    /// `x ← Q x = H₀ (H₁ (⋯ H_{n−3} x))`, `H_c = I − τ_c v_c v_cᵀ`.
+    fn back_transform(&self, x: &mut [Complex64]) {
+        let n = self.reduced.n;
+        for c in (0..n.saturating_sub(2)).rev() {
+            let tail = &self.reduced.data[c * n + c + 2..(c + 1) * n];
+            let dot = x[c + 1]
+                + tail
+                    .iter()
+                    .zip(&x[c + 2..])
+                    .map(|(v, x)| x * v)
+                    .sum::<Complex64>();
+            let step = dot * self.tau[c];
+            x[c + 1] -= step;
+            for (xi, v) in x[c + 2..].iter_mut().zip(tail) {
+                *xi -= step * v;
+            }
+        }
+    }
 }
 
 /// Every eigenvalue of the upper Hessenberg `h` (entries below the subdiagonal are not read):
@@ -106,18 +167,6 @@ impl Square {
     fn identity(n: usize) -> Self {
         let mut m = Square::zeros(n);
         (0..n).for_each(|i| m[(i, i)] = 1.0);
-        m
-    }
-
-    /// [`hessenberg_reduction`] of `a`, with the reflectors below the subdiagonal cleared.
-    fn from_hessenberg(a: MatRef<'_, f64>, par: Par) -> Self {
-        let n = a.nrows();
-        let mut m = Square::zeros(n);
-        m.view_mut(0, 0, n, n).copy_from(a);
-        hessenberg_reduction(m.view_mut(0, 0, n, n), par);
-        for j in 0..n.saturating_sub(2) {
-            m.data[j * n + j + 2..(j + 1) * n].fill(0.0);
-        }
         m
     }
 
