@@ -385,3 +385,69 @@ fn the_general_path_ranks_modes_by_growth_rate() {
         m.omega2
     );
 }
+
+/// The general path's two solves (the toolkit's Hessenberg QR with inverse iteration for a few
+/// modes, faer's full decomposition for many) on a free body of the corrected scheme, whose
+/// matrix is not symmetric at the boundary: the same every Re ω² and the same fastest modes.
+/// Both are backward stable, so eigenvalues agree within κ ε ‖A‖ (1e-8 ‖A‖ allows condition
+/// numbers κ up to 10⁷, the oracle's general tolerance); shapes (both turned to the canonical
+/// phase, compared up to sign) within κ ε ‖A‖ / gap for κ = 10⁴, where the mode's eigenvalue is
+/// separated from the rest by at least 1e-6 ‖A‖ (the four fastest modes here: gaps of 3e-5 ‖A‖,
+/// bounds near 7e-8).
+#[test]
+fn the_general_few_modes_path_agrees_with_faers_full_decomposition() {
+    let mut sim = common::free_body("shape = \"box\"\nlo = [0.0, 0.0]\nhi = [12.0, 9.0]", 1.3);
+    sim.model.scheme = ShapeScheme::Corrected;
+    let p = &sim.particles;
+    let links = links_of(p, &sim.neighbours());
+    let a = dynamical_matrix(&sim.model.interaction(), 2, &p.x, &p.m, &links).unwrap();
+    let order = a.nrows();
+    let few = 4;
+    assert!(few <= order / FEW_MODES, "the few-modes path");
+    let boundary = regions(&p.x, &links);
+    let toolkit = modes(&a, 2, &p.m, &boundary, few).unwrap();
+    let faer = modes(&a, 2, &p.m, &boundary, order).unwrap();
+    assert!(!toolkit.self_adjoint && !faer.self_adjoint);
+    let norm = faer.omega2.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    for (x, y) in toolkit.omega2.iter().zip(&faer.omega2) {
+        assert!((x - y).abs() <= 1e-8 * norm, "Re ω² {x} vs {y}");
+    }
+    assert_eq!(toolkit.modes.len(), few);
+    assert!(
+        toolkit.modes[0].growth_rate > 0.0,
+        "the tension instability is found"
+    );
+    let mut compared = 0;
+    for (k, (t, f)) in toolkit.modes.iter().zip(&faer.modes).enumerate() {
+        assert!((t.growth_rate - f.growth_rate).abs() <= 1e-8 * norm.sqrt());
+        let gap = faer
+            .omega2
+            .iter()
+            .map(|w| (w - f.omega2).abs())
+            .filter(|&d| d > 1e-9 * norm)
+            .fold(f64::INFINITY, f64::min);
+        if gap < 1e-6 * norm || (t.omega2 - f.omega2).abs() > 1e-8 * norm {
+            continue;
+        }
+        let d: f64 = t
+            .shape
+            .iter()
+            .zip(&f.shape)
+            .map(|(u, v)| u[0] * v[0] + u[1] * v[1])
+            .sum();
+        let err = t
+            .shape
+            .iter()
+            .zip(&f.shape)
+            .flat_map(|(u, v)| (0..2).map(move |c| (u[c] - d.signum() * v[c]).abs()))
+            .fold(0.0, f64::max);
+        let bound = 1e4 * f64::EPSILON * norm / gap;
+        eprintln!(
+            "mode {k}: ω² {}, gap {gap:e}, shape error {err:e} (bound {bound:e})",
+            t.omega2
+        );
+        assert!(err <= bound, "mode {k}: shape error {err:e} > {bound:e}");
+        compared += 1;
+    }
+    assert_eq!(compared, few, "every shape compared");
+}
