@@ -30,8 +30,10 @@ use crate::stability::sparse_modes::{Certificate, SPARSE_MAX_ORDER, SPARSE_MAX_T
 /// Unstable modes of a real particle configuration.
 ///
 /// Assembles the dN × dN linearisation of the solver's own pair forces about the configuration
-/// (exact, by dual numbers; summation density), solves it with faer (self-adjoint on the
-/// mass-weighted matrix where the scheme conserves energy, general otherwise) and reports the
+/// (exact, by dual numbers; summation density), solves it (self-adjoint on the mass-weighted
+/// matrix where the scheme conserves energy, general otherwise: every ω² by the toolkit's
+/// blocked reduction and QR, the --top modes by inverse iteration; faer's full decomposition
+/// when more than an eighth of the modes are wanted) and reports the
 /// --top fastest-growing modes (for a self-adjoint scheme, the smallest ω²): growth rate
 /// Re √(−ω²), participation ratio (1 = every particle moves alike, 1/N = one particle), the
 /// shares on the outer boundary and near voids (surface particles, with fewer than 90 % of the
