@@ -13,7 +13,7 @@ use sphstab::scheme::shape::ShapeScheme;
 use sphstab::solver::growth::fit_growth;
 use sphstab::solver::lattice_block::periodic_block;
 use sphstab::solver::simulation::{Simulation, links_of};
-use sphstab::stability::configuration::{FEW_MODES, dynamical_matrix, modes};
+use sphstab::stability::configuration::{FEW_MODES, Modes, dynamical_matrix, modes};
 use sphstab::stability::dispersion::LatticeDispersion;
 use sphstab::stability::regions::{Region, regions};
 use sphstab::stability::sparse_modes::sparse_modes;
@@ -162,18 +162,11 @@ fn a_free_body_shows_boundary_modes_and_the_bulk_tension_instability() {
 /// of the spectrum, within 16 n ε ‖A‖ over that gap (Davis–Kahan, both sides' errors).
 #[test]
 fn the_few_modes_path_agrees_with_faers_full_decomposition() {
-    let sim = common::free_body("shape = \"box\"\nlo = [0.0, 0.0]\nhi = [12.0, 9.0]", 1.3);
-    let p = &sim.particles;
-    let links = links_of(p, &sim.neighbours());
-    let a = dynamical_matrix(&sim.model.interaction(), 2, &p.x, &p.m, &links).unwrap();
-    let order = a.nrows();
     let few = 4;
-    assert!(few <= order / FEW_MODES, "the few-modes path");
-    let boundary = regions(&p.x, &links);
-    let toolkit = modes(&a, 2, &p.m, &boundary, few).unwrap();
-    let faer = modes(&a, 2, &p.m, &boundary, order).unwrap();
+    let (toolkit, faer) = few_and_all_modes(ShapeScheme::Sph, few);
     assert!(toolkit.self_adjoint && faer.self_adjoint);
     let norm = faer.omega2.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    let order = faer.omega2.len();
     let tol = 16.0 * order as f64 * f64::EPSILON * norm;
     for (x, y) in toolkit.omega2.iter().zip(&faer.omega2) {
         assert!((x - y).abs() <= tol, "ω² {x} vs {y}");
@@ -191,19 +184,7 @@ fn the_few_modes_path_agrees_with_faers_full_decomposition() {
         if gap < 1e-6 * norm {
             continue;
         }
-        // Unit shapes in the displacement norm: compare up to sign.
-        let d: f64 = t
-            .shape
-            .iter()
-            .zip(&f.shape)
-            .map(|(u, v)| u[0] * v[0] + u[1] * v[1])
-            .sum();
-        let err = t
-            .shape
-            .iter()
-            .zip(&f.shape)
-            .flat_map(|(u, v)| (0..2).map(move |c| (u[c] - d.signum() * v[c]).abs()))
-            .fold(0.0, f64::max);
+        let err = shape_difference(&t.shape, &f.shape);
         let bound = 4.0 * tol / gap;
         assert!(
             err <= bound,
@@ -212,6 +193,37 @@ fn the_few_modes_path_agrees_with_faers_full_decomposition() {
         assert!((t.participation - f.participation).abs() <= 4.0 * bound);
         eprintln!("mode {k}: ω² {} gap {gap:e} shape error {err:e}", t.omega2);
     }
+}
+
+/// The modes of a free 13 × 10 body (h = 1.3, in tension) of `scheme`: the `few` fastest from
+/// the few-modes path, and every mode from faer's full decomposition.
+fn few_and_all_modes(scheme: ShapeScheme, few: usize) -> (Modes, Modes) {
+    let mut sim = common::free_body("shape = \"box\"\nlo = [0.0, 0.0]\nhi = [12.0, 9.0]", 1.3);
+    sim.model.scheme = scheme;
+    let p = &sim.particles;
+    let links = links_of(p, &sim.neighbours());
+    let a = dynamical_matrix(&sim.model.interaction(), 2, &p.x, &p.m, &links).unwrap();
+    let order = a.nrows();
+    assert!(few <= order / FEW_MODES, "the few-modes path");
+    let boundary = regions(&p.x, &links);
+    (
+        modes(&a, 2, &p.m, &boundary, few).unwrap(),
+        modes(&a, 2, &p.m, &boundary, order).unwrap(),
+    )
+}
+
+/// The largest entry of `u ∓ v` for two unit 2D mode shapes, the sign taken to match them
+/// (a mode's sign is arbitrary).
+fn shape_difference(u: &[sphstab::lattice::Vec3], v: &[sphstab::lattice::Vec3]) -> f64 {
+    let d: f64 = u
+        .iter()
+        .zip(v)
+        .map(|(a, b)| a[0] * b[0] + a[1] * b[1])
+        .sum();
+    u.iter()
+        .zip(v)
+        .flat_map(|(a, b)| (0..2).map(move |c| (a[c] - d.signum() * b[c]).abs()))
+        .fold(0.0, f64::max)
 }
 
 /// The particles of the scene `body` (a square lattice of unit spacing, h = 1.3) and where
@@ -396,17 +408,8 @@ fn the_general_path_ranks_modes_by_growth_rate() {
 /// bounds near 7e-8).
 #[test]
 fn the_general_few_modes_path_agrees_with_faers_full_decomposition() {
-    let mut sim = common::free_body("shape = \"box\"\nlo = [0.0, 0.0]\nhi = [12.0, 9.0]", 1.3);
-    sim.model.scheme = ShapeScheme::Corrected;
-    let p = &sim.particles;
-    let links = links_of(p, &sim.neighbours());
-    let a = dynamical_matrix(&sim.model.interaction(), 2, &p.x, &p.m, &links).unwrap();
-    let order = a.nrows();
     let few = 4;
-    assert!(few <= order / FEW_MODES, "the few-modes path");
-    let boundary = regions(&p.x, &links);
-    let toolkit = modes(&a, 2, &p.m, &boundary, few).unwrap();
-    let faer = modes(&a, 2, &p.m, &boundary, order).unwrap();
+    let (toolkit, faer) = few_and_all_modes(ShapeScheme::Corrected, few);
     assert!(!toolkit.self_adjoint && !faer.self_adjoint);
     let norm = faer.omega2.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
     for (x, y) in toolkit.omega2.iter().zip(&faer.omega2) {
@@ -429,18 +432,7 @@ fn the_general_few_modes_path_agrees_with_faers_full_decomposition() {
         if gap < 1e-6 * norm || (t.omega2 - f.omega2).abs() > 1e-8 * norm {
             continue;
         }
-        let d: f64 = t
-            .shape
-            .iter()
-            .zip(&f.shape)
-            .map(|(u, v)| u[0] * v[0] + u[1] * v[1])
-            .sum();
-        let err = t
-            .shape
-            .iter()
-            .zip(&f.shape)
-            .flat_map(|(u, v)| (0..2).map(move |c| (u[c] - d.signum() * v[c]).abs()))
-            .fold(0.0, f64::max);
+        let err = shape_difference(&t.shape, &f.shape);
         let bound = 1e4 * f64::EPSILON * norm / gap;
         eprintln!(
             "mode {k}: ω² {}, gap {gap:e}, shape error {err:e} (bound {bound:e})",
