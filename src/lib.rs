@@ -23,7 +23,7 @@
 //!
 //! Conventions (units h = c = ρ_ref = 1, σ > 0 in tension, q = Δx/h) are those of DESIGN.md.
 //!
-//! Cargo features: `scipy` adds [`oracle`] (scipy/numpy cross-checks through an embedded
+//! Cargo features: `scipy` adds `oracle` (scipy/numpy cross-checks through an embedded
 //! Python, pyo3) and `sphstab verify --scipy`; the default build needs no Python.
 
 pub mod allocator;

@@ -1,6 +1,9 @@
 //! The `sphstab` command line: one file per subcommand (arguments, table/JSON output), no
 //! numerics. [`run`] dispatches; [`CliError`] separates bad input (exit code 2) from failures
 //! while producing output (exit code 1).
+// The doc comments here are also clap's --help text, where `x,y[,z]` and `K1[,K2,K3]` mean
+// optional parts, not links.
+#![allow(rustdoc::broken_intra_doc_links)]
 
 pub mod args;
 pub mod bench;

@@ -48,7 +48,7 @@ pub fn lowest_eigenpairs(
 
 /// Unit eigenvectors of the symmetric tridiagonal (`d`, `e`) for the eigenvalues `lambdas`
 /// (ascending, e.g. from [`crate::stability::tridiagonal::tridiagonal_eigenvalues`]).
-/// A vector whose iteration does not pass the growth test in [`MAX_STEPS`] steps gives
+/// A vector whose iteration does not pass the growth test in `MAX_STEPS` (5) steps gives
 /// `EvdError::NoConvergence`.
 pub fn tridiagonal_eigenvectors(
     d: &[f64],

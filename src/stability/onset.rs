@@ -197,10 +197,10 @@ const SAMPLES: i64 = 8;
 /// Exact onset intervals for spacings in `(lo, hi)` (chain, polynomial kernels).
 ///
 /// The state (tension/compression unstable under an infinitesimal stress) can change only at
-/// the exact candidates ([`exact_candidates`]: roots of exact polynomials in q, isolated by
+/// the exact candidates (`exact_candidates`: roots of exact polynomials in q, isolated by
 /// Sturm sequences) or where a root of G meets a root of B or two roots of G merge (a resultant
 /// or discriminant in q). Between consecutive exact candidates the state is evaluated exactly
-/// ([`infinitesimal_signs`]) at [`SAMPLES`] rational points; a change between two samples is a
+/// ([`infinitesimal_signs`]) at `SAMPLES` rational points; a change between two samples is a
 /// resultant-type end, located by exact bisection to [`crate::poly::ROOT_WIDTH`] and returned as
 /// an isolating interval. A feature narrower than the sample spacing between two candidates
 /// would be missed; the tests compare against the numerical critical stress on a fine grid.

@@ -2,7 +2,7 @@
 //! neighbour number h/Δx (Dehnen & Aly, MNRAS 425, 2012: B-splines pair beyond a neighbour
 //! number, Wendland kernels never).
 //!
-//! Wavevectors run along the high-symmetry lines [100], [110], [111] of sc, bcc and fcc, from 0
+//! Wavevectors run along the high-symmetry lines \[100\], \[110\], \[111\] of sc, bcc and fcc, from 0
 //! to half the shortest reciprocal-lattice vector on that line (the rest of the line follows by
 //! periodicity and inversion). On these lines the cubic point group makes every polarisation
 //! exactly longitudinal or transverse, so the longitudinal branch is the pairing branch without
@@ -21,7 +21,7 @@ pub const LATTICES: [LatticeName; 3] = [LatticeName::Sc, LatticeName::Bcc, Latti
 /// Points per high-symmetry line.
 const LINE_POINTS: usize = 48;
 
-/// Wavevectors on the [100], [110], [111] lines of `lattice` (units of 1/Δx), excluding k = 0.
+/// Wavevectors on the \[100\], \[110\], \[111\] lines of `lattice` (units of 1/Δx), excluding k = 0.
 pub fn symmetry_lines(lattice: &Lattice) -> Vec<Vec3> {
     let b = lattice.reciprocal();
     let mut out = Vec::new();

@@ -466,7 +466,7 @@ fn rows_avx2(cols: [&[f64]; BLOCK], vs: [f64; BLOCK], x: &[f64], y: &mut [f64]) 
 /// LAPACK `dsterf`: the matrix is split where `|e_i| ≤ ε √|d_i| √|d_{i+1}|`; each block is
 /// scaled by a power of two into a safe range, and iterated by the Pal–Walker–Kahan root-free
 /// QL (or QR, if the block's last diagonal entry is the smaller in magnitude) with Wilkinson's
-/// shift, on the squared off-diagonal; 2 × 2 blocks are solved in closed form ([`eig_2x2`]).
+/// shift, on the squared off-diagonal; 2 × 2 blocks are solved in closed form (`eig_2x2`).
 pub fn tridiagonal_eigenvalues(d: &mut [f64], e: &mut [f64]) -> Result<(), EvdError> {
     let n = d.len();
     assert_eq!(e.len(), n.saturating_sub(1));
