@@ -211,6 +211,7 @@ pub fn modes(
     // the displacement u = M^{−1/2} v.
     let mut all: Vec<(f64, f64, Vec<Vec3>)> = Vec::with_capacity(order);
     let shape_of = |col: &dyn Fn(usize) -> f64| displacement(col, dim, m);
+    let wanted = order.min(top.max(1));
     if self_adjoint {
         // (S + Sᵀ)/2 in place: no second n × n copy (1.2 GB at the dense limit).
         for c in 0..order {
@@ -221,7 +222,6 @@ pub fn modes(
             }
         }
         let sym = s;
-        let wanted = order.min(top.max(1));
         if wanted <= order / FEW_MODES {
             // Every ω² from the tridiagonal, and only the wanted eigenvectors (inverse
             // iteration, carried back through the reflectors).
@@ -234,13 +234,12 @@ pub fn modes(
         }
         let evd = sym.self_adjoint_eigen(Side::Lower)?;
         let (u, vals) = (evd.U(), evd.S());
-        for k in 0..order.min(top.max(1)) {
+        for k in 0..wanted {
             all.push((vals[k], 0.0, shape_of(&|r| u[(r, k)])));
         }
         let omega2: Vec<f64> = (0..order).map(|k| vals[k]).collect();
         return Ok(finish(n, order, true, asymmetry, all, omega2, regions));
     }
-    let wanted = order.min(top.max(1));
     // (the wanted ω², their eigenvectors, every ω²)
     let (chosen, vectors, vals) = if wanted <= order / FEW_MODES {
         // Every ω² from the toolkit's Hessenberg QR, and only the wanted eigenvectors

@@ -1,8 +1,9 @@
 //! Eigenvalues of a dense real general matrix: the toolkit's blocked Hessenberg reduction
-//! (`reduction`) followed by its small-bulge multishift QR with aggressive early deflation (Braman, Byers &
-//! Mathias, "The multishift QR algorithm. Part I: maintaining well-focused shifts and level 3
-//! performance" and "Part II: aggressive early deflation", SIAM J. Matrix Anal. Appl. 23 (2002)
-//! 929–947 and 948–973; LAPACK's `dhseqr`/`dlaqr0`).
+//! (`reduction`) followed by its small-bulge multishift QR with aggressive early deflation
+//! (Braman, Byers & Mathias, "The multishift QR algorithm. Part I: maintaining well-focused
+//! shifts and level 3 performance" and "Part II: aggressive early deflation", SIAM J. Matrix
+//! Anal. Appl. 23 (2002) 929–947 and 948–973; LAPACK's `dhseqr`/`dlaqr0`), and eigenvectors of
+//! chosen eigenvalues by inverse iteration on the Hessenberg form ([`HessenbergForm`]).
 //!
 //! Why not faer's own QR: faer 0.24's aggressive early deflation computes the Schur form of every
 //! deflation window with the unblocked double-shift QR however large the window is (192 at
@@ -12,11 +13,12 @@
 //! against LAPACK.
 //!
 //! The pieces: `reduction` (the blocked reduction to Hessenberg form, on the matrix–vector
-//! product of `matvec`), `small` (reflectors, the standard 2×2 form, the double-shift QR), `reorder`
-//! (swapping Schur blocks), `deflation` (the aggressive early deflation) and `sweep` (the
-//! chase of a chain of small bulges with its far-from-diagonal updates as matrix products). All
-//! transformations are orthogonal, so the eigenvalues are backward stable: each is an exact
-//! eigenvalue of `A + E` with `‖E‖ = O(ε ‖A‖)`.
+//! product of `matvec`), `small` (reflectors, the standard 2×2 form, the double-shift QR),
+//! `reorder` (swapping Schur blocks), `deflation` (the aggressive early deflation), `sweep`
+//! (the chase of a chain of small bulges with its far-from-diagonal updates as matrix products)
+//! and `vectors` (the inverse iteration). All transformations are orthogonal, so the
+//! eigenvalues are backward stable: each is an exact eigenvalue of `A + E` with
+//! `‖E‖ = O(ε ‖A‖)`.
 
 mod deflation;
 mod matvec;
@@ -88,8 +90,8 @@ impl HessenbergForm {
     }
 
     /// Unit right eigenvectors `x` (`A x = λ x`) for the eigenvalues `lambdas` (e.g. some of
-    /// [`HessenbergForm::eigenvalues`]): inverse iteration on `H` (module `vectors`), carried back by
-    /// `Q`, each turned by [`canonical_phase`]. A failed iteration gives
+    /// [`HessenbergForm::eigenvalues`]): inverse iteration on `H` (module `vectors`), carried
+    /// back by `Q`, each turned by [`canonical_phase`]. A failed iteration gives
     /// `EvdError::NoConvergence`.
     pub fn eigenvectors(&self, lambdas: &[Complex64]) -> Result<Vec<Vec<Complex64>>, EvdError> {
         let mut vectors = vectors::hessenberg_eigenvectors(&self.reduced, lambdas)?;
