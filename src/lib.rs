@@ -38,6 +38,7 @@ pub mod lattice;
 pub mod oracle;
 pub mod plot;
 pub mod poly;
+pub mod progress;
 pub mod random;
 pub mod rings;
 pub mod scheme;

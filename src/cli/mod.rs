@@ -18,6 +18,7 @@ pub mod merge;
 pub mod modes;
 pub mod momentum;
 pub mod onset;
+pub mod progress;
 pub mod report;
 pub mod reproduce;
 pub mod reproduce_seed;

@@ -2,7 +2,7 @@
 //! unsharded CSV byte for byte, and every bad shard or bad set of parts is refused in one line
 //! (exit code 2) without writing anything.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::Output;

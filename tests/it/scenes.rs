@@ -1,7 +1,7 @@
 //! Scene files and `sphstab simulate`: malformed scenes are refused with exit code 2 and one
 //! line naming file:line and the key; a good scene writes complete, readable outputs.
 
-mod common;
+use crate::common;
 
 use std::path::PathBuf;
 

@@ -2,7 +2,7 @@
 //! matrix): against a closed-form spectrum with exact degeneracies, against Bloch's lattice
 //! spectra on periodic blocks, and against the dense path on free bodies.
 
-mod common;
+use crate::common;
 
 use sphstab::kernel::{Kernel, KernelName};
 use sphstab::lattice::{Lattice, LatticeName};

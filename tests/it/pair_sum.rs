@@ -18,7 +18,7 @@
 // Index loops over tensor components mirror the formulas.
 #![allow(clippy::needless_range_loop)]
 
-mod common;
+use crate::common;
 
 use common::Rng;
 use sphstab::kernel::{Kernel, KernelName};

@@ -21,7 +21,7 @@
 use std::f64::consts::{PI, TAU};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-mod common;
+use crate::common;
 
 use common::Rng;
 use common::lattice::{

@@ -27,7 +27,7 @@
 // Index loops mirror the matrix formulas (D_ab, Q_ab, J_ab) they implement.
 #![allow(clippy::needless_range_loop)]
 
-mod common;
+use crate::common;
 
 use common::Rng;
 use common::lattice::{

@@ -2,7 +2,7 @@
 //! sparse path), and the dense path's two self-adjoint solves (inverse iteration for a few
 //! modes, faer's full decomposition for many) against each other.
 
-mod common;
+use crate::common;
 
 use faer::Mat;
 

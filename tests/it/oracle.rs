@@ -1,7 +1,5 @@
 //! scipy and numpy as independent checks (feature `scipy`; `python3 -m pip install scipy`).
 
-#![cfg(feature = "scipy")]
-
 use std::process::Command;
 
 /// faer and scipy agree on every kind of matrix the toolkit builds: 1e-10 of the largest

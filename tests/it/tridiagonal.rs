@@ -17,7 +17,7 @@
 //! Vectors of different clusters (gaps above 10⁻³ ‖T‖₁ ≥ 10⁻³ ‖A‖₂) are then orthogonal to
 //! `2 · 8 n ε · 10³`; inside a cluster, Gram–Schmidt makes them orthogonal to a few ε.
 
-mod common;
+use crate::common;
 
 use common::Rng;
 use faer::{Mat, Par, Side};

@@ -2,7 +2,7 @@
 //! MLS reproduction and its failure modes, the one definition shared with the SPH loop, and
 //! the Lennard-Jones chain's clumping.
 
-mod common;
+use crate::common;
 
 use common::{Rng, cloud, continuum, open_links};
 use sphstab::kernel::{Kernel, KernelName};

@@ -88,7 +88,7 @@ fn sph_linearised_equals_closed_form() {
     eprintln!("worst relative difference {worst:e}");
 }
 
-mod common;
+use crate::common;
 
 use sphstab::scheme::ArtificialStress;
 use sphstab::scheme::potential::{Potential, PotentialName};

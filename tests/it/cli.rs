@@ -1,6 +1,6 @@
 //! The `sphstab` binary: reports, their JSON contracts, and its behaviour on bad input.
 
-mod common;
+use crate::common;
 
 use std::path::PathBuf;
 use std::process::Output;

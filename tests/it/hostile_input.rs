@@ -4,7 +4,7 @@
 //! and inconsistent flags and scene keys with exit code 2, one stderr line naming the flag or
 //! `FILE:LINE:` and key, and no output written.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::Output;

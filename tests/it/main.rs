@@ -1,0 +1,30 @@
+//! The integration tests, one binary: each module is one capability or claim (a separate
+//! `tests/*.rs` crate would link the whole library again). `common` holds what they share.
+
+mod checkpoint;
+mod cli;
+mod common;
+mod cost;
+mod cost_kernels;
+mod hard_analysis;
+mod hard_cases;
+mod hostile_input;
+mod invariants;
+mod kernels;
+mod linearised;
+mod modes;
+#[cfg(feature = "scipy")]
+mod oracle;
+mod pair_sum;
+mod poly;
+mod reproduce;
+mod scenes;
+mod schemes;
+mod schur;
+mod seed;
+mod shard;
+mod solid;
+mod solver;
+mod sparse_modes;
+mod stability;
+mod tridiagonal;
