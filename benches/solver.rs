@@ -5,7 +5,7 @@
 
 use criterion::{Criterion, Throughput, criterion_group};
 
-use sphstab::cli::bench::{fluid_bench_scene, rings_bench_scene};
+use sphstab::bench_cases::{fluid_bench_scene, rings_bench_scene};
 use sphstab::solver::scene::Step;
 
 fn steps(c: &mut Criterion) {

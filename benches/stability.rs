@@ -12,9 +12,10 @@ use std::time::Duration;
 use criterion::{Criterion, SamplingMode, criterion_group, criterion_main};
 use faer::Mat;
 
-use sphstab::cli::bench::reference_maps;
+use sphstab::bench_cases::reference_maps;
 use sphstab::kernel::{Kernel, KernelName};
 use sphstab::lattice::{Lattice, LatticeName};
+use sphstab::progress::Silent;
 use sphstab::random::uniform;
 use sphstab::stability::configuration::modes;
 use sphstab::stability::dispersion::LatticeDispersion;
@@ -28,7 +29,7 @@ fn maps(c: &mut Criterion) {
     g.sample_size(20);
     for (name, spec) in reference_maps() {
         g.bench_function(name, |b| {
-            b.iter(|| growth_map(black_box(&spec), &|| {}).unwrap())
+            b.iter(|| growth_map(black_box(&spec), &Silent).unwrap())
         });
     }
     g.finish();

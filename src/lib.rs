@@ -15,6 +15,7 @@
 //! - [`seed`]: the seed's claims reproduced (momentum, MLS fits, gas balloon, three particles);
 //! - [`rings`]: the seed's solid case, colliding rubber rings with and without artificial stress;
 //! - [`plot`]: plotters figures, one function per kind of figure;
+//! - [`bench_cases`]: the reference problems of `sphstab bench` and the criterion benches;
 //! - [`io`]: atomic file output;
 //! - [`vtu`]: ParaView `.vtu` files of particles and their point data;
 //! - [`allocator`]: the binary's malloc policy (freed buffers kept for the next step, large
@@ -27,6 +28,7 @@
 //! Python, pyo3) and `sphstab verify --scipy`; the default build needs no Python.
 
 pub mod allocator;
+pub mod bench_cases;
 pub mod cli;
 pub mod confirm;
 pub mod cost;

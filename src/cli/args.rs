@@ -14,12 +14,7 @@ use crate::kernel::KernelName;
 use crate::lattice::LatticeName;
 use crate::solver::output::num;
 
-/// Largest |s| = |σ0/(ρ0c²)| (as in scene files): a background stress of 100 bulk moduli is
-/// far past any material; the bound keeps s·ω² products far from overflow.
-pub const MAX_STRESS: f64 = 100.0;
-/// Largest spacing q = Δx/h (as in scene files). Past the largest support (3 h) every q gives
-/// the same isolated particles, so nothing is lost.
-pub const MAX_SPACING: f64 = 1000.0;
+pub use crate::stability::sweep::{MAX_SPACING, MAX_STRESS, MAX_SWEEP_POINTS, Sweep};
 /// Largest |k| component, units of 1/Δx. The zone boundary is π; larger k are aliases of a k in
 /// the zone, and past 1000 the phases k·R of the lattice sums lose digits for nothing.
 pub const MAX_WAVENUMBER: f64 = 1000.0;
@@ -86,24 +81,9 @@ pub fn kernel_list(s: &str) -> Result<KernelList, String> {
         .map(KernelList)
 }
 
-fn number(s: &str, expected: &str) -> Result<f64, String> {
-    let x: f64 = s
-        .trim()
-        .parse()
-        .map_err(|_| format!("'{s}' is not a number (expected {expected})"))?;
-    if !x.is_finite() {
-        return Err(format!("{s} is out of range (expected {expected})"));
-    }
-    Ok(x)
-}
-
 /// A finite number for which `ok` holds; `expected` states the range in the error.
-fn ranged(s: &str, ok: impl Fn(f64) -> bool, expected: &str) -> Result<f64, String> {
-    let x = number(s, expected)?;
-    if !ok(x) {
-        return Err(format!("{s} is out of range (expected {expected})"));
-    }
-    Ok(x)
+fn ranged(s: &str, ok: impl Fn(f64) -> bool, expected: &'static str) -> Result<f64, String> {
+    crate::stability::sweep::ranged(s, ok, expected).map_err(|e| e.to_string())
 }
 
 /// Parses a finite, non-negative number (a q = r/h).
@@ -113,7 +93,7 @@ pub fn non_negative(s: &str) -> Result<f64, String> {
 
 /// Parses a finite number of either sign.
 pub fn finite(s: &str) -> Result<f64, String> {
-    number(s, "a finite number")
+    ranged(s, |_| true, "a finite number")
 }
 
 /// Parses a finite, strictly positive number.
@@ -124,20 +104,12 @@ pub fn positive(s: &str) -> Result<f64, String> {
 /// Parses a spacing q = Δx/h in (0, [`MAX_SPACING`]]. The lower end depends on the kernel and
 /// the lattice: see [`check_neighbours`].
 pub fn spacing(s: &str) -> Result<f64, String> {
-    ranged(
-        s,
-        |x| x > 0.0 && x <= MAX_SPACING,
-        "a finite number > 0 and <= 1000",
-    )
+    crate::stability::sweep::spacing(s).map_err(|e| e.to_string())
 }
 
 /// Parses a background stress s = σ0/(ρ0c²) in [−[`MAX_STRESS`], [`MAX_STRESS`]].
 pub fn stress(s: &str) -> Result<f64, String> {
-    ranged(
-        s,
-        |x| x.abs() <= MAX_STRESS,
-        "a finite number in [-100, 100]",
-    )
+    crate::stability::sweep::stress(s).map_err(|e| e.to_string())
 }
 
 /// Parses a leapfrog step Δt in (0, [`MAX_DT`]] (units h/c).
@@ -199,70 +171,14 @@ pub fn wavevector(s: &str) -> Result<Wavevector, String> {
     Ok(Wavevector(k))
 }
 
-/// `A:B:N`: N points from A to B inclusive.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Sweep {
-    /// First value.
-    pub from: f64,
-    /// Last value.
-    pub to: f64,
-    /// Number of points (≥ 1; 1 means just `from`).
-    pub n: usize,
-}
-
-/// Largest number of points on one sweep axis.
-pub const MAX_SWEEP_POINTS: usize = 100_000;
-
-impl Sweep {
-    /// The points, evenly spaced and with both ends exact.
-    pub fn values(&self) -> Vec<f64> {
-        if self.n == 1 {
-            return vec![self.from];
-        }
-        let last = (self.n - 1) as f64;
-        (0..self.n)
-            .map(|i| {
-                let t = i as f64 / last;
-                if i + 1 == self.n {
-                    self.to
-                } else {
-                    self.from + t * (self.to - self.from)
-                }
-            })
-            .collect()
-    }
-}
-
-fn sweep_with(s: &str, check: fn(&str) -> Result<f64, String>) -> Result<Sweep, String> {
-    let parts: Vec<&str> = s.split(':').collect();
-    let [a, b, n] = parts[..] else {
-        return Err(format!(
-            "'{s}' is not A:B:N (N points from A to B inclusive)"
-        ));
-    };
-    let (from, to) = (check(a)?, check(b)?);
-    let n: usize = n.trim().parse().map_err(|_| {
-        format!("N = '{n}' in '{s}' is not a count (expected 1..={MAX_SWEEP_POINTS})")
-    })?;
-    if !(1..=MAX_SWEEP_POINTS).contains(&n) {
-        return Err(format!(
-            "N = {n} in '{s}' is out of range (expected 1..={MAX_SWEEP_POINTS})"
-        ));
-    }
-    if to < from {
-        return Err(format!("'{s}' runs backwards (expected A <= B)"));
-    }
-    Ok(Sweep { from, to, n })
-}
-
 /// Parses a spacing sweep `A:B:N` with `0 < A <= B <= 1000` ([`spacing`]).
 pub fn spacing_sweep(s: &str) -> Result<Sweep, String> {
-    sweep_with(s, spacing)
+    Sweep::spacing(s).map_err(|e| e.to_string())
 }
 
 /// Parses a stress sweep `A:B:N` with `-100 <= A <= B <= 100` ([`stress`]).
 pub fn stress_sweep(s: &str) -> Result<Sweep, String> {
-    sweep_with(s, stress)
+    Sweep::stress(s).map_err(|e| e.to_string())
 }
 
 /// Monaghan's artificial stress `EPS[:N]` (0 ≤ ε ≤ [`MAX_EPSILON`], exponent n = 1..=16,

@@ -2,14 +2,12 @@
 
 use std::path::PathBuf;
 use std::process::Command;
-use std::time::Instant;
 
 use super::CliError;
-use super::args::Sweep;
-use crate::kernel::KernelName;
-use crate::lattice::LatticeName;
-use crate::stability::eigen::Branch;
-use crate::stability::map::{MapSpec, growth_map, mode_evaluations};
+use crate::bench_cases::{
+    fluid_bench_scene, reference_maps, rings_bench_scene, time_map, time_solver,
+};
+use crate::stability::map::mode_evaluations;
 
 /// Time the hot paths (medians over repeated runs, in this process).
 ///
@@ -112,31 +110,6 @@ struct SolverReport {
     particle_evaluations_per_second: f64,
 }
 
-/// The fluid benchmark scene: 100 × 100 square lattice, cubic spline, h = 1.3 Δx, summation
-/// density, symmetric form, s = −0.05, jitter 0.01 Δx so that positions change every step.
-pub fn fluid_bench_scene() -> crate::solver::scene::Scene {
-    let text = r#"kernel = "cubic-spline"
-[lattice]
-name = "square"
-cells = [100, 100]
-spacing = 0.7692307692307692
-[material]
-stress = -0.05
-[initial]
-jitter = 0.01
-[time]
-dt = 0.02
-end = 20.0
-"#;
-    crate::solver::scene::Scene::parse(text, "fluid benchmark").expect("a valid scene")
-}
-
-/// The rings benchmark scene: analysis/scenes/rings.toml as it is.
-pub fn rings_bench_scene() -> Result<crate::solver::scene::Scene, CliError> {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("analysis/scenes/rings.toml");
-    crate::solver::scene::Scene::load(&path).map_err(|e| CliError::BadInput(e.to_string()))
-}
-
 /// PySPH 1.0b2 on the rings set-up, one thread of this machine (particle-evaluations per
 /// second), as quoted in the solver issue; not measured here.
 const PYSPH_RINGS: f64 = 4.5e5;
@@ -145,43 +118,23 @@ fn bench_solver(a: &Args) -> Result<(), CliError> {
     let threads = a
         .threads
         .map_or_else(rayon::current_num_threads, |t| t as usize);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| CliError::Failed(e.to_string()))?;
     let (name, scene) = match a.scene {
         SolverScene::Fluid => ("fluid", fluid_bench_scene()),
-        SolverScene::Rings => ("rings", rings_bench_scene()?),
+        SolverScene::Rings => (
+            "rings",
+            rings_bench_scene().map_err(|e| CliError::BadInput(e.to_string()))?,
+        ),
     };
-    let crate::solver::scene::Step::Fixed(dt) = scene.step else {
-        unreachable!("the benchmark scenes have a fixed step")
-    };
-    // Each repetition runs the same steps from the scene's initial state; the median is kept.
-    let mut particles = 0;
-    let mut times = Vec::new();
-    for _ in 0..a.repeat {
-        let seconds = pool.install(|| -> Result<f64, CliError> {
-            let mut run = scene.start().map_err(|e| CliError::Failed(e.to_string()))?;
-            particles = run.sim.particles.len();
-            let t = Instant::now();
-            for _ in 0..a.steps {
-                run.sim
-                    .step(dt)
-                    .map_err(|e| CliError::Failed(e.to_string()))?;
-            }
-            Ok(t.elapsed().as_secs_f64())
-        })?;
-        times.push(seconds);
-    }
-    let seconds = median(times);
+    let timing = time_solver(&scene, a.steps, a.repeat, threads)
+        .map_err(|e| CliError::Failed(e.to_string()))?;
     let r = SolverReport {
         scene: name,
         threads,
-        particles,
+        particles: timing.particles,
         steps: a.steps,
         evaluations_per_step: 1,
-        seconds,
-        particle_evaluations_per_second: particles as f64 * a.steps as f64 / seconds,
+        seconds: timing.seconds,
+        particle_evaluations_per_second: timing.particles as f64 * a.steps as f64 / timing.seconds,
     };
     match a.format {
         super::args::TableFormat::Json => println!("{}", super::to_json(&r)),
@@ -203,40 +156,6 @@ fn bench_solver(a: &Args) -> Result<(), CliError> {
         }
     }
     Ok(())
-}
-
-/// The issue's reference maps, by name.
-pub fn reference_maps() -> [(&'static str, MapSpec); 2] {
-    let v = |from, to, n| Sweep { from, to, n }.values();
-    [
-        (
-            "chain",
-            MapSpec {
-                kernels: vec![KernelName::CubicSpline],
-                lattice: LatticeName::Chain,
-                spacings: v(0.3, 1.9, 400),
-                stresses: v(-0.5, 0.5, 400),
-                k_samples: 512,
-                branch: Branch::All,
-            },
-        ),
-        (
-            "square",
-            MapSpec {
-                kernels: vec![KernelName::CubicSpline],
-                lattice: LatticeName::Square,
-                spacings: v(0.4, 1.6, 60),
-                stresses: v(-0.3, 0.3, 60),
-                k_samples: 32,
-                branch: Branch::All,
-            },
-        ),
-    ]
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
 }
 
 /// Runs `sphstab bench`.
@@ -277,15 +196,7 @@ fn bench_map(a: &Args) -> Result<(), CliError> {
     );
     for (name, spec) in reference_maps() {
         let evals = mode_evaluations(&spec);
-        let times: Vec<f64> = (0..a.repeat)
-            .map(|_| {
-                let t = Instant::now();
-                let cells = growth_map(&spec, &|| {}).expect("reference map");
-                std::hint::black_box(cells);
-                t.elapsed().as_secs_f64()
-            })
-            .collect();
-        let t = median(times);
+        let t = time_map(&spec, a.repeat).map_err(super::map::map_error)?;
         let mut line = format!(
             "| {name} | {evals} | {t:.4} | {:.3e} | {} |",
             evals as f64 / t,

@@ -2,13 +2,37 @@
 //! k-sample set. Parallel over (kernel, spacing) rows with rayon; each row builds the lattice
 //! sums once, the modal parts `M₁, M₂` once per k, and then only a small eigenvalue per stress.
 
+use std::sync::atomic::{AtomicU64, Ordering};
+
 use rayon::prelude::*;
 
 use super::dispersion::{LatticeDispersion, Scratch, StabilityError};
 use super::eigen::{Branch, growth_rate, min_eigenvalue, min_eigenvalue_2x2};
 use super::ksamples::k_samples;
+use super::shard::ShardError;
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{Lattice, LatticeName, Vec3};
+use crate::progress::Progress;
+
+/// Largest number of (kernel, spacing, stress) cells of one map held in memory (about 4 GB).
+pub const MAX_CELLS: usize = 50_000_000;
+
+/// Why a map (or a shard of one) cannot be computed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MapError {
+    /// More cells than [`MAX_CELLS`].
+    #[error("the map has {cells} cells (kernels × spacings × stresses); the limit is {MAX_CELLS}")]
+    TooManyCells {
+        /// kernels × spacings × stresses.
+        cells: usize,
+    },
+    /// A shard that cannot be computed.
+    #[error(transparent)]
+    Shard(#[from] ShardError),
+    /// The lattice sums of a (kernel, spacing) row failed.
+    #[error(transparent)]
+    Stability(#[from] StabilityError),
+}
 
 /// What to sweep.
 #[derive(Clone, Debug)]
@@ -162,8 +186,26 @@ pub fn lower_envelope(lines: &[(f64, f64)], stresses: &[f64]) -> Vec<(f64, usize
 }
 
 /// Computes the map, kernel-major, then spacing, then stress (a deterministic order whatever
-/// the number of threads). `tick` is called once per finished (kernel, spacing) row.
-pub fn growth_map(
+/// the number of threads), refusing more than [`MAX_CELLS`] cells. `progress` is told of each
+/// finished (kernel, spacing) row, of kernels × spacings.
+pub fn growth_map(spec: &MapSpec, progress: &dyn Progress) -> Result<Vec<MapCell>, MapError> {
+    let cells = spec
+        .kernels
+        .len()
+        .saturating_mul(spec.spacings.len())
+        .saturating_mul(spec.stresses.len());
+    if cells > MAX_CELLS {
+        return Err(MapError::TooManyCells { cells });
+    }
+    let rows = (spec.kernels.len() * spec.spacings.len()) as u64;
+    let done = AtomicU64::new(0);
+    let tick = || progress.advance(done.fetch_add(1, Ordering::Relaxed) + 1, Some(rows));
+    Ok(growth_map_rows(spec, &tick)?)
+}
+
+/// [`growth_map`] without the size check, calling `tick` once per finished (kernel, spacing)
+/// row (shards share one count over their pieces).
+pub(crate) fn growth_map_rows(
     spec: &MapSpec,
     tick: &(dyn Fn() + Sync),
 ) -> Result<Vec<MapCell>, StabilityError> {

@@ -866,7 +866,7 @@ fn growth_map_reports_no_growth_without_background_stress_on_3d_lattices() {
             k_samples: 6,
             branch: Branch::All,
         };
-        let cells = map::growth_map(&spec, &|| {}).unwrap();
+        let cells = map::growth_map(&spec, &sphstab::progress::Silent).unwrap();
         // Round-off level: √(16 ε ‖D‖) with ‖D‖ ≲ 20 is ≈ 2e-7.
         for c in &cells {
             assert!(c.growth_rate < 2e-7, "{lattice} {c:?}");
@@ -1956,14 +1956,17 @@ fn growth_map_equals_a_direct_per_cell_computation_in_kernel_spacing_stress_orde
             branch: Branch::All,
         };
         let ticks = AtomicUsize::new(0);
-        let cells = map::growth_map(&spec, &|| {
+        let last = AtomicUsize::new(0);
+        let cells = map::growth_map(&spec, &|done: u64, total: Option<u64>| {
             ticks.fetch_add(1, Ordering::Relaxed);
+            last.fetch_max(done as usize, Ordering::Relaxed);
+            assert_eq!(total, Some(6), "the total is the (kernel, spacing) rows");
         })
         .unwrap();
         assert_eq!(
-            ticks.load(Ordering::Relaxed),
-            6,
-            "one tick per (kernel, spacing) row"
+            (ticks.load(Ordering::Relaxed), last.load(Ordering::Relaxed)),
+            (6, 6),
+            "one report per (kernel, spacing) row, counting up to every row"
         );
         assert_eq!(cells.len(), 18);
         let l = Lattice::new(lattice);
