@@ -59,9 +59,111 @@ impl LatticeName {
         match self {
             LatticeName::Chain => 1,
             LatticeName::Square | LatticeName::Hexagonal => 2,
-            _ => 3,
+            LatticeName::Sc | LatticeName::Bcc | LatticeName::Fcc => 3,
         }
     }
+
+    /// Sites of the conventional (rectangular) cell of [`Self::conventional_cell`]: 1 for
+    /// chain, square and sc, 2 for hexagonal and bcc, 4 for fcc.
+    pub fn sites_per_cell(self) -> usize {
+        match self {
+            LatticeName::Chain | LatticeName::Square | LatticeName::Sc => 1,
+            LatticeName::Hexagonal | LatticeName::Bcc => 2,
+            LatticeName::Fcc => 4,
+        }
+    }
+
+    /// The conventional cell's side lengths and sites (units of Δx, unit volume per site as
+    /// the primitive vectors of [`Lattice::new`]): chain, square, sc one site; hexagonal the
+    /// rectangle (1, √3) with sites (0, 0), (½, √3/2), scaled by (2/√3)^½; bcc the cube with
+    /// (0,0,0), (½,½,½), scaled by 2^⅓; fcc the cube with (0,0,0), (0,½,½), (½,0,½), (½,½,0),
+    /// scaled by 4^⅓.
+    pub fn conventional_cell(self) -> (Vec3, Vec<Vec3>) {
+        let h = 0.5;
+        match self {
+            LatticeName::Chain => ([1.0, 0.0, 0.0], vec![[0.0; 3]]),
+            LatticeName::Square => ([1.0, 1.0, 0.0], vec![[0.0; 3]]),
+            LatticeName::Sc => ([1.0; 3], vec![[0.0; 3]]),
+            LatticeName::Hexagonal => {
+                let s = (2.0 / 3f64.sqrt()).sqrt();
+                let r3 = 3f64.sqrt();
+                ([s, s * r3, 0.0], vec![[0.0; 3], [h * s, h * r3 * s, 0.0]])
+            }
+            LatticeName::Bcc => {
+                let s = 2f64.cbrt();
+                ([s; 3], vec![[0.0; 3], [h * s; 3]])
+            }
+            LatticeName::Fcc => {
+                let s = 4f64.cbrt();
+                (
+                    [s; 3],
+                    vec![
+                        [0.0; 3],
+                        [0.0, h * s, h * s],
+                        [h * s, 0.0, h * s],
+                        [h * s, h * s, 0.0],
+                    ],
+                )
+            }
+        }
+    }
+
+    /// The volume V_d of the unit ball in the lattice's dimension: 2, π, 4π/3.
+    pub fn unit_ball_volume(self) -> f64 {
+        match self {
+            LatticeName::Chain => 2.0,
+            LatticeName::Square | LatticeName::Hexagonal => std::f64::consts::PI,
+            LatticeName::Sc | LatticeName::Bcc | LatticeName::Fcc => {
+                4.0 * std::f64::consts::PI / 3.0
+            }
+        }
+    }
+
+    /// About how many sites lie within `radius` (units of h) of a site at spacing q = Δx/h:
+    /// the ball's volume over the volume per site Δx^d, `V_d (radius/q)^d`.
+    pub fn sites_within(self, radius: f64, spacing: f64) -> f64 {
+        self.unit_ball_volume() * (radius / spacing).powi(self.dim() as i32)
+    }
+
+    /// The spacing at which [`Self::sites_within`] `radius` is `sites`:
+    /// `radius (V_d / sites)^(1/d)`.
+    pub fn spacing_for_sites(self, radius: f64, sites: f64) -> f64 {
+        radius * (self.unit_ball_volume() / sites).powf(1.0 / self.dim() as f64)
+    }
+
+    /// The k-sample grid of the lattice's maps ([`crate::stability::ksamples`]).
+    pub fn k_grid(self) -> KGrid {
+        match self {
+            LatticeName::Chain => KGrid::Line,
+            LatticeName::Square | LatticeName::Sc => KGrid::Cube,
+            LatticeName::Hexagonal | LatticeName::Bcc | LatticeName::Fcc => KGrid::Cell,
+        }
+    }
+
+    /// The number of wavevectors of the k-sample set of resolution `n` (saturating): N on the
+    /// chain, (N+1)^d − 1 on square and sc, (2N)^d − 1 on hexagonal, bcc and fcc.
+    pub fn k_sample_count(self, n: u32) -> u64 {
+        let n = u64::from(n);
+        let d = self.dim() as u32;
+        match self.k_grid() {
+            KGrid::Line => n,
+            KGrid::Cube => (n + 1).saturating_pow(d).saturating_sub(1),
+            KGrid::Cell => (2 * n).saturating_pow(d).saturating_sub(1),
+        }
+    }
+}
+
+/// The shape of a lattice's k-sample set at resolution N (units of 1/Δx).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum KGrid {
+    /// `k_j = π j/N`, `j = 1..N` (the chain's half zone).
+    Line,
+    /// Every Cartesian component `π j/N`, `j = 0..N`, without `k = 0`: the irreducible
+    /// wedge's bounding cube of a cubic lattice (square, sc).
+    Cube,
+    /// `k = Σ_i (j_i/2N) b_i`, `j_i = 0..2N−1`, without `k = 0`: the whole reciprocal cell
+    /// (hexagonal, bcc, fcc, whose zone a cube does not reduce).
+    Cell,
 }
 
 impl fmt::Display for LatticeName {
@@ -242,5 +344,37 @@ fn reciprocal(a: &[Vec3]) -> Vec<Vec3> {
                 .map(|&(i, j)| cross(&a[i], &a[j]).map(|x| tau * x / vol))
                 .collect()
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn conventional_cells_hold_their_sites_at_unit_volume_per_site() {
+        for name in LatticeName::ALL {
+            let (side, sites) = name.conventional_cell();
+            assert_eq!(sites.len(), name.sites_per_cell(), "{name}");
+            let volume: f64 = side[..name.dim()].iter().product();
+            assert!(
+                (volume - sites.len() as f64).abs() < 1e-12,
+                "{name}: cell volume {volume} for {} sites",
+                sites.len()
+            );
+        }
+    }
+
+    #[test]
+    fn the_neighbour_estimate_inverts() {
+        for name in LatticeName::ALL {
+            let q = name.spacing_for_sites(2.0, 1e5);
+            assert!(
+                (name.sites_within(2.0, q) / 1e5 - 1.0).abs() < 1e-12,
+                "{name}"
+            );
+        }
+        // V_1 = 2: a chain at q = 1 has 2 R sites within R.
+        assert_eq!(LatticeName::Chain.sites_within(3.0, 1.0), 6.0);
     }
 }

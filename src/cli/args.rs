@@ -211,21 +211,6 @@ pub fn artificial_stress(s: &str) -> Result<ArtificialStressArg, String> {
     Ok(ArtificialStressArg { epsilon, n })
 }
 
-/// Volume of the unit ball in dimension `dim` (2, π, 4π/3).
-fn unit_ball(dim: usize) -> f64 {
-    match dim {
-        1 => 2.0,
-        2 => std::f64::consts::PI,
-        _ => 4.0 * std::f64::consts::PI / 3.0,
-    }
-}
-
-/// About how many lattice sites lie within `radius` (units of h) of a site at spacing q = Δx/h
-/// in dimension `dim`: the ball's volume over the volume per site Δx^d, `V_d (radius/q)^d`.
-pub fn sites_within(radius: f64, spacing: f64, dim: usize) -> f64 {
-    unit_ball(dim) * (radius / spacing).powi(dim as i32)
-}
-
 /// `x` rounded up to three significant digits, as text (a bound the user can type back).
 fn up3(x: f64) -> String {
     let e = x.log10().floor() as i32;
@@ -244,12 +229,11 @@ pub fn check_neighbours(
     what: &str,
     lattice: LatticeName,
 ) -> Result<(), CliError> {
-    let dim = lattice.dim();
-    let n = sites_within(radius, spacing, dim);
+    let n = lattice.sites_within(radius, spacing);
     if n <= MAX_NEIGHBOURS {
         return Ok(());
     }
-    let q_min = radius * (unit_ball(dim) / MAX_NEIGHBOURS).powf(1.0 / dim as f64);
+    let q_min = lattice.spacing_for_sites(radius, MAX_NEIGHBOURS);
     Err(CliError::BadInput(format!(
         "{flag} {} is out of range: about {n:.2e} sites of the {lattice} lattice lie within \
          {what} ({radius} h), more than the limit {MAX_NEIGHBOURS:e} (expected {flag} >= {} \
@@ -274,15 +258,7 @@ pub fn check_dimension(flag: &str, k: &Wavevector, lattice: LatticeName) -> Resu
 
 /// The number of wavevectors of a map's k-sample set (see [`MAX_K_POINTS`]), saturating.
 pub fn k_points(lattice: LatticeName, n: u32) -> u64 {
-    let n = u64::from(n);
-    let (per_axis, dim) = match lattice {
-        LatticeName::Chain => return n,
-        LatticeName::Square => (n + 1, 2),
-        LatticeName::Sc => (n + 1, 3),
-        LatticeName::Hexagonal => (2 * n, 2),
-        LatticeName::Bcc | LatticeName::Fcc => (2 * n, 3),
-    };
-    per_axis.saturating_pow(dim).saturating_sub(1)
+    lattice.k_sample_count(n)
 }
 
 /// Refuses a `--k-samples` resolution whose k-sample set on `lattice` exceeds
@@ -304,14 +280,9 @@ pub fn check_k_samples(n: u32, lattice: LatticeName) -> Result<(), CliError> {
 
 /// Particles of a periodic block of `cells` conventional cells per axis (saturating).
 pub fn block_particles(lattice: LatticeName, cells: u32) -> u64 {
-    let per_cell = match lattice {
-        LatticeName::Hexagonal | LatticeName::Bcc => 2,
-        LatticeName::Fcc => 4,
-        _ => 1,
-    };
     u64::from(cells)
         .saturating_pow(lattice.dim() as u32)
-        .saturating_mul(per_cell)
+        .saturating_mul(lattice.sites_per_cell() as u64)
 }
 
 /// Refuses `--cells` whose periodic block on `lattice` would hold more than `limit` particles

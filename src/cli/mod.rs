@@ -87,7 +87,7 @@ impl CliError {
         match self {
             CliError::BadInput(_) => 2,
             CliError::Interrupted => 130,
-            _ => 1,
+            CliError::Output(_) | CliError::Failed(_) | CliError::Plot(_) => 1,
         }
     }
 }

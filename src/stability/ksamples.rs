@@ -7,19 +7,18 @@
 //!   `k = Σ_i (j_i/2N) b_i`, `j_i = 0..2N−1`, without `k = 0` (by periodicity this covers the
 //!   Brillouin zone; the cell of a non-cubic lattice is not reduced by a cube).
 
-use crate::lattice::{Lattice, LatticeName, Vec3};
+use crate::lattice::{KGrid, Lattice, Vec3};
 
 /// The k-sample set of `lattice` with resolution `n`.
 pub fn k_samples(lattice: &Lattice, n: usize) -> Vec<Vec3> {
     let pi = std::f64::consts::PI;
     let step = pi / n as f64;
-    match lattice.name() {
-        LatticeName::Chain => (1..=n).map(|j| [j as f64 * step, 0.0, 0.0]).collect(),
-        LatticeName::Square => grid(2, n + 1, |j| j.map(|x| x as f64 * step)),
-        LatticeName::Sc => grid(3, n + 1, |j| j.map(|x| x as f64 * step)),
-        _ => {
+    let d = lattice.dim();
+    match lattice.name().k_grid() {
+        KGrid::Line => (1..=n).map(|j| [j as f64 * step, 0.0, 0.0]).collect(),
+        KGrid::Cube => grid(d, n + 1, |j| j.map(|x| x as f64 * step)),
+        KGrid::Cell => {
             let b = lattice.reciprocal();
-            let d = lattice.dim();
             grid(d, 2 * n, |j| {
                 let mut k = [0.0; 3];
                 for (ji, bi) in j.iter().zip(b).take(d) {
