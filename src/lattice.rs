@@ -14,6 +14,11 @@ use std::str::FromStr;
 /// A 3-vector; lattices of lower dimension leave the trailing components zero.
 pub type Vec3 = [f64; 3];
 
+/// A 3 × 3 matrix, row-major, stored full: a stress or velocity-gradient tensor, a dynamical
+/// matrix D(k). In dimension d < 3 the rows and columns past d are zero. The one small-matrix
+/// type of the crate (the solver's tensors, the analysis' symmetric D(k)).
+pub type Mat3 = [[f64; 3]; 3];
+
 /// The lattices of DESIGN.md, by their CLI names.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum LatticeName {

@@ -31,10 +31,9 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::Real;
+pub use super::shape::MAX_CONDITION;
 use super::shape::ShapeError;
 
-/// Condition number `κ₁` above which a moment or correction matrix is refused.
-pub const MAX_CONDITION: f64 = 1e10;
 
 /// One neighbour as the MLS sees it from the evaluation point x.
 #[derive(Clone, Copy, Debug)]

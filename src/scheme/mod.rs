@@ -29,8 +29,7 @@ pub use fluid::{
     ArtificialViscosity, DensityForm, LinearEos, MomentumForm, MomentumName, Paper, Symmetric,
 };
 
-/// A 3 × 3 tensor (row-major); components past the dimension are zero.
-pub type Mat3 = [[f64; 3]; 3];
+pub use crate::lattice::Mat3;
 
 /// A real scalar the discretised equations can be evaluated in: f64, or a forward-mode dual
 /// number (`num_dual::Dual64`) carrying one exact directional derivative along.

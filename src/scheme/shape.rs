@@ -82,6 +82,9 @@ impl std::fmt::Display for ShapeScheme {
     }
 }
 
+/// Condition number `κ₁` above which a moment or correction matrix is refused.
+pub const MAX_CONDITION: f64 = 1e10;
+
 /// A shape function that cannot be built at a particle.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ShapeError {
@@ -91,7 +94,7 @@ pub enum ShapeError {
         "the {matrix} of particle {particle} is singular or ill-conditioned (condition number \
          {condition:.1e}, limit {limit:.0e}; neighbour count {neighbours}): too few neighbours \
          or all nearly collinear; enlarge h or use scheme sph",
-        limit = crate::scheme::mls::MAX_CONDITION
+        limit = MAX_CONDITION
     )]
     Singular {
         /// "MLS moment matrix" or "gradient-correction matrix".

@@ -56,7 +56,7 @@ use accurate::sum::Sum2;
 use accurate::traits::SumAccumulator;
 
 use crate::kernel::Kernel;
-use crate::lattice::{Lattice, Vec3, dot, norm};
+use crate::lattice::{Lattice, Mat3, Vec3, dot, norm};
 
 /// `(sin πx, cos πx)`, exact at every multiple of 1/2 (zeros and ±1 with no rounding), and
 /// accurate elsewhere by reduction to `|f| ≤ 1/4` before the `sin_cos`.
@@ -72,8 +72,8 @@ pub fn sin_cos_pi(x: f64) -> (f64, f64) {
     }
 }
 
-/// A symmetric matrix of size `dim ≤ 3`, stored full (the unused rows and columns are zero).
-pub type Sym3 = [[f64; 3]; 3];
+/// A symmetric matrix of size `dim ≤ 3`: [`Mat3`], the crate's one 3 × 3 type.
+pub use crate::lattice::Mat3 as Sym3;
 
 /// One lattice vector of the half shell: its phase vector and the kernel's gradient and
 /// Hessian there (physical units, h = 1).
@@ -84,7 +84,7 @@ struct PairTerm {
     /// `∇W(R)`.
     grad: Vec3,
     /// `∇∇W(R)`.
-    hess: Sym3,
+    hess: Mat3,
 }
 
 /// Reusable buffers for the phase computation of [`LatticeDispersion::modal_with`].
@@ -117,14 +117,14 @@ pub struct Modal {
     /// Dimension (1, 2 or 3).
     pub dim: usize,
     /// `M₁ = (m/ρ0)² g gᵀ`: the pressure (density-response) part.
-    pub m1: Sym3,
+    pub m1: Mat3,
     /// `M₂ = 4 (m/ρ0) Σ_R H(R) sin²(k·R/2)`: the background-stress part.
-    pub m2: Sym3,
+    pub m2: Mat3,
 }
 
 impl Modal {
     /// `D(k)` at the dimensionless background stress `s = σ0/(ρ0 c²)`.
-    pub fn at_stress(&self, s: f64) -> Sym3 {
+    pub fn at_stress(&self, s: f64) -> Mat3 {
         let mut d = [[0.0; 3]; 3];
         for (i, row) in d.iter_mut().enumerate() {
             for (j, x) in row.iter_mut().enumerate() {
@@ -355,7 +355,7 @@ impl LatticeDispersion {
 
     /// `g = Σ_half sin φ ∇W` and `h = Σ_half sin²(φ/2) ∇∇W` over the leading `D` components
     /// (compensated sums; the upper triangle of `h` is mirrored).
-    fn accumulate<const D: usize>(&self, phases: &[(f64, f64)]) -> (Vec3, Sym3) {
+    fn accumulate<const D: usize>(&self, phases: &[(f64, f64)]) -> (Vec3, Mat3) {
         let mut gs = [Sum2::<f64>::zero(); D];
         let mut hs = [[Sum2::<f64>::zero(); D]; D];
         for (t, &(sn, s2)) in self.half.iter().zip(phases) {

@@ -14,10 +14,11 @@
 
 use faer::Mat;
 
-use super::dispersion::{StabilityError, Sym3};
+use super::dispersion::StabilityError;
+use crate::lattice::Mat3;
 
 /// The amplification matrix of one leapfrog step for `D` (leading `dim × dim` block).
-pub fn amplification_matrix(d: &Sym3, dim: usize, dt: f64) -> Mat<f64> {
+pub fn amplification_matrix(d: &Mat3, dim: usize, dt: f64) -> Mat<f64> {
     let n = 2 * dim;
     let d2 = |i: usize, j: usize| -> f64 { (0..dim).map(|l| d[i][l] * d[l][j]).sum() };
     Mat::from_fn(n, n, |r, c| {
@@ -33,7 +34,7 @@ pub fn amplification_matrix(d: &Sym3, dim: usize, dt: f64) -> Mat<f64> {
 }
 
 /// Moduli of the amplification matrix's eigenvalues (general eigen-solve by faer), descending.
-pub fn amplification_moduli(d: &Sym3, dim: usize, dt: f64) -> Result<Vec<f64>, StabilityError> {
+pub fn amplification_moduli(d: &Mat3, dim: usize, dt: f64) -> Result<Vec<f64>, StabilityError> {
     let mut moduli: Vec<f64> = amplification_matrix(d, dim, dt)
         .eigenvalues()?
         .iter()

@@ -35,7 +35,7 @@ use rayon::prelude::*;
 
 use super::dispersion::{StabilityError, sin_cos_pi};
 use crate::kernel::Kernel;
-use crate::lattice::{Lattice, Vec3, dot, norm};
+use crate::lattice::{Lattice, Mat3, Vec3, dot, norm};
 use crate::scheme::forces::{Cloud, Continuum, Interaction, Link};
 use crate::scheme::potential::Potential;
 use crate::scheme::shape::ShapeScheme;
@@ -71,7 +71,7 @@ pub struct Block {
     /// The site `R_j` (units of Δx).
     pub r: Vec3,
     /// `J_0j = ∂a_0/∂x_j` (row a, column b), units c²/h² per h.
-    pub j: [[f64; 3]; 3],
+    pub j: Mat3,
 }
 
 /// The linearised dynamical matrix of one scheme on one lattice at one spacing and stress.
