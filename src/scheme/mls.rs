@@ -34,7 +34,6 @@ use super::Real;
 pub use super::shape::MAX_CONDITION;
 use super::shape::ShapeError;
 
-
 /// One neighbour as the MLS sees it from the evaluation point x.
 #[derive(Clone, Copy, Debug)]
 pub struct Sample<T> {

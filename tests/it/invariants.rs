@@ -260,11 +260,11 @@ fn jittered_block(
     let p = &mut block.particles;
     for ((x, v), rho) in p.x.iter_mut().zip(p.v.iter_mut()).zip(p.rho.iter_mut()) {
         for a in 0..dim {
-            x[a] += jitter * q * rng.symmetric();
-            v[a] = 0.05 * rng.symmetric();
+            x[a] += jitter * q * rng.uniform();
+            v[a] = 0.05 * rng.uniform();
         }
         block.domain.wrap(x);
-        *rho = rho0 * (1.0 + 0.05 * rng.symmetric());
+        *rho = rho0 * (1.0 + 0.05 * rng.uniform());
     }
     (block.particles, block.domain)
 }

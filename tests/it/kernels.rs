@@ -24,27 +24,7 @@ fn polynomial_kernels() -> impl Iterator<Item = KernelName> {
         .filter(|k| *k != KernelName::Gaussian)
 }
 
-/// SplitMix64: a small deterministic generator, so every run tests the same points.
-struct Rng(u64);
-
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1), a multiple of 2⁻⁵³.
-    fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * 2f64.powi(-53)
-    }
-
-    fn below(&mut self, n: u64) -> u64 {
-        self.next_u64() % n
-    }
-}
+use crate::common::Rng;
 
 fn pow(x: &Rational, n: u32) -> Rational {
     (0..n).fold(Rational::one(), |acc, _| acc * x)

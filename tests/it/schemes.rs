@@ -23,8 +23,8 @@ fn jittered_square(n: usize, q: f64, jitter: f64, seed: u64) -> Vec<Vec3> {
         .map(|i| {
             let (ix, iy) = ((i % n) as f64, (i / n) as f64);
             [
-                (ix + jitter * rng.symmetric()) * q,
-                (iy + jitter * rng.symmetric()) * q,
+                (ix + jitter * rng.uniform()) * q,
+                (iy + jitter * rng.uniform()) * q,
                 0.0,
             ]
         })
@@ -132,15 +132,14 @@ fn mls_reproduces_linear_fields_and_its_gradient_is_the_values_derivative() {
         let kernel = Kernel::new(KernelName::WendlandC2, dim).unwrap();
         for trial in 0..5 {
             let n = [8, 25, 60][dim - 1];
-            let at: Vec3 =
-                std::array::from_fn(|a| if a < dim { 0.1 * rng.symmetric() } else { 0.0 });
+            let at: Vec3 = std::array::from_fn(|a| if a < dim { 0.1 * rng.uniform() } else { 0.0 });
             let mut pts = vec![at];
-            pts.extend((0..n).map(|_| {
-                std::array::from_fn(|a| if a < dim { 1.6 * rng.symmetric() } else { 0.0 })
-            }));
-            let vols: Vec<f64> = (0..pts.len())
-                .map(|_| 0.5 + 0.4 * rng.symmetric())
-                .collect();
+            pts.extend(
+                (0..n).map(|_| {
+                    std::array::from_fn(|a| if a < dim { 1.6 * rng.uniform() } else { 0.0 })
+                }),
+            );
+            let vols: Vec<f64> = (0..pts.len()).map(|_| 0.5 + 0.4 * rng.uniform()).collect();
             let s = samples(dim, &kernel, &at, &pts, &vols);
             let phi = mls_values(dim, 1.0, &s, 0).unwrap();
             let grad = mls_gradients(dim, 1.0, &s, 0).unwrap();
@@ -275,7 +274,7 @@ fn generic_sph_forces_equal_the_solvers_sph_loop() {
     let mut rng = Rng(3);
     for x in &mut block.particles.x {
         for c in x.iter_mut().take(2) {
-            *c += 0.15 * q * rng.symmetric();
+            *c += 0.15 * q * rng.uniform();
         }
         block.domain.wrap(x);
     }

@@ -34,7 +34,7 @@ const ORDERS: [usize; 12] = [1, 2, 3, 5, 31, 32, 33, 63, 64, 65, 97, 200];
 fn random_orthogonal(n: usize, rng: &mut Rng) -> Mat<f64> {
     let mut q = Mat::<f64>::identity(n, n);
     for _ in 0..n.min(8) {
-        let u: Vec<f64> = (0..n).map(|_| rng.symmetric()).collect();
+        let u: Vec<f64> = (0..n).map(|_| rng.uniform()).collect();
         let uu: f64 = u.iter().map(|x| x * x).sum();
         // q ← q (I − 2 u uᵀ / uᵀu)
         for r in 0..n {
@@ -130,8 +130,8 @@ fn a_diagonal_matrix_comes_back_exactly() {
         let diag: Vec<f64> = (0..n)
             .map(|i| match i % 4 {
                 0 => 0.0,
-                1 => -rng.symmetric().abs() * 1e-300,
-                _ => rng.symmetric() * 1e3,
+                1 => -rng.uniform().abs() * 1e-300,
+                _ => rng.uniform() * 1e3,
             })
             .collect();
         let a = Mat::from_fn(n, n, |r, c| if r == c { diag[r] } else { 0.0 });
@@ -166,7 +166,7 @@ fn agrees_with_faer_on_random_symmetric_matrices() {
     let mut rng = Rng(17);
     for case in 0..40 {
         let n = 1 + (rng.next_u64() % 130) as usize;
-        let m = Mat::<f64>::from_fn(n, n, |_, _| rng.symmetric());
+        let m = Mat::<f64>::from_fn(n, n, |_, _| rng.uniform());
         let a = Mat::from_fn(n, n, |r, c| 0.5 * (m[(r, c)] + m[(c, r)]));
         let ours = symmetric_eigenvalues(a.as_ref(), Par::Seq).expect("converges");
         let faer = a.self_adjoint_eigenvalues(Side::Lower).expect("converges");
@@ -185,7 +185,7 @@ fn power_of_two_scaling_commutes_exactly() {
     // underflows, here at 2^±900.
     let mut rng = Rng(23);
     let n = 75;
-    let m = Mat::<f64>::from_fn(n, n, |_, _| rng.symmetric());
+    let m = Mat::<f64>::from_fn(n, n, |_, _| rng.uniform());
     let a = Mat::from_fn(n, n, |r, c| 0.5 * (m[(r, c)] + m[(c, r)]));
     let base = symmetric_eigenvalues(a.as_ref(), Par::Seq).expect("converges");
     for p in [900, -900] {
@@ -201,7 +201,7 @@ fn power_of_two_scaling_commutes_exactly() {
 fn parallel_panel_updates_give_the_same_spectrum() {
     let mut rng = Rng(29);
     let n = 300;
-    let m = Mat::<f64>::from_fn(n, n, |_, _| rng.symmetric());
+    let m = Mat::<f64>::from_fn(n, n, |_, _| rng.uniform());
     let a = Mat::from_fn(n, n, |r, c| 0.5 * (m[(r, c)] + m[(c, r)]));
     let seq = symmetric_eigenvalues(a.as_ref(), Par::Seq).expect("converges");
     let par = symmetric_eigenvalues(a.as_ref(), Par::rayon(2)).expect("converges");
@@ -278,7 +278,7 @@ fn eigenvectors_through_the_reduction_have_small_residuals_and_are_orthonormal()
     for (case, n) in ORDERS.into_iter().chain([40, 90]).enumerate() {
         let lambda: Vec<f64> = (0..n)
             .map(|i| match (case % 3, i) {
-                (0, _) => rng.symmetric(),
+                (0, _) => rng.uniform(),
                 (1, 0..3) => -1.0,
                 (1, 3) => -0.5,
                 (1, 4) => -0.5 + 1e-13,

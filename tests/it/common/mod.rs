@@ -15,34 +15,8 @@ use sphstab::stability::eigen::eigenvalues_faer;
 pub mod binary;
 pub mod lattice;
 
-/// SplitMix64 (Steele, Lea & Flood 2014): a small reproducible generator for test data.
-pub struct Rng(pub u64);
-
-impl Rng {
-    /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [−1, 1).
-    pub fn symmetric(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
-
-    /// Uniform in [0, 1).
-    pub fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * 2f64.powi(-53)
-    }
-
-    /// Uniform in [lo, hi).
-    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-}
+/// The crate's SplitMix64 ([`sphstab::random::SplitMix64`]), the test data's generator.
+pub use sphstab::random::SplitMix64 as Rng;
 
 /// A fluid model of DESIGN.md's units (h = 1, c = 1, σ0 = s ρ0) with the given scheme.
 pub fn fluid_model(kernel: Kernel, rho0: f64, s: f64, scheme: ShapeScheme) -> Model {
