@@ -1,7 +1,5 @@
 //! `sphstab dispersion`: ω² of every branch at one wavevector, and the leapfrog's amplification.
 
-use serde::Serialize;
-
 use super::args::{
     ArtificialStressArg, FormulaFormat, Wavevector, artificial_stress, check_dimension,
     check_neighbours, kernel_name, lattice_name, spacing, stress, time_step, wavevector,
@@ -9,13 +7,12 @@ use super::args::{
 use super::{CliError, to_json};
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{Lattice, LatticeName};
-use crate::scheme::MomentumName;
 use crate::scheme::potential::{Potential, PotentialName};
 use crate::scheme::shape::ShapeScheme;
-use crate::stability::dispersion::LatticeDispersion;
-use crate::stability::eigen::{growth_rate, omega2};
-use crate::stability::leapfrog::{amplification_moduli, stable_dt};
-use crate::stability::linearised::{LinearisedDispersion, SchemeChoice};
+pub use crate::stability::dispersion_report::{Density, Form, Method};
+use crate::stability::dispersion_report::{
+    DispersionPoint, DispersionReport, Subject, SymbolicReport, dispersion_report,
+};
 use crate::stability::symbolic::chain_dispersion;
 
 /// The dispersion relation ω²(k) of SPH on a uniform lattice.
@@ -84,75 +81,24 @@ pub struct Args {
     pub potential: Option<PotentialName>,
 }
 
-/// How D(k) is obtained.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Method {
-    /// The lattice sums of the SPH closed form.
-    ClosedForm,
-    /// Dual-number differentiation of the pair forces, Bloch-transformed.
-    Linearised,
-}
-
-/// Momentum equation forms. Both linearise to the same D(k) about a uniform state.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Form {
-    /// a_i = Σ m (σ_i/ρ_i² + σ_j/ρ_j²) ∇W.
-    Symmetric,
-    /// a_i = Σ m (σ_i + σ_j)/(ρ_i ρ_j) ∇W (the seed's EQ 11).
-    Paper,
-}
-
-/// Density evaluations. Both give the same D(k) (continuity adds a neutral mode).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Density {
-    /// ρ_i = Σ m W.
-    Summation,
-    /// dρ_i/dt = Σ m (v_i − v_j)·∇W.
-    Continuity,
-}
-
-/// The report (JSON keys are a contract).
-#[derive(Debug, Serialize)]
-struct Report {
-    kernel: Option<String>,
-    method: Method,
-    scheme: ShapeScheme,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    potential: Option<PotentialName>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    artificial_stress: Option<[f64; 2]>,
-    lattice: String,
-    spacing: f64,
-    stress: f64,
-    k: Vec<f64>,
-    form: Form,
-    density: Density,
-    rho0: f64,
-    mass: f64,
-    neighbours: usize,
-    omega2: Vec<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    omega2_imag: Option<Vec<f64>>,
-    growth_rate: f64,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    dt: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    amplification: Option<Vec<f64>>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    growth_per_step: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    stable_dt: Option<Vec<Option<f64>>>,
-}
-
 /// Runs `sphstab dispersion`.
 pub fn run(a: &Args) -> Result<(), CliError> {
     let lattice = Lattice::new(a.lattice);
     let dim = lattice.dim();
-    let closed_form_exists =
-        a.scheme == ShapeScheme::Sph && a.artificial_stress.is_none() && a.potential.is_none();
+    let kernel = match a.kernel {
+        Some(name) => Some(Kernel::new(name, dim)?),
+        None => None,
+    };
+    let subject = match (&kernel, a.potential) {
+        (Some(kernel), _) => Subject::Kernel {
+            kernel,
+            scheme: a.scheme,
+            artificial_stress: a.artificial_stress.map(|s| (s.epsilon, s.n)),
+        },
+        (None, Some(p)) => Subject::Potential(p),
+        (None, None) => unreachable!("clap requires --kernel unless --potential"),
+    };
+    let closed_form_exists = Method::closed_form_exists(&subject);
     let method = a.method.unwrap_or(if closed_form_exists {
         Method::ClosedForm
     } else {
@@ -170,10 +116,6 @@ pub fn run(a: &Args) -> Result<(), CliError> {
             "--symbolic and --dt need --method closed-form (SPH without artificial stress)".into(),
         ));
     }
-    let kernel = match a.kernel {
-        Some(name) => Some(Kernel::new(name, dim)?),
-        None => None,
-    };
     let (radius, what) = match (&kernel, a.potential) {
         (Some(k), _) => (k.support(), format!("the {} support", k.name())),
         (None, Some(p)) => (
@@ -198,109 +140,23 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         ))
     })?;
     check_dimension("--k", &Wavevector(k.clone()), a.lattice)?;
-    let kv = std::array::from_fn(|i| k.get(i).copied().unwrap_or(0.0));
-    let report = match (method, &kernel) {
-        (Method::ClosedForm, Some(kernel)) => closed_form(a, kernel, &lattice, k, &kv)?,
-        _ => linearised_report(a, kernel.as_ref(), &lattice, k, &kv)?,
+    let point = DispersionPoint {
+        subject,
+        lattice: &lattice,
+        spacing: a.spacing,
+        stress: a.stress,
+        k,
+        form: a.form,
+        density: a.density,
+        dt: a.dt,
     };
+    let report =
+        dispersion_report(&point, method).map_err(|e| CliError::BadInput(e.to_string()))?;
     match a.format {
         FormulaFormat::Json => println!("{}", to_json(&report)),
-        _ => println!("{}", text(&report)),
+        FormulaFormat::Text | FormulaFormat::Latex => println!("{}", text(&report)),
     }
     Ok(())
-}
-
-fn closed_form(
-    a: &Args,
-    kernel: &Kernel,
-    lattice: &Lattice,
-    k: Vec<f64>,
-    kv: &[f64; 3],
-) -> Result<Report, CliError> {
-    let dim = lattice.dim();
-    let disp = LatticeDispersion::new(kernel, lattice, a.spacing).map_err(bad)?;
-    let modal = disp.modal(kv);
-    let w2 = omega2(&modal, a.stress).map_err(bad)?;
-    let amp = match a.dt {
-        Some(dt) => Some(amplification_moduli(&modal.at_stress(a.stress), dim, dt).map_err(bad)?),
-        None => None,
-    };
-    Ok(Report {
-        kernel: Some(kernel.name().to_string()),
-        method: Method::ClosedForm,
-        scheme: a.scheme,
-        potential: None,
-        artificial_stress: None,
-        lattice: a.lattice.to_string(),
-        spacing: a.spacing,
-        stress: a.stress,
-        k,
-        form: a.form,
-        density: a.density,
-        rho0: disp.rho0(),
-        mass: disp.mass(),
-        neighbours: disp.neighbours(),
-        growth_rate: growth_rate(w2[0]),
-        growth_per_step: amp.as_ref().map(|m| m[0]),
-        stable_dt: a.dt.map(|_| w2.iter().map(|&x| stable_dt(x)).collect()),
-        omega2: w2,
-        omega2_imag: None,
-        dt: a.dt,
-        amplification: amp,
-    })
-}
-
-fn linearised_report(
-    a: &Args,
-    kernel: Option<&Kernel>,
-    lattice: &Lattice,
-    k: Vec<f64>,
-    kv: &[f64; 3],
-) -> Result<Report, CliError> {
-    let lin = match (a.potential, kernel) {
-        (Some(p), _) => LinearisedDispersion::potential(Potential::new(p), lattice, a.spacing),
-        (None, Some(kernel)) => {
-            let choice = SchemeChoice {
-                scheme: a.scheme,
-                momentum: match a.form {
-                    Form::Symmetric => MomentumName::Symmetric,
-                    Form::Paper => MomentumName::Paper,
-                },
-                artificial_stress: a.artificial_stress.map(|s| (s.epsilon, s.n)),
-            };
-            LinearisedDispersion::continuum(kernel, lattice, a.spacing, a.stress, choice)
-        }
-        (None, None) => unreachable!("clap requires --kernel unless --potential"),
-    }
-    .map_err(bad)?;
-    let w2 = lin.omega2(kv).map_err(bad)?;
-    Ok(Report {
-        kernel: kernel.map(|k| k.name().to_string()),
-        method: Method::Linearised,
-        scheme: a.scheme,
-        potential: a.potential,
-        artificial_stress: a.artificial_stress.map(|s| [s.epsilon, f64::from(s.n)]),
-        lattice: a.lattice.to_string(),
-        spacing: a.spacing,
-        stress: a.stress,
-        k,
-        form: a.form,
-        density: a.density,
-        rho0: lin.rho0(),
-        mass: lin.mass(),
-        neighbours: lin.neighbours(),
-        growth_rate: lin.growth_rate(&w2),
-        omega2: w2.iter().map(|w| w.re).collect(),
-        omega2_imag: Some(w2.iter().map(|w| w.im).collect()),
-        dt: None,
-        amplification: None,
-        growth_per_step: None,
-        stable_dt: None,
-    })
-}
-
-fn bad(e: crate::stability::dispersion::StabilityError) -> CliError {
-    CliError::BadInput(e.to_string())
 }
 
 fn list(v: &[f64]) -> String {
@@ -310,7 +166,7 @@ fn list(v: &[f64]) -> String {
         .join(", ")
 }
 
-fn text(r: &Report) -> String {
+fn text(r: &DispersionReport) -> String {
     let what = match (&r.potential, &r.kernel) {
         (Some(p), _) => p.as_str().to_string(),
         (None, k) => format!("{} ({})", k.as_deref().unwrap_or(""), r.scheme),
@@ -372,30 +228,7 @@ fn symbolic(a: &Args, kernel: &Kernel) -> Result<(), CliError> {
     match a.format {
         FormulaFormat::Latex => println!("{}", form.to_latex()),
         FormulaFormat::Text => println!("{} on the chain, {}", kernel.name(), form.to_text()),
-        FormulaFormat::Json => {
-            #[derive(Serialize)]
-            struct Sym {
-                kernel: String,
-                lo: String,
-                hi: Option<String>,
-                density: String,
-                slope: Vec<String>,
-                curvature: Vec<String>,
-                text: String,
-                latex: String,
-            }
-            let s = Sym {
-                kernel: kernel.name().to_string(),
-                lo: form.lo.to_string(),
-                hi: form.hi.as_ref().map(ToString::to_string),
-                density: form.density.to_text("q"),
-                slope: form.slope.iter().map(|p| p.to_text("q")).collect(),
-                curvature: form.curvature.iter().map(|p| p.to_text("q")).collect(),
-                text: form.to_text(),
-                latex: form.to_latex(),
-            };
-            println!("{}", to_json(&s));
-        }
+        FormulaFormat::Json => println!("{}", to_json(&SymbolicReport::new(kernel, &form))),
     }
     Ok(())
 }

@@ -1,17 +1,15 @@
 //! `sphstab onset`: exact spacing intervals unstable under infinitesimal tension/compression,
 //! and the critical stress curves s_t(q), s_c(q).
 
-use serde::Serialize;
-
 use super::args::{Sweep, TableFormat, kernel_name, lattice_name, spacing_sweep};
 use super::{CliError, to_json};
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::LatticeName;
-use crate::poly::RealPoint;
 use crate::scheme::potential::{Potential, PotentialName};
 use crate::solver::output::num;
-use crate::stability::chain_potential::critical_spacing;
-use crate::stability::onset::{critical_stress, onset_intervals};
+use crate::stability::chain_potential::potential_onset_report;
+pub use crate::stability::onset::MAX_SHELLS;
+use crate::stability::onset::{OnsetError, onset_report};
 
 /// Onset of the tensile (and compressive) instability on the chain.
 ///
@@ -48,39 +46,6 @@ pub struct Args {
     pub format: TableFormat,
 }
 
-/// Most lattice shells within the support at the smallest spacing A (R/A ≤ 16: A ≥ 0.125 for
-/// a support of 2 h, 0.1875 for 3 h).
-pub const MAX_SHELLS: f64 = 16.0;
-
-#[derive(Debug, Serialize)]
-struct CurveRow {
-    spacing: f64,
-    tension: Option<f64>,
-    compression: Option<f64>,
-}
-
-#[derive(Debug, Serialize)]
-struct Report {
-    kernel: String,
-    lattice: String,
-    range: [f64; 2],
-    criterion: &'static str,
-    tension: Vec<[f64; 2]>,
-    compression: Vec<[f64; 2]>,
-    tension_exact: Vec<String>,
-    compression_exact: Vec<String>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    curve: Option<Vec<CurveRow>>,
-}
-
-fn pairs(v: &[(RealPoint, RealPoint)]) -> Vec<[f64; 2]> {
-    v.iter().map(|(a, b)| [a.value(), b.value()]).collect()
-}
-
-fn exact(v: &[(RealPoint, RealPoint)]) -> Vec<String> {
-    v.iter().map(|(a, b)| format!("({a}, {b})")).collect()
-}
-
 /// Runs `sphstab onset`.
 pub fn run(a: &Args) -> Result<(), CliError> {
     if a.lattice != LatticeName::Chain {
@@ -94,64 +59,32 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         return potential(a, Potential::new(p));
     };
     let kernel = Kernel::new(name, 1)?;
-    if kernel.is_gaussian() {
-        return Err(CliError::BadInput(
-            "onset needs a polynomial kernel, not gaussian (valid: cubic-spline, quartic-spline, quintic-spline, wendland-c2, wendland-c4, wendland-c6)".into(),
-        ));
-    }
     let (lo, hi) = a
         .spacing
         .map_or((0.25, kernel.support()), |s| (s.from, s.to));
-    if lo >= hi {
-        return Err(CliError::BadInput(format!(
-            "--spacing {lo}:{hi}:N is empty (expected A < B)"
-        )));
-    }
-    // The exact analysis isolates the roots of Σ W''(nq) over the shells n ≤ R/q inside the
-    // support; its cost grows steeply with their number (here the quintic spline takes about
-    // 20 s at R/q = 15 and 90 s at R/q = 20), so the smallest spacing keeps R/A ≤ 16.
-    let support = kernel.support();
-    if support / lo > MAX_SHELLS {
-        return Err(CliError::BadInput(format!(
-            "--spacing {}:{hi}:N is out of range: at A = {} the support {support} h of {} \
-             spans {:.0} lattice shells, more than the limit {MAX_SHELLS} of the exact \
-             analysis (expected A >= {} for this kernel)",
-            num(lo),
-            num(lo),
-            kernel.name(),
-            support / lo,
-            support / MAX_SHELLS
-        )));
-    }
-    let iv = onset_intervals(&kernel, lo, hi);
-    let curve = match a.spacing {
-        Some(s) => Some(
-            s.values()
-                .iter()
-                .map(|&q| {
-                    critical_stress(&kernel, q)
-                        .map(|c| CurveRow {
-                            spacing: q,
-                            tension: c.tension,
-                            compression: c.compression,
-                        })
-                        .map_err(|e| CliError::BadInput(e.to_string()))
-                })
-                .collect::<Result<Vec<_>, _>>()?,
-        ),
-        None => None,
-    };
-    let r = Report {
-        kernel: kernel.name().to_string(),
-        lattice: a.lattice.to_string(),
-        range: [lo, hi],
-        criterion: "a mode with g(k) = 0 (k = pi, or a root of G(cos k) inside the zone) and s * b(k) > 0",
-        tension: pairs(&iv.tension),
-        compression: pairs(&iv.compression),
-        tension_exact: exact(&iv.tension),
-        compression_exact: exact(&iv.compression),
-        curve,
-    };
+    let curve = a.spacing.map(|s| s.values());
+    let r = onset_report(&kernel, lo, hi, curve.as_deref()).map_err(|e| {
+        CliError::BadInput(match e {
+            OnsetError::Gaussian => "onset needs a polynomial kernel, not gaussian (valid: \
+                                     cubic-spline, quartic-spline, quintic-spline, wendland-c2, \
+                                     wendland-c4, wendland-c6)"
+                .into(),
+            OnsetError::Empty { lo, hi } => {
+                format!("--spacing {lo}:{hi}:N is empty (expected A < B)")
+            }
+            OnsetError::TooManyShells { lo, support } => format!(
+                "--spacing {}:{hi}:N is out of range: at A = {} the support {support} h of {} \
+                 spans {:.0} lattice shells, more than the limit {MAX_SHELLS} of the exact \
+                 analysis (expected A >= {} for this kernel)",
+                num(lo),
+                num(lo),
+                kernel.name(),
+                support / lo,
+                support / MAX_SHELLS
+            ),
+            OnsetError::Stability(e) => e.to_string(),
+        })
+    })?;
     match a.format {
         TableFormat::Json => println!("{}", to_json(&r)),
         TableFormat::Table => {
@@ -181,31 +114,8 @@ pub fn run(a: &Args) -> Result<(), CliError> {
     Ok(())
 }
 
-#[derive(Debug, Serialize)]
-struct PotentialReport {
-    potential: &'static str,
-    lattice: &'static str,
-    cutoff: f64,
-    equilibrium_spacing: Option<f64>,
-    critical_spacing: Option<f64>,
-    critical_spacing_ratio: Option<f64>,
-    inflection_closed_form: Option<f64>,
-    criterion: &'static str,
-}
-
 fn potential(a: &Args, p: Potential) -> Result<(), CliError> {
-    let critical = critical_spacing(p).map_err(|e| CliError::Failed(e.to_string()))?;
-    let eq = p.equilibrium();
-    let r = PotentialReport {
-        potential: p.name.as_str(),
-        lattice: "chain",
-        cutoff: p.cutoff,
-        equilibrium_spacing: eq,
-        critical_spacing: critical,
-        critical_spacing_ratio: critical.zip(eq).map(|(c, e)| c / e),
-        inflection_closed_form: p.inflection(),
-        criterion: "first spacing past equilibrium where the linearised zone-boundary omega2 < 0",
-    };
+    let r = potential_onset_report(p).map_err(|e| CliError::Failed(e.to_string()))?;
     match a.format {
         TableFormat::Json => println!("{}", to_json(&r)),
         TableFormat::Table => match r.critical_spacing_ratio {

@@ -50,3 +50,40 @@ pub fn critical_spacing(p: Potential) -> Result<Option<f64>, StabilityError> {
     }
     Ok(None)
 }
+
+/// The onset of a potential chain (JSON keys are a contract of `sphstab onset --potential`).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct PotentialOnsetReport {
+    /// Potential name.
+    pub potential: &'static str,
+    /// Lattice name ("chain").
+    pub lattice: &'static str,
+    /// Cut-off (units of the potential's length).
+    pub cutoff: f64,
+    /// Equilibrium spacing, if any.
+    pub equilibrium_spacing: Option<f64>,
+    /// [`critical_spacing`].
+    pub critical_spacing: Option<f64>,
+    /// Critical over equilibrium spacing.
+    pub critical_spacing_ratio: Option<f64>,
+    /// The inflection in closed form, if any.
+    pub inflection_closed_form: Option<f64>,
+    /// The criterion, in words.
+    pub criterion: &'static str,
+}
+
+/// The onset report of the chain of `p`.
+pub fn potential_onset_report(p: Potential) -> Result<PotentialOnsetReport, StabilityError> {
+    let critical = critical_spacing(p)?;
+    let eq = p.equilibrium();
+    Ok(PotentialOnsetReport {
+        potential: p.name.as_str(),
+        lattice: "chain",
+        cutoff: p.cutoff,
+        equilibrium_spacing: eq,
+        critical_spacing: critical,
+        critical_spacing_ratio: critical.zip(eq).map(|(c, e)| c / e),
+        inflection_closed_form: p.inflection(),
+        criterion: "first spacing past equilibrium where the linearised zone-boundary omega2 < 0",
+    })
+}

@@ -6,6 +6,7 @@
 pub mod chain_potential;
 pub mod configuration;
 pub mod dispersion;
+pub mod dispersion_report;
 pub mod dissection;
 pub mod eigen;
 pub mod inverse_iteration;

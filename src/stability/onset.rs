@@ -370,3 +370,129 @@ fn golden_min(f: &impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
     }
     f(lo).min(f(hi)).min(f1).min(f2)
 }
+
+/// Most lattice shells within the support at the smallest spacing of an onset analysis
+/// (R/q ≤ 16: q ≥ 0.125 for a support of 2 h, 0.1875 for 3 h). The exact analysis isolates the
+/// roots of Σ W''(nq) over the shells n ≤ R/q; its cost grows steeply with their number (the
+/// quintic spline takes about 20 s at R/q = 15 and 90 s at R/q = 20).
+pub const MAX_SHELLS: f64 = 16.0;
+
+/// One point of a critical-stress curve (JSON keys are a contract of `sphstab onset`).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct CurveRow {
+    /// q.
+    pub spacing: f64,
+    /// s_t(q), none where no tension destabilises.
+    pub tension: Option<f64>,
+    /// s_c(q), none where no compression destabilises.
+    pub compression: Option<f64>,
+}
+
+/// The onset of a kernel's chain on a spacing range (JSON keys are a contract of
+/// `sphstab onset`).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct OnsetReport {
+    /// Kernel name.
+    pub kernel: String,
+    /// Lattice name ("chain").
+    pub lattice: String,
+    /// The spacing range (lo, hi).
+    pub range: [f64; 2],
+    /// The criterion, in words.
+    pub criterion: &'static str,
+    /// Intervals unstable under infinitesimal tension (f64 ends).
+    pub tension: Vec<[f64; 2]>,
+    /// Intervals unstable under infinitesimal compression.
+    pub compression: Vec<[f64; 2]>,
+    /// The same intervals with exact ends.
+    pub tension_exact: Vec<String>,
+    /// The same intervals with exact ends.
+    pub compression_exact: Vec<String>,
+    /// s_t(q), s_c(q) on the spacings asked for.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub curve: Option<Vec<CurveRow>>,
+}
+
+/// Why an onset report cannot be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum OnsetError {
+    /// The Gaussian has no exact pieces.
+    #[error("onset needs a polynomial kernel, not gaussian")]
+    Gaussian,
+    /// An empty range.
+    #[error("the spacing range ({lo}, {hi}) is empty")]
+    Empty {
+        /// lo.
+        lo: f64,
+        /// hi.
+        hi: f64,
+    },
+    /// More than [`MAX_SHELLS`] shells in the support at the smallest spacing.
+    #[error(
+        "at q = {lo} the support {support} h spans {:.0} lattice shells, more than the limit \
+         {MAX_SHELLS} of the exact analysis (q >= {} for this kernel)",
+        support / lo,
+        support / MAX_SHELLS
+    )]
+    TooManyShells {
+        /// The smallest spacing.
+        lo: f64,
+        /// The kernel's support.
+        support: f64,
+    },
+    /// A critical stress failed.
+    #[error(transparent)]
+    Stability(#[from] StabilityError),
+}
+
+/// The onset intervals of `kernel` (1D) on `(lo, hi)` and, for `curve`, the critical stresses
+/// at each spacing there.
+pub fn onset_report(
+    kernel: &Kernel,
+    lo: f64,
+    hi: f64,
+    curve: Option<&[f64]>,
+) -> Result<OnsetReport, OnsetError> {
+    if kernel.is_gaussian() {
+        return Err(OnsetError::Gaussian);
+    }
+    if lo >= hi {
+        return Err(OnsetError::Empty { lo, hi });
+    }
+    let support = kernel.support();
+    if support / lo > MAX_SHELLS {
+        return Err(OnsetError::TooManyShells { lo, support });
+    }
+    let iv = onset_intervals(kernel, lo, hi);
+    let curve = match curve {
+        Some(qs) => Some(
+            qs.iter()
+                .map(|&q| {
+                    critical_stress(kernel, q).map(|c| CurveRow {
+                        spacing: q,
+                        tension: c.tension,
+                        compression: c.compression,
+                    })
+                })
+                .collect::<Result<Vec<_>, _>>()?,
+        ),
+        None => None,
+    };
+    let pairs = |v: &[(RealPoint, RealPoint)]| -> Vec<[f64; 2]> {
+        v.iter().map(|(a, b)| [a.value(), b.value()]).collect()
+    };
+    let exact = |v: &[(RealPoint, RealPoint)]| -> Vec<String> {
+        v.iter().map(|(a, b)| format!("({a}, {b})")).collect()
+    };
+    Ok(OnsetReport {
+        kernel: kernel.name().to_string(),
+        lattice: LatticeName::Chain.to_string(),
+        range: [lo, hi],
+        criterion: "a mode with g(k) = 0 (k = pi, or a root of G(cos k) inside the zone) and s * b(k) > 0",
+        tension: pairs(&iv.tension),
+        compression: pairs(&iv.compression),
+        tension_exact: exact(&iv.tension),
+        compression_exact: exact(&iv.compression),
+        curve,
+    })
+}

@@ -1,0 +1,280 @@
+//! The dispersion relation at one wavevector, as one report: ω² of every branch (closed form
+//! or exact linearisation), the growth rate and, for the closed form, the leapfrog's
+//! amplification. Its JSON keys are a contract of `sphstab dispersion --format json`.
+
+use serde::Serialize;
+
+use super::dispersion::{LatticeDispersion, StabilityError};
+use super::eigen::{growth_rate, omega2};
+use super::leapfrog::{amplification_moduli, stable_dt};
+use super::linearised::{LinearisedDispersion, SchemeChoice};
+use super::symbolic::ChainDispersion;
+use crate::kernel::Kernel;
+use crate::lattice::Lattice;
+use crate::scheme::MomentumName;
+use crate::scheme::potential::{Potential, PotentialName};
+use crate::scheme::shape::ShapeScheme;
+
+/// How D(k) is obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// The lattice sums of the SPH closed form.
+    ClosedForm,
+    /// Dual-number differentiation of the pair forces, Bloch-transformed.
+    Linearised,
+}
+
+/// Momentum equation forms. Both linearise to the same D(k) about a uniform state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Form {
+    /// a_i = Σ m (σ_i/ρ_i² + σ_j/ρ_j²) ∇W.
+    Symmetric,
+    /// a_i = Σ m (σ_i + σ_j)/(ρ_i ρ_j) ∇W (the seed's EQ 11).
+    Paper,
+}
+
+/// Density evaluations. Both give the same D(k) (continuity adds a neutral mode).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Density {
+    /// ρ_i = Σ m W.
+    Summation,
+    /// dρ_i/dt = Σ m (v_i − v_j)·∇W.
+    Continuity,
+}
+
+/// What is analysed: a kernel scheme or a pair-potential chain.
+#[derive(Debug, Clone, Copy)]
+pub enum Subject<'a> {
+    /// SPH or another shape-function scheme with this kernel.
+    Kernel {
+        /// The kernel (built for the lattice's dimension).
+        kernel: &'a Kernel,
+        /// The scheme.
+        scheme: ShapeScheme,
+        /// Monaghan's artificial stress (ε, n).
+        artificial_stress: Option<(f64, i32)>,
+    },
+    /// A nearest-neighbour chain of this potential (spacing in units of its equilibrium).
+    Potential(PotentialName),
+}
+
+/// One point of the dispersion relation to evaluate.
+#[derive(Debug, Clone)]
+pub struct DispersionPoint<'a> {
+    /// Kernel scheme or potential.
+    pub subject: Subject<'a>,
+    /// The lattice.
+    pub lattice: &'a Lattice,
+    /// Spacing q = Δx/h.
+    pub spacing: f64,
+    /// Background stress s = σ0/(ρ0c²) (kernel schemes).
+    pub stress: f64,
+    /// Wavevector, one component per dimension (units of 1/Δx).
+    pub k: Vec<f64>,
+    /// Momentum form.
+    pub form: Form,
+    /// Density evaluation (reported; the same D(k)).
+    pub density: Density,
+    /// Leapfrog step Δt (units h/c) for the amplification (closed form only).
+    pub dt: Option<f64>,
+}
+
+impl Method {
+    /// Whether the closed form exists for `subject`: SPH without artificial stress.
+    pub fn closed_form_exists(subject: &Subject<'_>) -> bool {
+        matches!(
+            subject,
+            Subject::Kernel {
+                scheme: ShapeScheme::Sph,
+                artificial_stress: None,
+                ..
+            }
+        )
+    }
+}
+
+/// The report (JSON keys are a contract).
+#[derive(Debug, Clone, Serialize)]
+pub struct DispersionReport {
+    /// Kernel name (none for a potential).
+    pub kernel: Option<String>,
+    /// How D(k) was obtained.
+    pub method: Method,
+    /// The shape-function scheme.
+    pub scheme: ShapeScheme,
+    /// The potential, if any.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub potential: Option<PotentialName>,
+    /// Artificial stress [ε, n].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub artificial_stress: Option<[f64; 2]>,
+    /// Lattice name.
+    pub lattice: String,
+    /// q = Δx/h.
+    pub spacing: f64,
+    /// s = σ0/(ρ0c²).
+    pub stress: f64,
+    /// k (units of 1/Δx).
+    pub k: Vec<f64>,
+    /// Momentum form.
+    pub form: Form,
+    /// Density evaluation.
+    pub density: Density,
+    /// The lattice's summation density ρ0.
+    pub rho0: f64,
+    /// Particle mass.
+    pub mass: f64,
+    /// Neighbours in the half shell summed over.
+    pub neighbours: usize,
+    /// ω² ascending (real parts; units c²/h²).
+    pub omega2: Vec<f64>,
+    /// Imaginary parts of ω² (linearised).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub omega2_imag: Option<Vec<f64>>,
+    /// γ = √max(0, −ω²_min) (units c/h).
+    pub growth_rate: f64,
+    /// Leapfrog step.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dt: Option<f64>,
+    /// Moduli |λ| of the leapfrog amplification matrix, descending.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub amplification: Option<Vec<f64>>,
+    /// The largest |λ|.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub growth_per_step: Option<f64>,
+    /// Per mode, the leapfrog's stability limit 2/ω (none for ω² ≤ 0).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stable_dt: Option<Vec<Option<f64>>>,
+}
+
+/// Evaluates `p` by `method`: [`Method::ClosedForm`] needs
+/// [`Method::closed_form_exists`]; [`Method::Linearised`] ignores `dt`.
+pub fn dispersion_report(
+    p: &DispersionPoint<'_>,
+    method: Method,
+) -> Result<DispersionReport, StabilityError> {
+    let kv: [f64; 3] = std::array::from_fn(|i| p.k.get(i).copied().unwrap_or(0.0));
+    let (kernel, scheme, artificial_stress, potential) = match p.subject {
+        Subject::Kernel {
+            kernel,
+            scheme,
+            artificial_stress,
+        } => (Some(kernel), scheme, artificial_stress, None),
+        Subject::Potential(name) => (None, ShapeScheme::Sph, None, Some(name)),
+    };
+    let base = |rho0, mass, neighbours| DispersionReport {
+        kernel: kernel.map(|k| k.name().to_string()),
+        method,
+        scheme,
+        potential,
+        artificial_stress: artificial_stress.map(|(e, n)| [e, f64::from(n)]),
+        lattice: p.lattice.name().to_string(),
+        spacing: p.spacing,
+        stress: p.stress,
+        k: p.k.clone(),
+        form: p.form,
+        density: p.density,
+        rho0,
+        mass,
+        neighbours,
+        omega2: Vec::new(),
+        omega2_imag: None,
+        growth_rate: 0.0,
+        dt: None,
+        amplification: None,
+        growth_per_step: None,
+        stable_dt: None,
+    };
+    match (method, kernel) {
+        (Method::ClosedForm, Some(kernel)) if Method::closed_form_exists(&p.subject) => {
+            let disp = LatticeDispersion::new(kernel, p.lattice, p.spacing)?;
+            let modal = disp.modal(&kv);
+            let w2 = omega2(&modal, p.stress)?;
+            let amp = match p.dt {
+                Some(dt) => Some(amplification_moduli(
+                    &modal.at_stress(p.stress),
+                    p.lattice.dim(),
+                    dt,
+                )?),
+                None => None,
+            };
+            Ok(DispersionReport {
+                growth_rate: growth_rate(w2[0]),
+                growth_per_step: amp.as_ref().map(|m| m[0]),
+                stable_dt: p.dt.map(|_| w2.iter().map(|&x| stable_dt(x)).collect()),
+                omega2: w2,
+                dt: p.dt,
+                amplification: amp,
+                ..base(disp.rho0(), disp.mass(), disp.neighbours())
+            })
+        }
+        _ => {
+            let lin = match (potential, kernel) {
+                (Some(name), _) => {
+                    LinearisedDispersion::potential(Potential::new(name), p.lattice, p.spacing)
+                }
+                (None, Some(kernel)) => {
+                    let choice = SchemeChoice {
+                        scheme,
+                        momentum: match p.form {
+                            Form::Symmetric => MomentumName::Symmetric,
+                            Form::Paper => MomentumName::Paper,
+                        },
+                        artificial_stress,
+                    };
+                    LinearisedDispersion::continuum(kernel, p.lattice, p.spacing, p.stress, choice)
+                }
+                (None, None) => unreachable!("a subject is a kernel or a potential"),
+            }?;
+            let w2 = lin.omega2(&kv)?;
+            Ok(DispersionReport {
+                method: Method::Linearised,
+                growth_rate: lin.growth_rate(&w2),
+                omega2: w2.iter().map(|w| w.re).collect(),
+                omega2_imag: Some(w2.iter().map(|w| w.im).collect()),
+                ..base(lin.rho0(), lin.mass(), lin.neighbours())
+            })
+        }
+    }
+}
+
+/// The closed form of a chain's dispersion relation as a report (JSON keys are a contract of
+/// `sphstab dispersion --symbolic --format json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct SymbolicReport {
+    /// Kernel name.
+    pub kernel: String,
+    /// The q-interval's lower end (exact).
+    pub lo: String,
+    /// Its upper end (none past the support).
+    pub hi: Option<String>,
+    /// ρ0(q).
+    pub density: String,
+    /// The slope polynomials.
+    pub slope: Vec<String>,
+    /// The curvature polynomials.
+    pub curvature: Vec<String>,
+    /// The whole form as text.
+    pub text: String,
+    /// The whole form as LaTeX.
+    pub latex: String,
+}
+
+impl SymbolicReport {
+    /// The report of `form`, the closed form of `kernel`'s chain.
+    pub fn new(kernel: &Kernel, form: &ChainDispersion) -> SymbolicReport {
+        SymbolicReport {
+            kernel: kernel.name().to_string(),
+            lo: form.lo.to_string(),
+            hi: form.hi.as_ref().map(ToString::to_string),
+            density: form.density.to_text("q"),
+            slope: form.slope.iter().map(|p| p.to_text("q")).collect(),
+            curvature: form.curvature.iter().map(|p| p.to_text("q")).collect(),
+            text: form.to_text(),
+            latex: form.to_latex(),
+        }
+    }
+}
