@@ -4,6 +4,7 @@
 //! - [`poly`]: exact piecewise polynomials with rational coefficients, Sturm root isolation;
 //! - [`fastpoly`]: their f64 evaluation, cancellation-free near the breakpoints;
 //! - [`kernel`]: the seven SPH kernel families in 1D/2D/3D, exact and fast;
+//! - [`kernel_report`]: the kernels' summaries and exact pieces as reports;
 //! - [`lattice`]: the six lattices (unit volume per particle) and their neighbour shells;
 //! - [`stability`]: dispersion relations D(k) in closed form and by exact linearisation,
 //!   eigen-solves, leapfrog amplification, onset, maps;
@@ -35,6 +36,7 @@ pub mod cost;
 pub mod fastpoly;
 pub mod io;
 pub mod kernel;
+pub mod kernel_report;
 pub mod lattice;
 #[cfg(feature = "scipy")]
 pub mod oracle;

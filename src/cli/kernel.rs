@@ -1,10 +1,9 @@
 //! `sphstab kernel NAME`: the exact pieces of W, W', W'' of one kernel, or their values at one q.
 
-use serde::Serialize;
-
 use super::args::{FormulaFormat, kernel_name, non_negative};
 use super::{CliError, to_json};
 use crate::kernel::{Kernel, KernelName};
+use crate::kernel_report::{KernelPieces, KernelValues};
 
 /// Show one kernel's exact pieces of W, W', W'' (or their values at one q).
 ///
@@ -28,47 +27,6 @@ pub struct Args {
     pub at: Option<f64>,
 }
 
-/// One exact piece as reported in JSON.
-#[derive(Debug, Serialize)]
-struct PieceJson {
-    from: String,
-    to: String,
-    text: String,
-    latex: String,
-}
-
-/// Values at one q (JSON keys `w`, `dw`, `d2w` are a contract).
-#[derive(Debug, Serialize)]
-struct ValuesJson {
-    name: String,
-    dim: usize,
-    q: f64,
-    w: f64,
-    dw: f64,
-    d2w: f64,
-}
-
-/// The exact pieces (JSON).
-#[derive(Debug, Serialize)]
-struct PiecesJson {
-    name: String,
-    dim: usize,
-    support: f64,
-    normalisation: String,
-    normalisation_latex: String,
-    normalisation_f64: f64,
-    /// "exp(-q^2)" for the Gaussian (the pieces are its prefactors), else null.
-    envelope: Option<&'static str>,
-    pieces: PiecesByOrder,
-}
-
-#[derive(Debug, Serialize)]
-struct PiecesByOrder {
-    w: Vec<PieceJson>,
-    dw: Vec<PieceJson>,
-    d2w: Vec<PieceJson>,
-}
-
 const LABELS: [&str; 3] = ["W", "W'", "W''"];
 
 /// Runs `sphstab kernel`.
@@ -83,14 +41,7 @@ pub fn run(a: &Args) -> Result<(), CliError> {
 }
 
 fn values(k: &Kernel, q: f64, format: FormulaFormat) -> String {
-    let v = ValuesJson {
-        name: k.name().to_string(),
-        dim: k.dim(),
-        q,
-        w: k.w(q),
-        dw: k.dw(q),
-        d2w: k.d2w(q),
-    };
+    let v = KernelValues::at(k, q);
     match format {
         FormulaFormat::Json => to_json(&v),
         FormulaFormat::Text => format!(
@@ -107,33 +58,7 @@ fn values(k: &Kernel, q: f64, format: FormulaFormat) -> String {
 fn pieces(k: &Kernel, format: FormulaFormat) -> String {
     let envelope = k.is_gaussian().then_some("exp(-q^2)");
     match format {
-        FormulaFormat::Json => {
-            let order = |d: usize| {
-                k.exact(d)
-                    .pieces()
-                    .map(|pc| PieceJson {
-                        from: pc.lo.to_string(),
-                        to: pc.hi.to_string(),
-                        text: pc.poly.to_text("q"),
-                        latex: pc.poly.to_latex("q"),
-                    })
-                    .collect()
-            };
-            to_json(&PiecesJson {
-                name: k.name().to_string(),
-                dim: k.dim(),
-                support: k.support(),
-                normalisation: k.normalisation().to_string(),
-                normalisation_latex: k.normalisation().to_latex(),
-                normalisation_f64: k.normalisation_f64(),
-                envelope,
-                pieces: PiecesByOrder {
-                    w: order(0),
-                    dw: order(1),
-                    d2w: order(2),
-                },
-            })
-        }
+        FormulaFormat::Json => to_json(&KernelPieces::of(k)),
         FormulaFormat::Text => {
             let env = envelope.map_or(String::new(), |e| format!(" {e} ×"));
             let mut out = format!(

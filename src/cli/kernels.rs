@@ -1,11 +1,8 @@
 //! `sphstab kernels`: one row per kernel and dimension with its exact constants.
 
-use serde::Serialize;
-
 use super::args::TableFormat;
 use super::{CliError, to_json};
-use crate::kernel::{Kernel, KernelName};
-use crate::poly::RealPoint;
+pub use crate::kernel_report::{KernelSummary, summaries};
 
 /// List every kernel: support, exact normalisation, inflection point, W(0).
 ///
@@ -21,78 +18,6 @@ pub struct Args {
     /// Output format.
     #[arg(long, value_enum, default_value_t = TableFormat::Table)]
     pub format: TableFormat,
-}
-
-/// One kernel in one dimension, as reported (JSON keys are a contract).
-#[derive(Debug, Clone, Serialize)]
-pub struct KernelSummary {
-    /// CLI name.
-    pub name: String,
-    /// Dimension.
-    pub dim: usize,
-    /// Support radius in units of h.
-    pub support: f64,
-    /// Exact normalisation, e.g. "10/(7π)".
-    pub normalisation: String,
-    /// The same in LaTeX.
-    pub normalisation_latex: String,
-    /// The normalisation in f64.
-    pub normalisation_f64: f64,
-    /// q where |W'| is largest.
-    pub q_max_gradient: f64,
-    /// The same, exactly, when rational (e.g. "2/3"); null otherwise.
-    pub q_max_gradient_exact: Option<String>,
-    /// max |W'| (h = 1).
-    pub max_gradient: f64,
-    /// W(0) (h = 1).
-    pub w0: f64,
-    /// Open q-intervals where W'' > 0, as [lo, hi] pairs.
-    pub positive_curvature: Vec<[f64; 2]>,
-    /// The same intervals with exact ends where rational, e.g. "(2/3, 2)".
-    pub positive_curvature_exact: Vec<String>,
-}
-
-impl KernelSummary {
-    /// Summarises one kernel.
-    pub fn of(k: &Kernel) -> Self {
-        let q = k.q_max_gradient();
-        let pos = k.positive_curvature();
-        KernelSummary {
-            name: k.name().to_string(),
-            dim: k.dim(),
-            support: k.support(),
-            normalisation: k.normalisation().to_string(),
-            normalisation_latex: k.normalisation().to_latex(),
-            normalisation_f64: k.normalisation_f64(),
-            q_max_gradient: q.value(),
-            q_max_gradient_exact: q.as_exact().map(ToString::to_string),
-            max_gradient: k.dw(q.value()).abs(),
-            w0: k.w0(),
-            positive_curvature: pos.iter().map(|(a, b)| [a.value(), b.value()]).collect(),
-            positive_curvature_exact: pos.iter().map(|(a, b)| interval(a, b)).collect(),
-        }
-    }
-}
-
-fn interval(a: &RealPoint, b: &RealPoint) -> String {
-    format!("({}, {})", short(a), short(b))
-}
-
-/// Exact form when rational, else 6 significant digits (for tables).
-fn short(p: &RealPoint) -> String {
-    p.as_exact()
-        .map_or_else(|| format!("{:.6}", p.value()), ToString::to_string)
-}
-
-/// Summaries of every kernel in the given dimensions.
-pub fn summaries(dims: &[usize]) -> Vec<KernelSummary> {
-    dims.iter()
-        .flat_map(|&d| {
-            KernelName::ALL
-                .iter()
-                .map(move |&n| KernelSummary::of(&Kernel::new(n, d).expect("dimension 1..=3")))
-        })
-        .collect()
 }
 
 /// A Markdown table of summaries (readable as plain text too).
