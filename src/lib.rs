@@ -4,6 +4,7 @@
 //! - [`poly`]: exact piecewise polynomials with rational coefficients, Sturm root isolation;
 //! - [`fastpoly`]: their f64 evaluation, cancellation-free near the breakpoints;
 //! - [`kernel`]: the seven SPH kernel families in 1D/2D/3D, exact and fast;
+//! - [`kernel_report`]: the kernels' summaries and exact pieces as reports;
 //! - [`lattice`]: the six lattices (unit volume per particle) and their neighbour shells;
 //! - [`stability`]: dispersion relations D(k) in closed form and by exact linearisation,
 //!   eigen-solves, leapfrog amplification, onset, maps;
@@ -15,6 +16,7 @@
 //! - [`seed`]: the seed's claims reproduced (momentum, MLS fits, gas balloon, three particles);
 //! - [`rings`]: the seed's solid case, colliding rubber rings with and without artificial stress;
 //! - [`plot`]: plotters figures, one function per kind of figure;
+//! - [`bench_cases`]: the reference problems of `sphstab bench` and the criterion benches;
 //! - [`io`]: atomic file output;
 //! - [`vtu`]: ParaView `.vtu` files of particles and their point data;
 //! - [`allocator`]: the binary's malloc policy (freed buffers kept for the next step, large
@@ -27,12 +29,14 @@
 //! Python, pyo3) and `sphstab verify --scipy`; the default build needs no Python.
 
 pub mod allocator;
+pub mod bench_cases;
 pub mod cli;
 pub mod confirm;
 pub mod cost;
 pub mod fastpoly;
 pub mod io;
 pub mod kernel;
+pub mod kernel_report;
 pub mod lattice;
 #[cfg(feature = "scipy")]
 pub mod oracle;
