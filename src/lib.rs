@@ -11,6 +11,8 @@
 //!   elasticity, artificial viscosity and stress, shape-function schemes, pair potentials),
 //!   generic over the scalar so that the analysis differentiates the solver's own terms;
 //! - [`solver`]: the explicit particle solver that integrates them;
+//! - [`scene`]: scene files (TOML), validated, the simulation they start (a seeded mode
+//!   polarised by the analysis) and its run with diagnostics, snapshots and checkpoints;
 //! - [`confirm`]: predicted (analysis) against measured (solver) growth and onset;
 //! - [`seed`]: the seed's claims reproduced (momentum, MLS fits, gas balloon, three particles);
 //! - [`rings`]: the seed's solid case, colliding rubber rings with and without artificial stress;
@@ -41,6 +43,7 @@ pub mod poly;
 pub mod progress;
 pub mod random;
 pub mod rings;
+pub mod scene;
 pub mod scheme;
 pub mod seed;
 pub mod solver;

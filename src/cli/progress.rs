@@ -1,8 +1,10 @@
 //! The one place the CLI draws progress: an `indicatif` bar on stderr when it is a terminal,
 //! hidden otherwise (logs and pipes keep their lines), fed by the library's
-//! [`crate::progress::Progress`] observer.
+//! [`crate::progress::Progress`] observer. A bar may also carry the flag a signal handler sets,
+//! which the library polls as [`Progress::should_stop`].
 
 use std::io::IsTerminal;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -13,6 +15,8 @@ use crate::progress::Progress;
 pub struct Bar {
     bar: ProgressBar,
     what: &'static str,
+    unit: &'static str,
+    stop: Option<&'static AtomicBool>,
 }
 
 impl Bar {
@@ -26,7 +30,18 @@ impl Bar {
         } else {
             ProgressBar::hidden()
         };
-        Bar { bar, what }
+        Bar {
+            bar,
+            what,
+            unit,
+            stop: None,
+        }
+    }
+
+    /// The bar, asking the work to stop once `flag` is set (by a Ctrl-C/SIGTERM handler).
+    pub fn stop_on(mut self, flag: &'static AtomicBool) -> Bar {
+        self.stop = Some(flag);
+        self
     }
 
     /// Removes the bar from the terminal.
@@ -50,8 +65,8 @@ impl Progress for Bar {
             self.bar.set_length(total);
             self.bar.set_style(
                 ProgressStyle::with_template(&format!(
-                    "{} {{bar:40}} {{pos}}/{{len}}, eta {{eta}} {{msg}}",
-                    self.what
+                    "{} {{bar:40}} {{pos}}/{{len}} {}, eta {{eta}} {{msg}}",
+                    self.what, self.unit
                 ))
                 .expect("valid template"),
             );
@@ -61,6 +76,10 @@ impl Progress for Bar {
 
     fn note(&self, text: &str) {
         self.bar.set_message(text.to_string());
+    }
+
+    fn should_stop(&self) -> bool {
+        self.stop.is_some_and(|f| f.load(Ordering::SeqCst))
     }
 }
 

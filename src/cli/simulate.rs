@@ -5,8 +5,9 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::CliError;
-use crate::solver::checkpoint::{CheckpointError, SceneSource};
-use crate::solver::run::{RunControl, RunError, Summary, resume, run_controlled};
+use super::progress::Bar;
+use crate::scene::checkpoint::{CheckpointError, SceneSource};
+use crate::scene::run::{RunControl, RunError, Summary, resume, run_controlled};
 
 /// Run a scene file with the particle solver.
 ///
@@ -48,8 +49,9 @@ pub fn run(a: &Args) -> Result<(), CliError> {
     // A second signal while the checkpoint is written is ignored: the first one's step ends.
     // (The handler can be installed once per process; a second call fails harmlessly.)
     let _ = ctrlc::set_handler(|| INTERRUPT.store(true, Ordering::SeqCst));
+    let bar = Bar::new("simulate", "steps").stop_on(&INTERRUPT);
     let control = |source| RunControl {
-        interrupt: Some(&INTERRUPT),
+        progress: &bar,
         max_steps: a.max_steps,
         source,
     };
@@ -75,6 +77,7 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         }
         (None, None) => unreachable!("clap requires SCENE or --resume"),
     };
+    bar.finish();
     finish(&out, summary)
 }
 

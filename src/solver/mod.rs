@@ -10,11 +10,11 @@
 //! - [`lattice_block`]: periodic blocks of the six lattices with a seeded mode;
 //! - [`growth`]: measuring a mode's exponential growth rate;
 //! - [`output`]: diagnostics CSV, VTK snapshots and their ParaView series;
-//! - [`snapshot`]: configurations read back from snapshots and particle CSVs;
-//! - [`scene`]: scene files (TOML), validated, and the simulation they start;
-//! - [`run`]: running a scene to its end with diagnostics, snapshots and a summary.
+//! - [`snapshot`]: configurations read back from snapshots and particle CSVs.
+//!
+//! The solver does not read scene files nor use the analysis: [`crate::scene`] sits above
+//! both, builds a [`simulation::Simulation`] from a scene and runs it.
 
-pub mod checkpoint;
 pub mod growth;
 pub mod lattice_block;
 pub mod model;
@@ -23,7 +23,10 @@ pub mod output;
 pub mod pair_sum;
 pub mod particles;
 pub mod rhs;
-pub mod run;
-pub mod scene;
 pub mod simulation;
 pub mod snapshot;
+
+// The scene layer at the paths it had inside the solver, for code merged from branches that
+// still import them; delete once every import reads `crate::scene`.
+#[doc(hidden)]
+pub use crate::scene::{self, checkpoint, run};

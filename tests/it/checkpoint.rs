@@ -4,9 +4,11 @@
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use std::sync::Mutex;
 
-use sphstab::solver::checkpoint::{Checkpoint, SceneSource};
-use sphstab::solver::run::{RunControl, resume, run_controlled, run_scene};
+use sphstab::progress::Progress;
+use sphstab::scene::checkpoint::{Checkpoint, SceneSource};
+use sphstab::scene::run::{RunControl, resume, run_controlled, run_scene};
 
 /// A periodic fluid block under compression (summation density).
 const FLUID: &str = r#"
@@ -127,9 +129,9 @@ fn stop_twice_and_compare(name: &str, text: &str) -> u64 {
     assert_eq!(s.status, "ok");
     let parts = root.join("parts");
     let control = |max| RunControl {
-        interrupt: None,
         max_steps: Some(max),
         source: Some(&source),
+        ..RunControl::default()
     };
     let first = run_controlled(&scene, &source.file, &parts, control(37)).unwrap();
     assert_eq!((first.status, first.steps), ("interrupted", 37));
@@ -161,15 +163,75 @@ fn a_resumed_elastic_collision_is_the_uninterrupted_one_bit_for_bit() {
     );
 }
 
+/// An observer that records what it is told and asks to stop once `at` steps are done.
+struct StopAt {
+    at: u64,
+    seen: Mutex<Vec<(u64, Option<u64>)>>,
+}
+
+impl Progress for StopAt {
+    fn advance(&self, done: u64, total: Option<u64>) {
+        self.seen.lock().unwrap().push((done, total));
+    }
+
+    fn should_stop(&self) -> bool {
+        self.seen
+            .lock()
+            .unwrap()
+            .last()
+            .is_some_and(|s| s.0 >= self.at)
+    }
+}
+
+#[test]
+fn an_observer_asking_to_stop_leaves_a_checkpoint_that_resumes_bit_for_bit() {
+    let root = scratch("observer");
+    let file = scene_file(&root, FLUID);
+    let (source, scene) = SceneSource::read(&file, false).unwrap();
+    let whole = root.join("whole");
+    let s = run_scene(&scene, &source.file, &whole).unwrap();
+    // end / dt = 6.0 / 0.02 steps, told one by one from 0, with their planned count.
+    assert_eq!(s.steps, 300);
+    let parts = root.join("parts");
+    let stop = StopAt {
+        at: 37,
+        seen: Mutex::new(Vec::new()),
+    };
+    let control = RunControl {
+        progress: &stop,
+        source: Some(&source),
+        ..RunControl::default()
+    };
+    let first = run_controlled(&scene, &source.file, &parts, control).unwrap();
+    assert_eq!((first.status, first.steps), ("interrupted", 37));
+    let told: Vec<(u64, Option<u64>)> = (0..=37).map(|d| (d, Some(300))).collect();
+    assert_eq!(*stop.seen.lock().unwrap(), told);
+    // Without a source to checkpoint, the run cannot stop early and goes to its end.
+    let unstoppable = StopAt {
+        at: 0,
+        seen: Mutex::new(Vec::new()),
+    };
+    let control = RunControl {
+        progress: &unstoppable,
+        ..RunControl::default()
+    };
+    let alone = run_controlled(&scene, &source.file, &root.join("alone"), control).unwrap();
+    assert_eq!((alone.status, alone.steps), ("ok", 300));
+    let last = resume(&parts, RunControl::default()).unwrap();
+    assert_eq!((last.status, last.steps), ("ok", 300));
+    same_run(&whole, &parts);
+    std::fs::remove_dir_all(&root).ok();
+}
+
 #[test]
 fn a_checkpoint_keeps_every_bit_of_the_state() {
     let root = scratch("state");
     let file = scene_file(&root, FLUID);
     let (source, scene) = SceneSource::read(&file, false).unwrap();
     let control = RunControl {
-        interrupt: None,
         max_steps: Some(23),
         source: Some(&source),
+        ..RunControl::default()
     };
     run_controlled(&scene, &source.file, &root.join("run"), control).unwrap();
     let ckpt = Checkpoint::load(&root.join("run")).unwrap();
@@ -230,9 +292,9 @@ fn resume_refuses_a_checkpoint_inconsistent_with_its_particles() {
     let (source, scene) = SceneSource::read(&file, false).unwrap();
     let run = root.join("run");
     let control = RunControl {
-        interrupt: None,
         max_steps: Some(23),
         source: Some(&source),
+        ..RunControl::default()
     };
     run_controlled(&scene, &source.file, &run, control).unwrap();
     let good = Checkpoint::load(&run).unwrap();

@@ -12,13 +12,13 @@
 use sphstab::confirm::{ConfirmSpec, confirm, sweep_stress};
 use sphstab::kernel::{Kernel, KernelName};
 use sphstab::lattice::LatticeName;
+use sphstab::scene::run::run_scene;
+use sphstab::scene::{Geometry, Scene, Step};
 use sphstab::scheme::shape::ShapeScheme;
 use sphstab::scheme::{ArtificialStress, DensityForm, Elastic, Mat3, MomentumName};
 use sphstab::solver::neighbours::NeighbourList;
 use sphstab::solver::particles::{Domain, Particles};
 use sphstab::solver::rhs::velocity_gradient;
-use sphstab::solver::run::run_scene;
-use sphstab::solver::scene::{Geometry, Scene, Step};
 
 /// SplitMix64 (fixed seeds: every run tests the same points).
 struct Rng(u64);

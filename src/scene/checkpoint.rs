@@ -13,11 +13,12 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::output::Diagnostics;
-use super::scene::{Scene, SceneError, Step};
-use super::simulation::SimState;
+use super::build::{Scene, Step};
+use super::error::SceneError;
 use crate::io::{OutputError, write_atomic};
 use crate::lattice::Vec3;
+use crate::solver::output::Diagnostics;
+use crate::solver::simulation::SimState;
 
 /// The scene a run comes from.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

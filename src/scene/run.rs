@@ -1,31 +1,53 @@
 //! Running a scene to its end: diagnostics rows, snapshots and the summary; stopping early
 //! with a checkpoint (on Ctrl-C/SIGTERM or after a number of steps) and resuming from it.
 
-use std::io::IsTerminal;
 use std::path::Path;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 
+use super::build::{Running, Scene, Step};
 use super::checkpoint::{Checkpoint, CheckpointError, LoopState, SceneSource};
-use super::growth::fit_growth;
-use super::output::{Diagnostics, DiagnosticsCsv, Snapshots};
-use super::scene::{Running, Scene, Step};
 use crate::io::{OutputError, ensure_dir, write_atomic};
+use crate::progress::{Progress, Silent};
+use crate::solver::growth::fit_growth;
+use crate::solver::output::{Diagnostics, DiagnosticsCsv, Snapshots};
 
-/// How a run may stop before its end, leaving a checkpoint to resume from.
-#[derive(Clone, Copy, Debug, Default)]
+/// How a run reports its progress and may stop before its end, leaving a checkpoint to resume
+/// from.
+#[derive(Clone, Copy)]
 pub struct RunControl<'a> {
-    /// Set (by a signal handler) to stop after the current step.
-    pub interrupt: Option<&'a AtomicBool>,
+    /// Told the steps done after every step (of the planned count with a fixed step; with a
+    /// CFL step, of an unknown count, and noted `t = …`). When it asks to stop
+    /// ([`Progress::should_stop`], e.g. a signal handler's flag), the run stops after the
+    /// current step.
+    pub progress: &'a dyn Progress,
     /// Stop once the step counter reaches this (a run split into parts, e.g. under a batch
     /// system's time limit).
     pub max_steps: Option<u64>,
     /// The scene's file and text, which the checkpoint keeps; without it the run cannot stop
     /// early.
     pub source: Option<&'a SceneSource>,
+}
+
+impl Default for RunControl<'_> {
+    /// Silent, never stopped early.
+    fn default() -> Self {
+        RunControl {
+            progress: &Silent,
+            max_steps: None,
+            source: None,
+        }
+    }
+}
+
+impl std::fmt::Debug for RunControl<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RunControl")
+            .field("max_steps", &self.max_steps)
+            .field("source", &self.source)
+            .finish_non_exhaustive()
+    }
 }
 
 /// What a run reports (`summary.json`; keys are a contract).
@@ -102,14 +124,13 @@ fn diagnostics(r: &Running) -> Diagnostics {
 /// Runs `scene` to its end time, writing `out/diagnostics.csv` (a row every
 /// `output.diagnostics_every` steps, flushed as written), snapshots every
 /// `output.snapshot_every` steps and `out/summary.json`. A non-finite value stops the run:
-/// the summary says so and everything written stays complete. `name` labels the summary; a
-/// progress bar shows on stderr when it is a terminal.
+/// the summary says so and everything written stays complete. `name` labels the summary.
 pub fn run_scene(scene: &Scene, name: &str, out: &Path) -> Result<Summary, RunError> {
     run_controlled(scene, name, out, RunControl::default())
 }
 
-/// [`run_scene`], stopping early as `control` says: after the step in which the interrupt is
-/// set or the step counter reaches `max_steps`, it writes a diagnostics row for that step,
+/// [`run_scene`], reporting to `control.progress` and stopping early as `control` says: after
+/// the step in which the observer asks to stop or the step counter reaches `max_steps`, it writes a diagnostics row for that step,
 /// `out/checkpoint.json` ([`Checkpoint`]) and a summary with status "interrupted". A stale
 /// checkpoint of an earlier run in `out` is removed.
 pub fn run_controlled(
@@ -224,17 +245,9 @@ fn drive(
         Step::Fixed(dt) => (scene.end / dt).round().max(1.0) as u64,
         Step::Cfl(_) => 0,
     };
-    let bar = if std::io::stderr().is_terminal() {
-        let style = if planned > 0 {
-            "simulate {bar:40} {pos}/{len} steps, eta {eta}"
-        } else {
-            "simulate {spinner} step {pos}, t = {msg}"
-        };
-        ProgressBar::new(planned).with_style(ProgressStyle::with_template(style).expect("valid"))
-    } else {
-        ProgressBar::hidden()
-    };
-    bar.set_position(running.sim.step);
+    let progress = control.progress;
+    let total = (planned > 0).then_some(planned);
+    progress.advance(running.sim.step, total);
     let mut stop_row = None;
     loop {
         let dt = match scene.step {
@@ -248,19 +261,18 @@ fn drive(
             failure = Some(e.to_string());
             break;
         }
-        bar.inc(1);
-        if planned == 0 {
-            bar.set_message(format!("{:.4e}", running.sim.time));
-        }
         let step = running.sim.step;
+        progress.advance(step, total);
+        if total.is_none() {
+            progress.note(&format!("t = {:.4e}", running.sim.time));
+        }
         let at_end = match scene.step {
             Step::Fixed(_) => step == planned,
             Step::Cfl(_) => running.sim.time >= scene.end,
         };
         let stop = !at_end
             && control.source.is_some()
-            && (control.interrupt.is_some_and(|i| i.load(Ordering::SeqCst))
-                || control.max_steps.is_some_and(|m| step >= m));
+            && (control.max_steps.is_some_and(|m| step >= m) || progress.should_stop());
         if step % every == 0 || at_end || stop {
             // Coincident particles stop the run at the diagnostics row that sees them.
             if let Err(e) = running.sim.check_separation() {
@@ -292,7 +304,6 @@ fn drive(
             break;
         }
     }
-    bar.finish_and_clear();
     // The end of the run so far: an interrupted run's stop row, else the last regular row.
     let interrupted = stop_row.is_some();
     let last = stop_row.unwrap_or_else(|| state.last.clone());

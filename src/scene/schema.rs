@@ -1,0 +1,121 @@
+//! The serde types of a scene file: one struct per table, every value [`Spanned`] so that a
+//! message can name its line. Unknown keys are refused (`deny_unknown_fields`); what the
+//! values mean, their units and ranges are checked in [`super::parse`].
+
+use serde::Deserialize;
+use toml::Spanned;
+
+use crate::scheme::shape::ShapeScheme;
+use crate::scheme::{DensityForm, MomentumName};
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    pub kernel: Spanned<String>,
+    pub lattice: LatticeSection,
+    #[serde(default)]
+    pub body: Vec<Spanned<BodySection>>,
+    #[serde(default)]
+    pub boundary: BoundarySection,
+    #[serde(default)]
+    pub material: MaterialSection,
+    #[serde(default)]
+    pub initial: InitialSection,
+    #[serde(default)]
+    pub effects: EffectsSection,
+    pub time: TimeSection,
+    #[serde(default)]
+    pub output: OutputSection,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LatticeSection {
+    pub name: Spanned<String>,
+    pub cells: Option<Spanned<Vec<i64>>>,
+    pub spacing: Option<Spanned<f64>>,
+    pub h_over_dx: Option<Spanned<f64>>,
+    pub dx: Option<Spanned<f64>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodySection {
+    pub shape: Spanned<String>,
+    pub lo: Option<Spanned<Vec<f64>>>,
+    pub hi: Option<Spanned<Vec<f64>>>,
+    pub centre: Option<Spanned<Vec<f64>>>,
+    pub radius: Option<Spanned<f64>>,
+    pub inner_radius: Option<Spanned<f64>>,
+    pub outer_radius: Option<Spanned<f64>>,
+    pub velocity: Option<Spanned<Vec<f64>>>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoundarySection {
+    pub periodic: Option<Spanned<Vec<bool>>>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialSection {
+    pub kind: Option<Spanned<String>>,
+    pub sound_speed: Option<Spanned<f64>>,
+    pub stress: Option<Spanned<f64>>,
+    pub density: Option<Spanned<f64>>,
+    pub youngs_modulus: Option<Spanned<f64>>,
+    pub poisson_ratio: Option<Spanned<f64>>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialSection {
+    pub mode: Option<Spanned<Vec<f64>>>,
+    pub amplitude: Option<Spanned<f64>>,
+    pub grow: Option<Spanned<bool>>,
+    pub jitter: Option<Spanned<f64>>,
+    pub seed: Option<Spanned<u64>>,
+    pub velocity: Option<Spanned<Vec<f64>>>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EffectsSection {
+    pub density: Option<DensityForm>,
+    pub momentum: Option<Spanned<MomentumName>>,
+    pub scheme: Option<Spanned<ShapeScheme>>,
+    pub viscosity: Option<ViscositySection>,
+    pub artificial_stress: Option<ArtificialStressSection>,
+    pub xsph: Option<Spanned<f64>>,
+    pub body_force: Option<Spanned<Vec<f64>>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ViscositySection {
+    pub alpha: Spanned<f64>,
+    pub beta: Spanned<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArtificialStressSection {
+    pub epsilon: Spanned<f64>,
+    pub n: Option<Spanned<i64>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeSection {
+    pub dt: Option<Spanned<f64>>,
+    pub cfl: Option<Spanned<f64>>,
+    pub end: Spanned<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSection {
+    pub diagnostics_every: Option<Spanned<i64>>,
+    pub snapshot_every: Option<Spanned<i64>>,
+}
