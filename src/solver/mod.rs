@@ -2,7 +2,8 @@
 //! ([`crate::scheme`]) that the stability analysis linearises.
 //!
 //! - [`particles`]: particle state and the periodic/open box;
-//! - [`neighbours`]: cell-list neighbour search, rebuilt every step;
+//! - [`neighbour_list`]: the lists of neighbour pairs the passes sum over;
+//! - [`neighbours`]: cell-list neighbour search and the Verlet list, updated every step;
 //! - [`model`]: what a simulation computes (material, effects) and the effect counters;
 //! - [`pair_sum`]: sums over pairs, each pair evaluated once, deterministic in parallel;
 //! - [`rhs`]: the density, velocity-gradient and acceleration passes;
@@ -18,6 +19,7 @@
 pub mod growth;
 pub mod lattice_block;
 pub mod model;
+pub mod neighbour_list;
 pub mod neighbours;
 pub mod output;
 pub mod pair_sum;

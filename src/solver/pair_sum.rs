@@ -17,7 +17,7 @@
 
 use rayon::prelude::*;
 
-use super::neighbours::{CHUNK, Neighbour, NeighbourList, PairList};
+use super::neighbour_list::{CHUNK, Neighbour, NeighbourList, PairList};
 
 /// What one pass over the pairs sums.
 pub trait PairPass: Sync {
