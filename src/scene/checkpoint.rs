@@ -69,7 +69,7 @@ impl SceneSource {
                  (expected dt <= end); run without --coarse or lengthen the run",
                 coarse.end
             ))),
-            _ => Ok(coarse),
+            Step::Fixed(_) | Step::Cfl(_) => Ok(coarse),
         }
     }
 }

@@ -194,7 +194,11 @@ impl Scene {
                     ),
                 ));
             }
-            if self.grow && matches!(self.material, Material::Solid(_)) && dim > 1 {
+            let known = match self.material {
+                Material::Fluid { .. } => true,
+                Material::Solid(_) => dim == 1,
+            };
+            if self.grow && !known {
                 return Err(v.at(
                     m.span(),
                     "initial.grow: the growing eigenmode is known for fluids and 1D bars only"

@@ -95,6 +95,14 @@ impl Validator<'_> {
     }
 }
 
+/// Whether the pair forces of `scheme` take the artificial stress (the MLS schemes' do not).
+fn takes_artificial_stress(scheme: ShapeScheme) -> bool {
+    match scheme {
+        ShapeScheme::Sph | ShapeScheme::Corrected => true,
+        ShapeScheme::Mls | ShapeScheme::SymmetrisedMls => false,
+    }
+}
+
 /// The `[lattice]` and `kernel` keys: kernel, lattice, spacing Δx/h and Δx.
 struct Resolution {
     kernel: KernelName,
@@ -559,9 +567,7 @@ impl Validator<'_> {
                     Some("a solid takes scheme sph only")
                 } else if viscosity.is_some() {
                     Some("effects.viscosity needs scheme sph")
-                } else if artificial_stress.is_some()
-                    && matches!(sch, ShapeScheme::Mls | ShapeScheme::SymmetrisedMls)
-                {
+                } else if artificial_stress.is_some() && !takes_artificial_stress(sch) {
                     Some("effects.artificial_stress needs scheme sph or corrected")
                 } else {
                     None

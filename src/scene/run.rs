@@ -255,7 +255,7 @@ fn drive(
             Step::Cfl(c) if running.sim.time < scene.end => {
                 running.sim.cfl_step(c).min(scene.end - running.sim.time)
             }
-            _ => break,
+            Step::Fixed(_) | Step::Cfl(_) => break,
         };
         if let Err(e) = running.sim.step(dt) {
             failure = Some(e.to_string());

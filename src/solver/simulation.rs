@@ -49,7 +49,7 @@ pub fn acceleration(
     let mut a = match (model.elastic.is_some(), model.momentum) {
         (false, MomentumName::Symmetric) => fluid_with::<Symmetric>(p, nl, model, visc),
         (false, MomentumName::Paper) => fluid_with::<Paper>(p, nl, model, visc),
-        (true, _) => match p.dim {
+        (true, MomentumName::Symmetric | MomentumName::Paper) => match p.dim {
             1 => solid_with::<1>(p, nl, model, visc),
             2 => solid_with::<2>(p, nl, model, visc),
             _ => solid_with::<3>(p, nl, model, visc),
