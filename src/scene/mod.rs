@@ -15,6 +15,7 @@
 //! - `error`: [`SceneError`] and how a byte offset becomes `FILE:LINE: key`;
 //! - `parse`: reading the file and validating each section's values;
 //! - `bodies`: validating `[[body]]` tables;
+//! - `effects`: validating `[effects]` against the material and scheme;
 //! - `limits`: what only the whole scene tells (size, box, mode, keys that need another);
 //! - `geometry`: shapes, bodies and the lattice sites they hold;
 //! - `build`: the validated [`Scene`], its model and the simulation it starts;
@@ -38,6 +39,7 @@
 mod bodies;
 mod build;
 pub mod checkpoint;
+mod effects;
 mod error;
 mod geometry;
 mod limits;

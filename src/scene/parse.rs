@@ -10,12 +10,11 @@ use toml::Spanned;
 use super::build::{Material, Scene, Step};
 use super::error::{SceneError, toml_error, utf8_error};
 use super::geometry::Geometry;
-use super::schema::{EffectsSection, InitialSection, MaterialSection, SceneFile, TimeSection};
+use super::schema::{InitialSection, MaterialSection, SceneFile, TimeSection};
 use super::{MAX_BODIES, MAX_SCENE_BYTES, MAX_STEPS};
 use crate::kernel::KernelName;
 use crate::lattice::{LatticeName, Vec3};
-use crate::scheme::shape::ShapeScheme;
-use crate::scheme::{ArtificialViscosity, DensityForm, Elastic, MomentumName};
+use crate::scheme::Elastic;
 use crate::solver::output::num;
 
 /// The validation of one file's text: its values read against their ranges, and errors
@@ -95,14 +94,6 @@ impl Validator<'_> {
     }
 }
 
-/// Whether the pair forces of `scheme` take the artificial stress (the MLS schemes' do not).
-fn takes_artificial_stress(scheme: ShapeScheme) -> bool {
-    match scheme {
-        ShapeScheme::Sph | ShapeScheme::Corrected => true,
-        ShapeScheme::Mls | ShapeScheme::SymmetrisedMls => false,
-    }
-}
-
 /// The `[lattice]` and `kernel` keys: kernel, lattice, spacing Δx/h and Δx.
 struct Resolution {
     kernel: KernelName,
@@ -119,17 +110,6 @@ struct Initial {
     jitter: f64,
     seed: u64,
     velocity: Vec3,
-}
-
-/// The `[effects]` keys.
-struct Effects {
-    density_form: DensityForm,
-    momentum: MomentumName,
-    scheme: ShapeScheme,
-    viscosity: Option<ArtificialViscosity>,
-    artificial_stress: Option<(f64, i32)>,
-    xsph: Option<f64>,
-    body_force: Option<Vec3>,
 }
 
 impl Scene {
@@ -473,119 +453,5 @@ impl Validator<'_> {
             )?,
             every(&raw.output.snapshot_every, "output.snapshot_every", 0, 0)?,
         ))
-    }
-
-    fn effects(
-        &self,
-        fx: &EffectsSection,
-        dim: usize,
-        material: &Material,
-    ) -> Result<Effects, SceneError> {
-        let solid = match material {
-            Material::Fluid { .. } => false,
-            Material::Solid(_) => true,
-        };
-        let viscosity = match &fx.viscosity {
-            None => None,
-            Some(v) => {
-                let ok = |x: f64| (0.0..=10.0).contains(&x);
-                Some(ArtificialViscosity {
-                    alpha: self.number(
-                        &v.alpha,
-                        "effects.viscosity.alpha",
-                        ok,
-                        "a number in [0, 10]",
-                    )?,
-                    beta: self.number(
-                        &v.beta,
-                        "effects.viscosity.beta",
-                        ok,
-                        "a number in [0, 10]",
-                    )?,
-                })
-            }
-        };
-        let artificial_stress = match &fx.artificial_stress {
-            None => None,
-            Some(a) => {
-                let eps = self.number(
-                    &a.epsilon,
-                    "effects.artificial_stress.epsilon",
-                    |x| (0.0..=10.0).contains(&x),
-                    "a number in [0, 10]",
-                )?;
-                let n = match &a.n {
-                    None => 4,
-                    Some(n) if (1..=16).contains(n.get_ref()) => *n.get_ref() as i32,
-                    Some(n) => {
-                        return Err(self.at(
-                            n.span(),
-                            format!(
-                                "effects.artificial_stress.n = {} is out of range (expected an integer in 1..=16)",
-                                n.get_ref()
-                            ),
-                        ));
-                    }
-                };
-                Some((eps, n))
-            }
-        };
-        let xsph = match &fx.xsph {
-            None => None,
-            Some(v) => Some(self.number(
-                v,
-                "effects.xsph",
-                |x| (0.0..=1.0).contains(&x),
-                "a number in [0, 1]",
-            )?),
-        };
-        let body_force = match &fx.body_force {
-            None => None,
-            Some(g) => {
-                Some(self.vector(g, "effects.body_force", dim, 1e6, "acceleration units")?)
-            }
-        };
-        let momentum = match &fx.momentum {
-            None => MomentumName::Symmetric,
-            Some(m) => {
-                if solid && *m.get_ref() != MomentumName::Symmetric {
-                    return Err(self.at(
-                        m.span(),
-                        "effects.momentum: a solid takes the symmetric form only".into(),
-                    ));
-                }
-                *m.get_ref()
-            }
-        };
-        let scheme = match &fx.scheme {
-            None => ShapeScheme::Sph,
-            Some(v) => {
-                let sch = *v.get_ref();
-                let clash = if sch == ShapeScheme::Sph {
-                    None
-                } else if solid {
-                    Some("a solid takes scheme sph only")
-                } else if viscosity.is_some() {
-                    Some("effects.viscosity needs scheme sph")
-                } else if artificial_stress.is_some() && !takes_artificial_stress(sch) {
-                    Some("effects.artificial_stress needs scheme sph or corrected")
-                } else {
-                    None
-                };
-                if let Some(why) = clash {
-                    return Err(self.at(v.span(), format!("effects.scheme = \"{sch}\": {why}")));
-                }
-                sch
-            }
-        };
-        Ok(Effects {
-            density_form: fx.density.unwrap_or(DensityForm::Summation),
-            momentum,
-            scheme,
-            viscosity,
-            artificial_stress,
-            xsph,
-            body_force,
-        })
     }
 }

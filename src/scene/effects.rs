@@ -1,0 +1,145 @@
+//! The `[effects]` table: which effects a scene computes and their parameters, and the
+//! combinations the material and the scheme take.
+
+use super::build::Material;
+use super::error::SceneError;
+use super::parse::Validator;
+use super::schema::EffectsSection;
+use crate::lattice::Vec3;
+use crate::scheme::shape::ShapeScheme;
+use crate::scheme::{ArtificialViscosity, DensityForm, MomentumName};
+
+/// The `[effects]` keys.
+pub(super) struct Effects {
+    pub(super) density_form: DensityForm,
+    pub(super) momentum: MomentumName,
+    pub(super) scheme: ShapeScheme,
+    pub(super) viscosity: Option<ArtificialViscosity>,
+    pub(super) artificial_stress: Option<(f64, i32)>,
+    pub(super) xsph: Option<f64>,
+    pub(super) body_force: Option<Vec3>,
+}
+
+/// Whether the pair forces of `scheme` take the artificial stress (the MLS schemes' do not).
+fn takes_artificial_stress(scheme: ShapeScheme) -> bool {
+    match scheme {
+        ShapeScheme::Sph | ShapeScheme::Corrected => true,
+        ShapeScheme::Mls | ShapeScheme::SymmetrisedMls => false,
+    }
+}
+
+impl Validator<'_> {
+    pub(super) fn effects(
+        &self,
+        fx: &EffectsSection,
+        dim: usize,
+        material: &Material,
+    ) -> Result<Effects, SceneError> {
+        let solid = match material {
+            Material::Fluid { .. } => false,
+            Material::Solid(_) => true,
+        };
+        let viscosity = match &fx.viscosity {
+            None => None,
+            Some(v) => {
+                let ok = |x: f64| (0.0..=10.0).contains(&x);
+                Some(ArtificialViscosity {
+                    alpha: self.number(
+                        &v.alpha,
+                        "effects.viscosity.alpha",
+                        ok,
+                        "a number in [0, 10]",
+                    )?,
+                    beta: self.number(
+                        &v.beta,
+                        "effects.viscosity.beta",
+                        ok,
+                        "a number in [0, 10]",
+                    )?,
+                })
+            }
+        };
+        let artificial_stress = match &fx.artificial_stress {
+            None => None,
+            Some(a) => {
+                let eps = self.number(
+                    &a.epsilon,
+                    "effects.artificial_stress.epsilon",
+                    |x| (0.0..=10.0).contains(&x),
+                    "a number in [0, 10]",
+                )?;
+                let n = match &a.n {
+                    None => 4,
+                    Some(n) if (1..=16).contains(n.get_ref()) => *n.get_ref() as i32,
+                    Some(n) => {
+                        return Err(self.at(
+                            n.span(),
+                            format!(
+                                "effects.artificial_stress.n = {} is out of range (expected an integer in 1..=16)",
+                                n.get_ref()
+                            ),
+                        ));
+                    }
+                };
+                Some((eps, n))
+            }
+        };
+        let xsph = match &fx.xsph {
+            None => None,
+            Some(v) => Some(self.number(
+                v,
+                "effects.xsph",
+                |x| (0.0..=1.0).contains(&x),
+                "a number in [0, 1]",
+            )?),
+        };
+        let body_force = match &fx.body_force {
+            None => None,
+            Some(g) => {
+                Some(self.vector(g, "effects.body_force", dim, 1e6, "acceleration units")?)
+            }
+        };
+        let momentum = match &fx.momentum {
+            None => MomentumName::Symmetric,
+            Some(m) => {
+                if solid && *m.get_ref() != MomentumName::Symmetric {
+                    return Err(self.at(
+                        m.span(),
+                        "effects.momentum: a solid takes the symmetric form only".into(),
+                    ));
+                }
+                *m.get_ref()
+            }
+        };
+        let scheme = match &fx.scheme {
+            None => ShapeScheme::Sph,
+            Some(v) => {
+                let sch = *v.get_ref();
+                let clash = if sch == ShapeScheme::Sph {
+                    None
+                } else if solid {
+                    Some("a solid takes scheme sph only")
+                } else if viscosity.is_some() {
+                    Some("effects.viscosity needs scheme sph")
+                } else if artificial_stress.is_some() && !takes_artificial_stress(sch) {
+                    Some("effects.artificial_stress needs scheme sph or corrected")
+                } else {
+                    None
+                };
+                if let Some(why) = clash {
+                    return Err(self.at(v.span(), format!("effects.scheme = \"{sch}\": {why}")));
+                }
+                sch
+            }
+        };
+        Ok(Effects {
+            density_form: fx.density.unwrap_or(DensityForm::Summation),
+            momentum,
+            scheme,
+            viscosity,
+            artificial_stress,
+            xsph,
+            body_force,
+        })
+    }
+}
