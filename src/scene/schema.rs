@@ -8,6 +8,7 @@ use toml::Spanned;
 use crate::scheme::shape::ShapeScheme;
 use crate::scheme::{DensityForm, MomentumName};
 
+/// A scene file: `kernel`, the tables below, and `[[body]]` entries.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SceneFile {
@@ -28,6 +29,8 @@ pub struct SceneFile {
     pub output: OutputSection,
 }
 
+/// `[lattice]`: the lattice, its spacing Δx/h (or h/Δx), Δx in length units and, for a block,
+/// its conventional cells per axis.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LatticeSection {
@@ -38,6 +41,8 @@ pub struct LatticeSection {
     pub dx: Option<Spanned<f64>>,
 }
 
+/// A `[[body]]` entry: a shape (`box`, `bar`, `disc`, `ring`), the keys that shape takes, and
+/// its velocity.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BodySection {
@@ -51,12 +56,15 @@ pub struct BodySection {
     pub velocity: Option<Spanned<Vec<f64>>>,
 }
 
+/// `[boundary]`: the periodic axes of a block.
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BoundarySection {
     pub periodic: Option<Spanned<Vec<bool>>>,
 }
 
+/// `[material]`: a fluid (sound speed) or a linear-elastic solid (E, ν), its reference
+/// density and background stress s = σ0/(ρ0c²).
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MaterialSection {
@@ -68,6 +76,8 @@ pub struct MaterialSection {
     pub poisson_ratio: Option<Spanned<f64>>,
 }
 
+/// `[initial]`: a seeded mode (wavevector in 1/Δx, amplitude in Δx, growing or not), a random
+/// jitter and its seed, a block's uniform velocity.
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InitialSection {
@@ -79,6 +89,7 @@ pub struct InitialSection {
     pub velocity: Option<Spanned<Vec<f64>>>,
 }
 
+/// `[effects]`: density and momentum forms, shape-function scheme, and the optional effects.
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EffectsSection {
@@ -91,6 +102,7 @@ pub struct EffectsSection {
     pub body_force: Option<Spanned<Vec<f64>>>,
 }
 
+/// `effects.viscosity`: Monaghan's α and β.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ViscositySection {
@@ -98,6 +110,7 @@ pub struct ViscositySection {
     pub beta: Spanned<f64>,
 }
 
+/// `effects.artificial_stress`: ε and the exponent n (default 4).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ArtificialStressSection {
@@ -105,6 +118,7 @@ pub struct ArtificialStressSection {
     pub n: Option<Spanned<i64>>,
 }
 
+/// `[time]`: a fixed step `dt` or a Courant number `cfl`, and the end time.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TimeSection {
@@ -113,6 +127,7 @@ pub struct TimeSection {
     pub end: Spanned<f64>,
 }
 
+/// `[output]`: the diagnostics and snapshot intervals, in steps.
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct OutputSection {
