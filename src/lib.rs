@@ -12,8 +12,11 @@
 //!   generic over the scalar so that the analysis differentiates the solver's own terms;
 //! - [`solver`]: the explicit particle solver that integrates them;
 //! - [`confirm`]: predicted (analysis) against measured (solver) growth and onset;
-//! - [`seed`]: the seed's claims reproduced (momentum, MLS fits, gas balloon, three particles);
-//! - [`rings`]: the seed's solid case, colliding rubber rings with and without artificial stress;
+//! - [`paper`]: the founding paper's claims reproduced (momentum, MLS fits, gas balloon, three
+//!   particles, the Lennard-Jones chain);
+//! - [`rings`]: the paper's solid case, colliding rubber rings with and without artificial stress;
+//! - [`studies`]: the studies of `sphstab reproduce`, each its data and its verification rows,
+//!   and the REPORT.md they make;
 //! - [`plot`]: plotters figures, one function per kind of figure;
 //! - [`io`]: atomic file output;
 //! - [`vtu`]: ParaView `.vtu` files of particles and their point data;
@@ -36,15 +39,16 @@ pub mod kernel;
 pub mod lattice;
 #[cfg(feature = "scipy")]
 pub mod oracle;
+pub mod paper;
 pub mod plot;
 pub mod poly;
 pub mod progress;
 pub mod random;
 pub mod rings;
 pub mod scheme;
-pub mod seed;
 pub mod solver;
 pub mod stability;
+pub mod studies;
 #[cfg(feature = "scipy")]
 pub mod verify;
 pub mod vtu;

@@ -19,9 +19,7 @@ pub mod modes;
 pub mod momentum;
 pub mod onset;
 pub mod progress;
-pub mod report;
 pub mod reproduce;
-pub mod reproduce_seed;
 pub mod simulate;
 pub mod verify;
 
@@ -88,6 +86,18 @@ impl CliError {
             CliError::BadInput(_) => 2,
             CliError::Interrupted => 130,
             _ => 1,
+        }
+    }
+}
+
+impl From<crate::studies::StudyError> for CliError {
+    fn from(e: crate::studies::StudyError) -> Self {
+        use crate::studies::StudyError;
+        match e {
+            StudyError::Config { .. } => CliError::BadInput(e.to_string()),
+            StudyError::Failed { .. } => CliError::Failed(e.to_string()),
+            StudyError::Output(e) => CliError::Output(e),
+            StudyError::Plot(e) => CliError::Plot(e),
         }
     }
 }

@@ -2,8 +2,8 @@
 
 use super::args::jitter;
 use super::{CliError, to_json};
+use crate::paper::momentum::{DT, MomentumError, MomentumSpec, SPACING, STRESS, run_momentum};
 use crate::scheme::shape::ShapeScheme;
-use crate::seed::momentum::{DT, MomentumError, MomentumSpec, SPACING, STRESS, run_momentum};
 
 /// Momentum conservation of a shape-function scheme on a jittered free body.
 ///

@@ -8,6 +8,7 @@ use plotters::prelude::*;
 use super::{Axes, Figure, PlotError, draw_err, draw_legend, line_chart, three, titled_area};
 
 /// One sweep: title, predicted curve, measured points, predicted and simulated onset.
+#[derive(Clone, Debug)]
 pub struct SweepPanel {
     /// Panel title.
     pub title: String,

@@ -9,6 +9,7 @@ use super::{Chart, Figure, PlotError, draw_err, font, titled_area};
 use crate::lattice::Vec3;
 
 /// One mode to draw.
+#[derive(Clone, Debug)]
 pub struct ModePanel {
     /// Caption (rate, participation).
     pub caption: String,

@@ -16,12 +16,12 @@ mod modes;
 #[cfg(feature = "scipy")]
 mod oracle;
 mod pair_sum;
+mod paper;
 mod poly;
 mod reproduce;
 mod scenes;
 mod schemes;
 mod schur;
-mod seed;
 mod shard;
 mod solid;
 mod solver;

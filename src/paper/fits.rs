@@ -1,4 +1,4 @@
-//! The seed's Figure 3: fits of a constant field on an irregular 1D particle set with an
+//! The paper's Figure 3: fits of a constant field on an irregular 1D particle set with an
 //! interior void and two outer boundaries.
 //!
 //! Particles at nominal spacing Δx = 0.5 h on [0, 12], each moved by a uniform random ±0.2 Δx,

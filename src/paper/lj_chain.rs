@@ -1,4 +1,4 @@
-//! The Lennard-Jones chain in the solver (the seed's section 5): a periodic nearest-neighbour
+//! The Lennard-Jones chain in the solver (the paper's section 5): a periodic nearest-neighbour
 //! chain of unit masses stretched to spacing a, seeded with its zone-boundary mode, against
 //! the linearised analysis ([`crate::stability::linearised`]).
 //!

@@ -1,4 +1,4 @@
-//! The three-particle line in tension (the seed's section 2 in miniature).
+//! The three-particle line in tension (the paper's section 2 in miniature).
 //!
 //! Particles at −Δx, 0, +Δx (Δx = h, cubic spline, unit reference density), the outer two held
 //! fixed, all at the same constant stress σ0 (a linear equation of state with c = 0), the

@@ -1,4 +1,4 @@
-//! Momentum conservation of the shape-function schemes (the seed's section 3): a randomly
+//! Momentum conservation of the shape-function schemes (the paper's section 3): a randomly
 //! jittered free body with a non-uniform stress field, integrated by the solver.
 //!
 //! The body: `n^d` particles on a square (cubic) lattice of spacing Δx = 0.8 h, each moved by

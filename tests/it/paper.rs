@@ -1,10 +1,10 @@
-//! The seed's claims of sections 3 to 5, as the `reproduce` studies compute them.
+//! The paper's claims of sections 3 to 5, as the `reproduce` studies compute them.
 
+use sphstab::paper::balloon::balloon;
+use sphstab::paper::fits::fits;
+use sphstab::paper::momentum::{MomentumSpec, run_momentum};
+use sphstab::paper::three_particles::{DISPLACEMENT, three_particles};
 use sphstab::scheme::shape::ShapeScheme;
-use sphstab::seed::balloon::balloon;
-use sphstab::seed::fits::fits;
-use sphstab::seed::momentum::{MomentumSpec, run_momentum};
-use sphstab::seed::three_particles::{DISPLACEMENT, three_particles};
 
 /// Figure 3: the MLS fit of σ ≡ 1 is 1 to round-off everywhere on the body (it reproduces
 /// constants exactly; 1e-12 covers the sums of ~10 terms); the SPH fit is within 10 % of 1 at
