@@ -9,6 +9,7 @@
 //! The leapfrog itself grows the mode at `ln λ / Δt` with `λ = x + √(x² − 1)`,
 //! `x = 1 + γ²Δt²/2`, which differs from γ by `−γ³Δt²/24`: both are reported.
 
+use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::kernel::{Kernel, KernelName};
@@ -432,7 +433,7 @@ pub fn sweep_stress(spec: &ConfirmSpec, stresses: &[f64]) -> Result<SweepResult,
         ..spec.clone()
     };
     let runs = stresses
-        .iter()
+        .par_iter()
         .map(|&s| confirm(&fixed, s))
         .collect::<Result<Vec<_>, _>>()?;
     let simulated = predicted.and_then(|centre| {

@@ -44,9 +44,11 @@ pub fn run(a: &Args) -> Result<(), CliError> {
     let mut print = |s: &StudyRecord| {
         let failed = s.checks.iter().filter(|c| !c.pass).count();
         eprintln!(
-            "{}: {:.2} s, {} checks{}",
+            "{}: {:.2} s{}, {} checks{}",
             s.name,
             s.seconds,
+            s.cpu_seconds
+                .map_or(String::new(), |c| format!(" ({c:.2} s CPU)")),
             s.checks.len(),
             if failed > 0 {
                 format!(", {failed} FAILED")

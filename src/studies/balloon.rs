@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::SeriesLabelPosition;
 use rayon::prelude::*;
 
-use super::{Artifacts, Check, Study, StudyError, StudyOptions, config};
+use super::{Artifacts, Check, Study, StudyError, StudyOptions, config, one_thread};
 use crate::io::write_atomic;
 use crate::paper::balloon::Balloon;
 use crate::plot::lines::{LinesFigure, Panel, Series, Style};
@@ -30,7 +30,7 @@ pub fn balloon(opts: &StudyOptions) -> Result<Study<BalloonData>, StudyError> {
     let t_end = if opts.quick { t_end.min(5.0) } else { t_end };
     let runs = [ShapeScheme::Sph, ShapeScheme::Mls]
         .par_iter()
-        .map(|&sch| crate::paper::balloon::balloon(sch, t_end))
+        .map(|&sch| one_thread(|| crate::paper::balloon::balloon(sch, t_end)))
         .collect::<Result<Vec<_>, _>>()
         .map_err(StudyError::failed("gas balloon"))?;
     Ok(Study {

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::{Artifacts, Check, Study, StudyError, StudyOptions, json, linspace};
+use super::{Artifacts, Check, Study, StudyError, StudyOptions, json, linspace, one_thread};
 use crate::confirm::{
     BlockAnalysis, ConfirmResult, ConfirmSpec, SweepResult, confirm, sweep_stress,
 };
@@ -108,10 +108,12 @@ pub fn confirmation(
     let growth = growth_cases
         .par_iter()
         .map(|&(lattice, k)| {
-            confirm(
-                &ConfirmSpec::fluid(k, lattice, 0.8, cells_of(lattice)),
-                0.05,
-            )
+            one_thread(|| {
+                confirm(
+                    &ConfirmSpec::fluid(k, lattice, 0.8, cells_of(lattice)),
+                    0.05,
+                )
+            })
             .map(|r| (lattice, k, r))
         })
         .collect::<Result<Vec<_>, _>>()
@@ -129,7 +131,7 @@ pub fn confirmation(
                 mode: Some([std::f64::consts::PI, 0.0, 0.0]),
                 ..ConfirmSpec::fluid(KernelName::CubicSpline, LatticeName::Chain, 1.0, 16)
             };
-            confirm(&spec, 0.1).map(|r| (dt, r))
+            one_thread(|| confirm(&spec, 0.1)).map(|r| (dt, r))
         })
         .collect::<Result<Vec<_>, _>>()
         .map_err(&bad)?;

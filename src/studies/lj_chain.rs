@@ -7,7 +7,7 @@ use plotters::prelude::SeriesLabelPosition;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::{Artifacts, Check, Study, StudyError, StudyOptions, config, json};
+use super::{Artifacts, Check, Study, StudyError, StudyOptions, config, json, one_thread};
 use crate::io::write_atomic;
 use crate::paper::lj_chain::ChainRun;
 use crate::plot::lines::{LinesFigure, Panel, Series, Style};
@@ -53,7 +53,7 @@ pub fn lj_chain(opts: &StudyOptions) -> Result<Study<LjChainData>, StudyError> {
     }
     let runs = spacings
         .par_iter()
-        .map(|&a| crate::paper::lj_chain::lj_chain(pot, a))
+        .map(|&a| one_thread(|| crate::paper::lj_chain::lj_chain(pot, a)))
         .collect::<Result<Vec<_>, _>>()
         .map_err(StudyError::failed("Lennard-Jones chain"))?;
     let data = LjChainData {

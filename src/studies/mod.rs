@@ -259,6 +259,10 @@ pub struct StudyRecord {
     pub name: StudyName,
     /// Wall time of its computation and files, in seconds.
     pub seconds: f64,
+    /// CPU time (user + system, every thread of the process) over the same span, in seconds,
+    /// where the platform reports it (Linux' `/proc/self/stat`): on a shared machine the wall
+    /// time depends on the load, the CPU time much less.
+    pub cpu_seconds: Option<f64>,
     /// Paths written.
     pub written: Vec<PathBuf>,
     /// Its verification rows.
@@ -312,11 +316,12 @@ pub fn reproduce(
     for (i, name) in StudyName::ALL.into_iter().enumerate() {
         progress.note(name.title());
         progress.advance(i as u64, Some(total));
-        let t = Instant::now();
+        let (t, cpu) = (Instant::now(), cpu_seconds());
         let outcome = run(name, opts, &crate::progress::Silent, out)?;
         let record = StudyRecord {
             name,
             seconds: t.elapsed().as_secs_f64(),
+            cpu_seconds: cpu.zip(cpu_seconds()).map(|(a, b)| b - a),
             written: outcome.written,
             checks: outcome.checks,
         };
@@ -335,6 +340,30 @@ pub fn reproduce(
         report: report.to_path_buf(),
         seconds,
     })
+}
+
+/// The process' CPU time so far (user + system, all threads) in seconds, from
+/// `/proc/self/stat` (fields 14 and 15, in clock ticks of 1/100 s: Linux' `USER_HZ` on every
+/// architecture it runs on); `None` where that file does not exist.
+fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // The command name (field 2) is in parentheses and may contain spaces.
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let mut fields = rest.split_whitespace().skip(11);
+    let user: f64 = fields.next()?.parse().ok()?;
+    let system: f64 = fields.next()?.parse().ok()?;
+    Some((user + system) / 100.0)
+}
+
+/// Runs `f` on a rayon pool of one thread, so that the parallel loops inside it (the solver's
+/// per-particle passes) run inline on that thread. For the studies' small blocks (20 to 256
+/// particles) the work of one step is too small to share between threads, and the studies
+/// instead run their independent runs in parallel, one such pool each.
+pub(crate) fn one_thread<T: Send>(f: impl FnOnce() -> T + Send) -> T {
+    match rayon::ThreadPoolBuilder::new().num_threads(1).build() {
+        Ok(pool) => pool.install(f),
+        Err(_) => f(),
+    }
 }
 
 /// `n` points from `from` to `to`, evenly spaced, both ends exact (`n = 1`: just `from`).

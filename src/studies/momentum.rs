@@ -8,7 +8,7 @@ use plotters::prelude::SeriesLabelPosition;
 use rayon::prelude::*;
 
 use super::config::{self, MomentumConfig};
-use super::{Artifacts, Check, Study, StudyError, StudyOptions, json};
+use super::{Artifacts, Check, Study, StudyError, StudyOptions, json, one_thread};
 use crate::io::write_atomic;
 use crate::paper::momentum::{MomentumReport, MomentumSpec, run_momentum};
 use crate::plot::lines::{LinesFigure, Panel, Series, Style};
@@ -51,7 +51,7 @@ pub fn momentum(opts: &StudyOptions) -> Result<Study<MomentumData>, StudyError> 
         .collect();
     let rows = specs
         .par_iter()
-        .map(run_momentum)
+        .map(|spec| one_thread(|| run_momentum(spec)))
         .collect::<Result<Vec<_>, _>>()
         .map_err(StudyError::failed("scheme momentum"))?;
     Ok(Study {

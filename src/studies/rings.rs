@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::{Artifacts, Check, Study, StudyError, StudyOptions};
+use super::{Artifacts, Check, Study, StudyError, StudyOptions, one_thread};
 use crate::io::write_atomic;
 use crate::plot::rings::RingsFigure;
 use crate::plot::save;
@@ -20,7 +20,7 @@ pub struct RingsData {
 
 /// The colliding rings at the coarse resolution (Δx = 1e-3, 4416 particles, Δt = 2e-8;
 /// `sphstab simulate analysis/scenes/rings.toml` runs the full 17 592), the two runs in
-/// parallel. Quick mode doubles the step (Δt = 4e-8, cΔt/h = 0.11) and stops at t = 7e-5,
+/// parallel, each on one thread. Quick mode doubles the step (Δt = 4e-8, cΔt/h = 0.11) and stops at t = 7e-5,
 /// after the plain rings clump (their minimum pair distance is 0.50 Δx at t = 6.4e-5 and
 /// 0.30 Δx at 6.8e-5 with either step, while the rings with artificial stress stay above
 /// 0.59 Δx); at Δx = 2e-3 neither run clumps.
@@ -32,17 +32,10 @@ pub fn rings(opts: &StudyOptions) -> Result<Study<RingsData>, StudyError> {
         dt_scale: if opts.quick { 2.0 } else { 1.0 },
         until: opts.quick.then_some(7e-5),
     };
+    let run = |file, label| one_thread(|| run_rings(&dir, file, label, plan, 4));
     let (with, plain) = rayon::join(
-        || run_rings(&dir, "rings.toml", "with artificial stress", plan, 4),
-        || {
-            run_rings(
-                &dir,
-                "rings_plain.toml",
-                "without artificial stress",
-                plan,
-                4,
-            )
-        },
+        || run("rings.toml", "with artificial stress"),
+        || run("rings_plain.toml", "without artificial stress"),
     );
     let data = RingsData {
         quick: opts.quick,

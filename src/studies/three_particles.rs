@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::SeriesLabelPosition;
 use rayon::prelude::*;
 
-use super::{Artifacts, Check, Study, StudyError, StudyOptions, config};
+use super::{Artifacts, Check, Study, StudyError, StudyOptions, config, one_thread};
 use crate::io::write_atomic;
 use crate::plot::lines::{LinesFigure, Panel, Series, Style};
 use crate::plot::save;
@@ -58,7 +58,7 @@ pub fn three_particles(opts: &StudyOptions) -> Result<Study<Vec<ThreeCase>>, Stu
     let runs = cases
         .par_iter()
         .map(|&(scheme, sigma, label, joins)| {
-            crate::paper::three_particles::three_particles(scheme, sigma, st.t_end)
+            one_thread(|| crate::paper::three_particles::three_particles(scheme, sigma, st.t_end))
                 .map(|path| ThreeCase { label, joins, path })
         })
         .collect::<Result<Vec<_>, _>>()
