@@ -26,10 +26,13 @@ use crate::stability::linearised::{LinearisedDispersion, SchemeChoice};
 use crate::stability::schur::general_eigenvalues;
 use crate::stability::sparse_modes::sparse_modes;
 use crate::stability::tridiagonal::symmetric_eigenvalues;
+use crate::studies::Check;
 
-/// One family of checks.
+/// One family of comparisons against the oracle, with its largest discrepancy (JSON keys are a
+/// contract of `sphstab verify --format json`). [`Comparison::row`] is its row of a
+/// verification table.
 #[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Check {
+pub struct Comparison {
     /// What was compared.
     pub check: String,
     /// How many matrices (or polynomials).
@@ -42,8 +45,19 @@ pub struct Check {
     pub pass: bool,
 }
 
-fn check(name: &str, cases: usize, worst: f64, tol: f64) -> Check {
-    Check {
+impl Comparison {
+    /// The comparison as a verification row: the largest discrepancy at most the tolerance.
+    pub fn row(&self) -> Check {
+        Check::at_most(
+            format!("{} ({} cases)", self.check, self.cases),
+            self.max_discrepancy,
+            self.tolerance,
+        )
+    }
+}
+
+fn check(name: &str, cases: usize, worst: f64, tol: f64) -> Comparison {
+    Comparison {
         check: name.into(),
         cases,
         max_discrepancy: worst,
@@ -125,7 +139,7 @@ fn dynamical(self_adjoint: &mut Vec<(Sym3, usize)>) {
 }
 
 /// Runs every check.
-pub fn verify() -> Result<Vec<Check>, OracleError> {
+pub fn verify() -> Result<Vec<Comparison>, OracleError> {
     let mut out = Vec::new();
     // 1. Closed-form lattice D(k): faer's self-adjoint solver (the toolkit's) against eigvalsh.
     let mut sym = Vec::new();

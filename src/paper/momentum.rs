@@ -104,13 +104,13 @@ fn side(dim: usize) -> usize {
 pub fn run_momentum(spec: &MomentumSpec) -> Result<MomentumReport, MomentumError> {
     if !(1..=3).contains(&spec.dim) {
         return Err(MomentumError::BadInput(format!(
-            "--dim {} is out of range (expected 1, 2 or 3)",
+            "dim = {} is out of range (expected 1, 2 or 3)",
             spec.dim
         )));
     }
     if !(spec.jitter.is_finite() && (0.0..0.5).contains(&spec.jitter)) {
         return Err(MomentumError::BadInput(format!(
-            "--jitter {} is out of range (expected 0 <= J < 0.5, a fraction of the spacing)",
+            "jitter = {} is out of range (expected 0 <= J < 0.5, a fraction of the spacing)",
             spec.jitter
         )));
     }

@@ -99,22 +99,22 @@ pub fn confirmation(
 ) -> Result<Study<ConfirmData>, StudyError> {
     let bad = StudyError::failed(STUDY);
     let take = if opts.quick { 1 } else { 3 };
-    let growth_cases: Vec<(LatticeName, KernelName)> =
+    // (lattice, cells per axis, kernel)
+    let growth_cases: Vec<(LatticeName, usize, KernelName)> =
         [(LatticeName::Chain, 20), (LatticeName::Square, 16)]
             .into_iter()
-            .flat_map(|(lattice, _)| KERNELS.into_iter().take(take).map(move |k| (lattice, k)))
+            .flat_map(|(lattice, cells)| {
+                KERNELS
+                    .into_iter()
+                    .take(take)
+                    .map(move |k| (lattice, cells, k))
+            })
             .collect();
-    let cells_of = |l: LatticeName| if l == LatticeName::Chain { 20 } else { 16 };
     let growth = growth_cases
         .par_iter()
-        .map(|&(lattice, k)| {
-            one_thread(|| {
-                confirm(
-                    &ConfirmSpec::fluid(k, lattice, 0.8, cells_of(lattice)),
-                    0.05,
-                )
-            })
-            .map(|r| (lattice, k, r))
+        .map(|&(lattice, cells, k)| {
+            one_thread(|| confirm(&ConfirmSpec::fluid(k, lattice, 0.8, cells), 0.05))
+                .map(|r| (lattice, k, r))
         })
         .collect::<Result<Vec<_>, _>>()
         .map_err(&bad)?;

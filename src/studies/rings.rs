@@ -20,10 +20,10 @@ pub struct RingsData {
 
 /// The colliding rings at the coarse resolution (Δx = 1e-3, 4416 particles, Δt = 2e-8;
 /// `sphstab simulate analysis/scenes/rings.toml` runs the full 17 592), the two runs in
-/// parallel, each on one thread. Quick mode doubles the step (Δt = 4e-8, cΔt/h = 0.11) and stops at t = 7e-5,
-/// after the plain rings clump (their minimum pair distance is 0.50 Δx at t = 6.4e-5 and
-/// 0.30 Δx at 6.8e-5 with either step, while the rings with artificial stress stay above
-/// 0.59 Δx); at Δx = 2e-3 neither run clumps.
+/// parallel, each on one thread. Quick mode doubles the step (Δt = 4e-8, cΔt/h = 0.11) and
+/// stops at t = 7e-5, after the plain rings clump (their minimum pair distance is 0.50 Δx at
+/// t = 6.4e-5 and 0.30 Δx at 6.8e-5 with either step, while the rings with artificial stress
+/// stay above 0.59 Δx); at Δx = 2e-3 neither run clumps.
 pub fn rings(opts: &StudyOptions) -> Result<Study<RingsData>, StudyError> {
     let dir = opts.analysis.join("scenes");
     let fail = StudyError::failed("colliding rings");
