@@ -1,4 +1,4 @@
-//! The seed's solid case: two rubber rings colliding (Gray, Monaghan & Swift 2001, section 5.3;
+//! The founding paper's solid case: two rubber rings colliding (Gray, Monaghan & Swift 2001, section 5.3;
 //! scenes `analysis/scenes/rings.toml` and `rings_plain.toml`), with and without the artificial
 //! stress. A ring fractures when particles clump: the minimum pair distance falls below
 //! `FRACTURE_DISTANCE` Δx.

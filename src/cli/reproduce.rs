@@ -16,9 +16,9 @@ use crate::studies::{StudyOptions, StudyRecord, reproduce};
 /// intervals) and onset_curves.png/.svg (critical stresses); leapfrog.md (amplification and
 /// its Δt → 0 limit); confirm.md/.json/.png (growth rates and onsets, analysis against the
 /// solver, fluid and 1D elastic bar); rings.md/.png (the colliding rubber rings with and
-/// without artificial stress); the seed's sections 3–5: momentum.md/.json/.png (momentum drift
+/// without artificial stress); the paper's sections 3–5: momentum.md/.json/.png (momentum drift
 /// and Newton's-third-law defect of the four schemes against jitter), fits.png and
-/// data/fits.csv (the seed's Figure 3), balloon.md/.png (the gas balloon, SPH against MLS),
+/// data/fits.csv (the paper's Figure 3), balloon.md/.png (the gas balloon, SPH against MLS),
 /// three_particles.md/.png, map_schemes.png and data/map_schemes.csv (growth-rate maps of
 /// the four schemes, linearised), lj_chain.json/.png (the Lennard-Jones chain's onset, analysis
 /// against the solver); modes_free_body.md/.png (the modes of free bodies in tension: boundary

@@ -1,4 +1,4 @@
-//! Reproductions of the paper's claims (Swegle, "Conservation of momentum and tensile
+//! Reproductions of the founding paper's claims (Swegle, "Conservation of momentum and tensile
 //! instability in particle methods"), each a computation the `reproduce` studies draw and the
 //! tests check:
 //! - [`momentum`]: which shape-function schemes conserve linear momentum (section 3);

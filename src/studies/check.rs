@@ -20,7 +20,7 @@ pub struct Outcome {
 pub struct Check {
     /// The claim, in words.
     pub claim: String,
-    /// What the seed or the analysis predicts.
+    /// What the founding paper or the analysis predicts.
     pub predicted: String,
     /// What the run measured.
     pub measured: String,
