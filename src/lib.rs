@@ -15,8 +15,11 @@
 //! - [`scene`]: scene files (TOML), validated, the simulation they start (a seeded mode
 //!   polarised by the analysis) and its run with diagnostics, snapshots and checkpoints;
 //! - [`confirm`]: predicted (analysis) against measured (solver) growth and onset;
-//! - [`seed`]: the seed's claims reproduced (momentum, MLS fits, gas balloon, three particles);
-//! - [`rings`]: the seed's solid case, colliding rubber rings with and without artificial stress;
+//! - [`paper`]: the founding paper's claims reproduced (momentum, MLS fits, gas balloon, three
+//!   particles, the Lennard-Jones chain);
+//! - [`rings`]: the paper's solid case, colliding rubber rings with and without artificial stress;
+//! - [`studies`]: the studies of `sphstab reproduce`, each its data and its verification rows,
+//!   and the REPORT.md they make;
 //! - [`plot`]: plotters figures, one function per kind of figure;
 //! - [`bench_cases`]: the reference problems of `sphstab bench` and the criterion benches;
 //! - [`io`]: atomic file output;
@@ -42,6 +45,7 @@ pub mod kernel_report;
 pub mod lattice;
 #[cfg(feature = "scipy")]
 pub mod oracle;
+pub mod paper;
 pub mod plot;
 pub mod poly;
 pub mod progress;
@@ -49,9 +53,9 @@ pub mod random;
 pub mod rings;
 pub mod scene;
 pub mod scheme;
-pub mod seed;
 pub mod solver;
 pub mod stability;
+pub mod studies;
 #[cfg(feature = "scipy")]
 pub mod verify;
 pub mod vtu;
