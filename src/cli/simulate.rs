@@ -16,7 +16,7 @@ use crate::scene::run::{RunControl, RunError, Summary, resume, run_controlled};
 /// distance; one row every output.diagnostics_every steps, flushed as written),
 /// DIR/snapshot_STEP.vtu with DIR/snapshots.pvd (ParaView) every output.snapshot_every steps,
 /// and DIR/summary.json at the end. A non-finite value stops the run, naming the step, particle
-/// and quantity; everything written until then stays complete. Scene keys: see README.
+/// and quantity; everything written until then stays complete. Scene keys: docs/scenes.md.
 ///
 /// Ctrl-C or SIGTERM finishes the current step, writes its diagnostics row and
 /// DIR/checkpoint.json, and exits with code 130; `sphstab simulate --resume DIR` continues the

@@ -410,3 +410,69 @@ fn malformed_body_and_solid_scenes_are_refused_naming_file_line_and_key() {
     let (points, arrays) = common::read_vtu(&out.join("snapshot_00000010.vtu"));
     assert_eq!(arrays["stress_tensor"].len(), 9 * points.len());
 }
+
+/// Every key of every table, as the parser lists them when refusing an unknown one (serde's
+/// `expected one of ...`), is documented in docs/scenes.md, so the reference cannot lose a key.
+#[test]
+fn docs_scenes_md_names_every_key_the_parser_takes() {
+    use sphstab::scene::Scene;
+    let docs = include_str!("../../docs/scenes.md");
+    let body = "[[body]]\nshape = \"box\"\nlo = [0.0]\nhi = [1.0]\n";
+    // (where an unknown key `zz` goes, the table it belongs to)
+    let tables = [
+        ("kernel = \"cubic-spline\"", ""),
+        ("[lattice]", "lattice"),
+        ("[material]", "material"),
+        ("[initial]", "initial"),
+        ("[time]", "time"),
+        ("[output]", "output"),
+    ];
+    let mut keys = Vec::new();
+    let mut refused = |text: String, table: &str| {
+        let e = Scene::parse(&text, "docs.toml").expect_err("an unknown key");
+        let list = e
+            .message
+            .split_once("expected ")
+            .unwrap_or_else(|| panic!("{table}: {}", e.message))
+            .1
+            .trim_start_matches("one of ")
+            .to_string();
+        for k in list.replace(" or ", ", ").split(", ") {
+            keys.push((table.to_string(), k.trim_matches('`').to_string()));
+        }
+    };
+    for (header, table) in tables {
+        refused(
+            GOOD.replacen(header, &format!("{header}\nzz = 1"), 1),
+            table,
+        );
+    }
+    for (text, table) in [
+        (format!("{GOOD}\n[boundary]\nzz = 1\n"), "boundary"),
+        (format!("{GOOD}\n[effects]\nzz = 1\n"), "effects"),
+        (
+            format!("{GOOD}\n[effects]\nviscosity = {{ zz = 1 }}\n"),
+            "effects.viscosity",
+        ),
+        (
+            format!("{GOOD}\n[effects]\nartificial_stress = {{ zz = 1 }}\n"),
+            "effects.artificial_stress",
+        ),
+        (format!("{GOOD}\n{body}zz = 1\n"), "body"),
+    ] {
+        refused(text, table);
+    }
+    assert!(keys.len() > 40, "{keys:?}");
+    for (table, key) in keys {
+        assert!(
+            [
+                format!("`{key}`"),
+                format!("`[{key}]`"),
+                format!("`[[{key}]]`")
+            ]
+            .iter()
+            .any(|k| docs.contains(k.as_str())),
+            "docs/scenes.md does not name `{key}` of {table}"
+        );
+    }
+}
