@@ -6,7 +6,7 @@
 use criterion::{Criterion, Throughput, criterion_group};
 
 use sphstab::bench_cases::{fluid_bench_scene, rings_bench_scene};
-use sphstab::solver::scene::Step;
+use sphstab::scene::Step;
 
 fn steps(c: &mut Criterion) {
     let mut g = c.benchmark_group("solver-step");

@@ -8,7 +8,7 @@ use std::time::Instant;
 use crate::cost::median;
 use crate::kernel::KernelName;
 use crate::lattice::LatticeName;
-use crate::solver::scene::{Scene, SceneError, Step};
+use crate::scene::{Scene, SceneError, Step};
 use crate::stability::eigen::Branch;
 use crate::stability::map::{MapError, MapSpec, growth_map};
 use crate::stability::sweep::Sweep;

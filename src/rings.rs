@@ -5,8 +5,8 @@
 
 use std::path::Path;
 
+use crate::scene::{Scene, SceneError, Step};
 use crate::solver::model::StepError;
-use crate::solver::scene::{Scene, SceneError, Step};
 
 /// The clumping criterion, in units of Δx.
 pub const FRACTURE_DISTANCE: f64 = 0.5;

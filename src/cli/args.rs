@@ -5,7 +5,7 @@
 //! Every numeric flag is parsed by a function here (or by clap's ranged integer parsers): the
 //! value must be a finite number in the range its doc comment states, and an error is one line
 //! naming the value and the accepted range (clap adds the flag), exit code 2. The ranges are
-//! those of the scene files (`solver::scene`) where both have the quantity.
+//! those of the scene files (`scene`) where both have the quantity.
 
 use clap::ValueEnum;
 

@@ -111,7 +111,7 @@ pub fn run(a: &Args) -> Result<(), CliError> {
     check_cells(
         a.cells,
         a.lattice,
-        crate::solver::scene::MAX_PARTICLES as u64,
+        crate::scene::MAX_PARTICLES as u64,
         "the solver's particle limit",
     )?;
     check_neighbours(

@@ -14,7 +14,7 @@ use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{Lattice, LatticeName, Vec3};
 use crate::plot::modes::{ModePanel, ModesFigure};
 use crate::plot::save;
-use crate::solver::scene::Scene;
+use crate::scene::Scene;
 use crate::solver::simulation::links_of;
 use crate::stability::configuration::{dynamical_matrix, modes};
 use crate::stability::linearised::{LinearisedDispersion, SchemeChoice};

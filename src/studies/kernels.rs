@@ -9,7 +9,6 @@ use crate::kernel::{Kernel, KernelName};
 use crate::kernel_report::{KernelSummary, summaries, table};
 use crate::plot::{kernels::KernelFigure, save};
 
-
 /// The kernels study's data: every kernel's summary in 1D, 2D and 3D.
 #[derive(Clone, Debug)]
 pub struct KernelsData {

@@ -29,7 +29,10 @@ impl Artifacts for MapData {
     /// data/NAME.csv (the columns of `sphstab map`) and NAME.png/.svg.
     fn write(&self, out: &Path) -> Result<Vec<PathBuf>, StudyError> {
         let csv_path = out.join("data").join(format!("{}.csv", self.name));
-        write_atomic(&csv_path, crate::stability::shard::csv(&self.spec, &self.cells).as_bytes())?;
+        write_atomic(
+            &csv_path,
+            crate::stability::shard::csv(&self.spec, &self.cells).as_bytes(),
+        )?;
         let mut written = save(
             &MapFigure::new(&self.spec, &self.cells),
             &out.join(self.name),

@@ -15,7 +15,7 @@ use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed, TestCaseError, TestRunner};
 use sphstab::cli::args;
 use sphstab::lattice::LatticeName;
-use sphstab::solver::scene::Scene;
+use sphstab::scene::Scene;
 
 // ---------------------------------------------------------------------------------------------
 // The fuzz target.

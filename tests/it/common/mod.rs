@@ -89,7 +89,7 @@ pub fn free_body(body: &str, h_over_dx: f64) -> sphstab::solver::simulation::Sim
     let text = format!(
         "kernel = \"cubic-spline\"\n[lattice]\nname = \"square\"\ndx = 1.0\nh_over_dx = {h_over_dx:?}\n\n[[body]]\n{body}\n\n[material]\nsound_speed = 1.0\nstress = 0.1\n\n[time]\ndt = 0.02\nend = 1.0\n"
     );
-    sphstab::solver::scene::Scene::parse(&text, "free.toml")
+    sphstab::scene::Scene::parse(&text, "free.toml")
         .unwrap()
         .start()
         .unwrap()
