@@ -20,7 +20,8 @@ use crate::solver::growth::fit_growth;
 use crate::solver::lattice_block::{Mode, periodic_block};
 use crate::solver::model::{Model, StepError};
 use crate::solver::simulation::{Simulation, seed_integrated_fields};
-use crate::stability::dispersion::{LatticeDispersion, StabilityError, Sym3};
+use crate::lattice::Mat3;
+use crate::stability::dispersion::{LatticeDispersion, StabilityError};
 use crate::stability::eigen::{eigenvalues_small, eigenvector_2x2, growth_rate};
 use crate::stability::linearised::{LinearisedDispersion, SchemeChoice};
 
@@ -152,7 +153,7 @@ fn commensurate(dim: usize, n: usize) -> Vec<Vec3> {
 }
 
 /// Smallest eigenvalue of D and its unit polarisation.
-fn softest(d: &Sym3, dim: usize) -> (f64, Vec3) {
+fn softest(d: &Mat3, dim: usize) -> (f64, Vec3) {
     match dim {
         1 => (d[0][0], [1.0, 0.0, 0.0]),
         2 => {
@@ -183,10 +184,8 @@ pub struct BlockAnalysis {
 impl BlockAnalysis {
     /// Sums for the spec's kernel, lattice, spacing and block.
     pub fn new(spec: &ConfirmSpec) -> Result<Self, ConfirmError> {
-        if !matches!(
-            spec.lattice,
-            LatticeName::Chain | LatticeName::Square | LatticeName::Sc
-        ) {
+        // The block's analysis sums over one site per conventional cell.
+        if spec.lattice.sites_per_cell() != 1 {
             return Err(ConfirmError::Lattice(spec.lattice.to_string()));
         }
         let dim = spec.lattice.dim();
@@ -228,7 +227,7 @@ impl BlockAnalysis {
 
     /// `D(k)` at stress s for every commensurate k (the closed form, or the real part of the
     /// linearised chain's, whose imaginary part vanishes on the symmetric chain).
-    fn matrices(&self, s: f64, ks: &[Vec3]) -> Vec<Sym3> {
+    fn matrices(&self, s: f64, ks: &[Vec3]) -> Vec<Mat3> {
         match &self.linearised {
             None => ks.iter().map(|k| self.disp.modal(k).at_stress(s)).collect(),
             Some((kernel, choice)) => {

@@ -4,7 +4,7 @@
 use super::MAX_BODY_CELLS;
 use super::build::Scene;
 use crate::lattice::Vec3;
-use crate::solver::lattice_block::{Block, conventional_cell, periodic_block};
+use crate::solver::lattice_block::{Block, periodic_block};
 
 /// A body's shape (lengths in the scene's length unit).
 #[derive(Clone, Debug, PartialEq)]
@@ -69,7 +69,7 @@ impl Scene {
     pub fn particle_count(&self) -> usize {
         match &self.geometry {
             Geometry::Block { cells, .. } => {
-                let per_cell = conventional_cell(self.lattice).1.len();
+                let per_cell = self.lattice.sites_per_cell();
                 cells.iter().product::<usize>().saturating_mul(per_cell)
             }
             Geometry::Bodies(bodies) => bodies.iter().map(|b| self.body_sites(b).len()).sum(),
@@ -89,7 +89,7 @@ impl Scene {
     /// Conventional cells per axis covering `extent` (saturating: a huge extent gives
     /// `usize::MAX`, refused by [`Scene::body_cells`]).
     fn body_axes(&self, extent: &Vec3) -> [usize; 3] {
-        let (side, _) = conventional_cell(self.lattice);
+        let (side, _) = self.lattice.conventional_cell();
         std::array::from_fn(|a| {
             if a < self.dim() {
                 ((extent[a] / (side[a] * self.dx)).ceil() as usize).saturating_add(1)

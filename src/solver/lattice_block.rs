@@ -20,42 +20,11 @@ pub struct Block {
     pub sites: Vec<Vec3>,
 }
 
-/// The conventional cell's side lengths and sites (units of Δx).
-pub fn conventional_cell(lattice: LatticeName) -> (Vec3, Vec<Vec3>) {
-    let h = 0.5;
-    match lattice {
-        LatticeName::Chain => ([1.0, 0.0, 0.0], vec![[0.0; 3]]),
-        LatticeName::Square => ([1.0, 1.0, 0.0], vec![[0.0; 3]]),
-        LatticeName::Sc => ([1.0; 3], vec![[0.0; 3]]),
-        LatticeName::Hexagonal => {
-            let s = (2.0 / 3f64.sqrt()).sqrt();
-            let r3 = 3f64.sqrt();
-            ([s, s * r3, 0.0], vec![[0.0; 3], [h * s, h * r3 * s, 0.0]])
-        }
-        LatticeName::Bcc => {
-            let s = 2f64.cbrt();
-            ([s; 3], vec![[0.0; 3], [h * s; 3]])
-        }
-        LatticeName::Fcc => {
-            let s = 4f64.cbrt();
-            (
-                [s; 3],
-                vec![
-                    [0.0; 3],
-                    [0.0, h * s, h * s],
-                    [h * s, 0.0, h * s],
-                    [h * s, h * s, 0.0],
-                ],
-            )
-        }
-    }
-}
-
 /// A periodic block of `cells` conventional cells per axis at spacing `dx`, particle mass
 /// `dx^d` (reference density 1).
 pub fn periodic_block(lattice: LatticeName, cells: [usize; 3], dx: f64) -> Block {
     let dim = lattice.dim();
-    let (side, basis) = conventional_cell(lattice);
+    let (side, basis) = lattice.conventional_cell();
     let n = std::array::from_fn::<usize, 3, _>(|a| if a < dim { cells[a].max(1) } else { 1 });
     let mut sites = Vec::new();
     for iz in 0..n[2] {

@@ -42,7 +42,7 @@ use sphstab::kernel::{Kernel, KernelName};
 use sphstab::lattice::{Lattice, LatticeName, Vec3};
 use sphstab::scheme::shape::ShapeScheme;
 use sphstab::scheme::{ArtificialStress, ArtificialViscosity, DensityForm, MomentumName};
-use sphstab::solver::lattice_block::{Mode, conventional_cell, periodic_block};
+use sphstab::solver::lattice_block::{Mode, periodic_block};
 use sphstab::solver::particles::{Domain, Particles};
 use sphstab::solver::simulation::{Simulation, links_of};
 use sphstab::stability::dispersion::Sym3;
@@ -232,7 +232,7 @@ fn mat_vec(m: &Sym3, v: &Vec3, dim: usize) -> Vec3 {
 /// Conventional cells per axis such that half the box exceeds the support by 0.1 h (the
 /// minimum image is then exact for every pair within the support).
 fn cells_for(lattice: LatticeName, q: f64, support: f64) -> [usize; 3] {
-    let (side, _) = conventional_cell(lattice);
+    let (side, _) = lattice.conventional_cell();
     std::array::from_fn(|a| {
         if a < lattice.dim() {
             ((2.0 * support + 0.2) / (side[a] * q)).ceil() as usize
@@ -947,7 +947,7 @@ const RESPONSE_TOL: f64 = 5e-9;
 /// A wavevector of the block `cells` commensurate with its box, `k_a = 2π m_a / (n_a side_a)`
 /// (units of 1/Δx) with `m_a` drawn by `wave`.
 fn commensurate(lattice: LatticeName, cells: [usize; 3], wave: &[Index]) -> Vec3 {
-    let (side, _) = conventional_cell(lattice);
+    let (side, _) = lattice.conventional_cell();
     std::array::from_fn(|a| {
         if a < lattice.dim() {
             TAU * wave[a].index(cells[a]) as f64 / (cells[a] as f64 * side[a])
