@@ -12,9 +12,9 @@ use crate::stability::eigen::growth_rate;
 use crate::stability::leapfrog::amplification_moduli;
 
 /// The steps Δt of the growing mode's table.
-const STEPS: [f64; 6] = [0.4, 0.2, 0.1, 0.05, 0.025, 0.0125];
+pub const STEPS: [f64; 6] = [0.4, 0.2, 0.1, 0.05, 0.025, 0.0125];
 /// The ωΔt of the stable mode's table.
-const OMEGA_STEPS: [f64; 8] = [0.5, 1.0, 1.5, 1.9, 1.99, 2.01, 2.1, 2.5];
+pub const OMEGA_STEPS: [f64; 8] = [0.5, 1.0, 1.5, 1.9, 1.99, 2.01, 2.1, 2.5];
 
 /// The leapfrog study's data.
 #[derive(Clone, Debug)]

@@ -366,21 +366,10 @@ pub(crate) fn one_thread<T: Send>(f: impl FnOnce() -> T + Send) -> T {
     }
 }
 
-/// `n` points from `from` to `to`, evenly spaced, both ends exact (`n = 1`: just `from`).
+/// `n` points from `from` to `to`, evenly spaced, both ends exact (`n = 1`: just `from`):
+/// the points of the sweep `from:to:n` ([`Sweep::values`](crate::stability::sweep::Sweep::values)).
 pub fn linspace(from: f64, to: f64, n: usize) -> Vec<f64> {
-    if n == 1 {
-        return vec![from];
-    }
-    let last = (n - 1) as f64;
-    (0..n)
-        .map(|i| {
-            if i + 1 == n {
-                to
-            } else {
-                from + i as f64 / last * (to - from)
-            }
-        })
-        .collect()
+    crate::stability::sweep::Sweep { from, to, n }.values()
 }
 
 /// `full` points, or about a quarter of them (odd, at least 5) when `quick`.
