@@ -44,10 +44,16 @@ const HUGE_PAGE_BYTES: usize = 2 << 20;
 /// kernel falls back to small pages and nothing else changes.
 pub struct HugePages;
 
+/// MEASURING ONLY: cleared by `main` when SPHSTAB_ALLOC=system.
+pub static ADVISE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(true);
+
 /// Advises the whole huge pages inside `[ptr, ptr + size)` when the block is large enough.
 fn advise(ptr: *mut u8, size: usize) {
     #[cfg(target_os = "linux")]
-    if size >= HUGE_PAGE_MIN_BYTES && !ptr.is_null() {
+    if size >= HUGE_PAGE_MIN_BYTES
+        && !ptr.is_null()
+        && ADVISE.load(std::sync::atomic::Ordering::Relaxed)
+    {
         let start = (ptr as usize).next_multiple_of(HUGE_PAGE_BYTES);
         let end = (ptr as usize + size) / HUGE_PAGE_BYTES * HUGE_PAGE_BYTES;
         if end > start {

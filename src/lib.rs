@@ -34,6 +34,7 @@ pub mod fastpoly;
 pub mod io;
 pub mod kernel;
 pub mod lattice;
+pub mod linalg;
 #[cfg(feature = "scipy")]
 pub mod oracle;
 pub mod plot;

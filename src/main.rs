@@ -23,7 +23,12 @@ fn default_sigpipe() {
 fn main() {
     #[cfg(unix)]
     default_sigpipe();
-    sphstab::allocator::retain_freed_memory();
+    // MEASURING ONLY: SPHSTAB_ALLOC=system runs with the system allocator's defaults.
+    if std::env::var("SPHSTAB_ALLOC").as_deref() == Ok("system") {
+        sphstab::allocator::ADVISE.store(false, std::sync::atomic::Ordering::Relaxed);
+    } else {
+        sphstab::allocator::retain_freed_memory();
+    }
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) => {

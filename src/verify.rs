@@ -14,13 +14,13 @@ use serde::Serialize;
 
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{Lattice, LatticeName, Vec3};
+use crate::linalg::inverse_iteration::lowest_eigenpairs;
 use crate::oracle::{self, OracleError};
 use crate::poly::to_f64;
 use crate::scheme::shape::ShapeScheme;
 use crate::stability::configuration::{dynamical_matrix, mass_weighted_matrix};
 use crate::stability::dispersion::{LatticeDispersion, Sym3};
 use crate::stability::eigen::eigenvalues_faer;
-use crate::stability::inverse_iteration::lowest_eigenpairs;
 use crate::stability::leapfrog::{amplification_matrix, stable_dt};
 use crate::stability::linearised::{LinearisedDispersion, SchemeChoice};
 use crate::stability::schur::general_eigenvalues;

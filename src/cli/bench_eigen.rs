@@ -16,8 +16,8 @@ use serde::Serialize;
 
 use super::{CliError, to_json};
 use crate::cost::median;
+use crate::linalg::inverse_iteration::lowest_eigenpairs;
 use crate::random::uniform;
-use crate::stability::inverse_iteration::lowest_eigenpairs;
 use crate::stability::schur::{general_eigenvalues, hessenberg_eigenvalues, hessenberg_reduction};
 use crate::stability::tridiagonal::symmetric_eigenvalues;
 

@@ -1,15 +1,14 @@
 //! `sphstab modes`: the fastest-growing modes of a finite particle configuration.
 
-use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 
 use super::args::{
     check_cells, check_neighbours, kernel_name, lattice_name, length, sound_speed, spacing, stress,
 };
+use super::progress::Bar;
 use super::{CliError, to_json};
 use crate::io::ensure_dir;
 use crate::kernel::{Kernel, KernelName};
@@ -17,15 +16,13 @@ use crate::lattice::{Lattice, LatticeName};
 use crate::plot::modes::{ModePanel, ModesFigure};
 use crate::plot::save;
 use crate::scheme::shape::ShapeScheme;
-use crate::scheme::{DensityForm, LinearEos};
-use crate::solver::lattice_block::periodic_block;
-use crate::solver::model::Model;
-use crate::solver::scene::Scene;
-use crate::solver::simulation::{Simulation, links_of};
-use crate::stability::configuration::{MAX_ORDER, Modes, dynamical_matrix, modes};
-use crate::stability::dispersion::{LatticeDispersion, StabilityError};
-use crate::stability::regions::{Region, regions};
-use crate::stability::sparse_modes::{Certificate, SPARSE_MAX_ORDER, SPARSE_MAX_TOP, sparse_modes};
+use crate::stability::configuration::{MAX_ORDER, Modes};
+use crate::stability::modes::{
+    Configuration, FileMaterial, LatticeBlock, ModesError, ModesOptions, SolvePath, Solver,
+    SparseRun, from_lattice_block, from_particle_file, from_scene, modes_of, order_limit,
+};
+use crate::stability::regions::Region;
+use crate::stability::sparse_modes::{Certificate, SPARSE_MAX_TOP};
 
 /// Unstable modes of a real particle configuration.
 ///
@@ -109,18 +106,6 @@ pub struct Args {
     pub format: super::args::TableFormat,
 }
 
-/// Which eigen-solve `modes` runs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum)]
-#[serde(rename_all = "kebab-case")]
-pub enum SolvePath {
-    /// The sparse path where it applies, else the dense one.
-    Auto,
-    /// The whole matrix and every ω² (up to order 12 000).
-    Dense,
-    /// The sparse matrix and the --top lowest ω² (self-adjoint schemes, --top ≤ 50).
-    Sparse,
-}
-
 #[derive(Debug, Serialize)]
 struct ModeRow {
     growth_rate: f64,
@@ -137,7 +122,7 @@ struct Report {
     n_particles: usize,
     matrix_size: usize,
     /// The eigen-solve that ran: `dense` or `sparse`.
-    path: SolvePath,
+    path: Solver,
     /// Whether the reported modes are proven the fastest-growing: always on the dense path
     /// (every ω²), by the LDLᵀ inertia on the sparse one.
     certified: bool,
@@ -147,128 +132,66 @@ struct Report {
     modes: Vec<ModeRow>,
 }
 
-fn bad(e: impl std::fmt::Display) -> CliError {
-    CliError::BadInput(e.to_string())
-}
-
-/// A configuration to linearise: positions, masses, links and the interaction.
-struct Config {
-    dim: usize,
-    x: Vec<crate::lattice::Vec3>,
-    m: Vec<f64>,
-    links: Vec<Vec<crate::scheme::forces::Link>>,
-    interaction: crate::scheme::forces::Interaction,
-}
-
-impl Config {
-    fn of(sim: &Simulation) -> Config {
-        let p = &sim.particles;
-        Config {
-            dim: p.dim,
-            links: links_of(p, &sim.neighbours()),
-            x: p.x.clone(),
-            m: p.m.clone(),
-            interaction: sim.model.interaction(),
+/// The library's error in the command line's words: the flags that set what it speaks of.
+fn flag_wording(e: &ModesError) -> String {
+    match e {
+        ModesError::TooManyAboveDenseLimit {
+            particles,
+            order,
+            top,
+        } => format!(
+            "the configuration has {particles} particles, a {order} × {order} matrix: above the \
+             dense limit {MAX_ORDER}, where the sparse path computes --top 1..={SPARSE_MAX_TOP} \
+             modes (--top is {top}; ask for fewer)"
+        ),
+        ModesError::AboveDenseLimit { order } => format!(
+            "--path dense: the {order} × {order} matrix is above the dense limit {MAX_ORDER} \
+             (use --path auto or sparse, with --top 1..={SPARSE_MAX_TOP})"
+        ),
+        ModesError::TooManyForSparse { top } => format!(
+            "--top {top} is out of range for the sparse path (expected 1..={SPARSE_MAX_TOP})"
+        ),
+        ModesError::NoDenseFallback { error } => format!(
+            "{}; the dense path takes at most order {MAX_ORDER}",
+            flag_wording(error)
+        ),
+        ModesError::InFile { file, error } => format!("{file}: {}", flag_wording(error)),
+        ModesError::KernelMissing { file } => {
+            format!("{file}: --kernel is required with a snapshot or CSV")
         }
+        ModesError::SmoothingLengthMissing { file } => {
+            format!("{file}: --h is required (the file gives no smoothing length)")
+        }
+        ModesError::BlockTooShort {
+            cells,
+            spacing,
+            support,
+        } => format!(
+            "--cells {cells} at --spacing {spacing} is shorter than twice the support {support}: \
+             use more cells"
+        ),
+        ModesError::AboveSparseLimit { .. }
+        | ModesError::ElasticScene { .. }
+        | ModesError::Scene(_)
+        | ModesError::Read(_)
+        | ModesError::Kernel(_)
+        | ModesError::State(_)
+        | ModesError::Stability(_) => e.to_string(),
     }
 }
 
-/// A snapshot or CSV: open boundaries, summation density, each particle's own stress.
-fn from_file(a: &Args, path: &std::path::Path) -> Result<Config, CliError> {
-    use crate::scheme::forces::{Cloud, Continuum, Interaction};
-    use crate::solver::neighbours::NeighbourList;
-    use crate::solver::particles::{Domain, Particles};
-    let c = crate::solver::snapshot::read_configuration(path).map_err(bad)?;
-    check_order(&format!("{}: ", path.display()), c.dim, c.x.len(), a.top)?;
-    let name = a.kernel.ok_or_else(|| {
-        bad(format!(
-            "{}: --kernel is required with a snapshot or CSV",
-            path.display()
-        ))
-    })?;
-    let h = a.h.or(c.h).ok_or_else(|| {
-        bad(format!(
-            "{}: --h is required (the file gives no smoothing length)",
-            path.display()
-        ))
-    })?;
-    let kernel = Kernel::new(name, c.dim)?;
-    let mut p = Particles::empty(c.dim);
-    p.x = c.x.clone();
-    p.v = vec![[0.0; 3]; c.x.len()];
-    p.m = c.m.clone();
-    p.rho = c.rho.clone();
-    p.sigma = c.sigma.clone();
-    let domain = Domain {
-        dim: c.dim,
-        length: [0.0; 3],
-        periodic: [false; 3],
-    };
-    let nl = NeighbourList::build_for(&p, &domain, &kernel, h);
-    let links = links_of(&p, &nl);
-    let mut continuum = Continuum {
-        kernel,
-        h,
-        eos: LinearEos {
-            c: a.sound_speed.unwrap_or(1.0),
-            rho0: 1.0,
-            sigma0: 0.0,
-        },
-        momentum: crate::scheme::MomentumName::Symmetric,
-        scheme: a.scheme.unwrap_or_default(),
-        artificial_stress: None,
-        reference: None,
-    };
-    let rho = continuum.densities(&Cloud {
-        dim: c.dim,
-        x: &c.x,
-        m: &c.m,
-        links: &links,
-    });
-    continuum.reference = Some(rho.into_iter().zip(c.sigma).collect());
-    Ok(Config {
-        dim: c.dim,
-        x: c.x,
-        m: c.m,
-        links,
-        interaction: Interaction::Continuum(Box::new(continuum)),
-    })
-}
-
-/// Refuses, before anything is linearised, a configuration of `n` particles whose d·n × d·n
-/// matrix exceeds the sparse path's limit, or the dense limit with more than
-/// [`SPARSE_MAX_TOP`] modes asked for (`what` prefixes the message).
-fn check_order(what: &str, dim: usize, n: usize, top: u32) -> Result<(), CliError> {
-    let order = dim.saturating_mul(n);
-    let head = format!("{what}the configuration has {n} particles, a {order} × {order} matrix");
-    let sparse_limit = SPARSE_MAX_ORDER[dim.clamp(1, 3) - 1];
-    if order > sparse_limit {
-        return Err(CliError::BadInput(format!(
-            "{head}: above the sparse path's {dim}D limit {sparse_limit} (use a smaller \
-             configuration)"
-        )));
-    }
-    if order > MAX_ORDER && top as usize > SPARSE_MAX_TOP {
-        return Err(CliError::BadInput(format!(
-            "{head}: above the dense limit {MAX_ORDER}, where the sparse path computes \
-             --top 1..={SPARSE_MAX_TOP} modes (--top is {top}; ask for fewer)"
-        )));
-    }
-    Ok(())
-}
-
-/// The order limit of this run's path in dimension `dim`: the sparse path's when it may be
-/// taken.
-fn order_limit(a: &Args, dim: usize) -> usize {
-    if a.top as usize <= SPARSE_MAX_TOP {
-        SPARSE_MAX_ORDER[dim.clamp(1, 3) - 1]
+/// The library's error as the command's: exit 2 for bad input, 1 for a failed solve.
+fn cli_error(e: ModesError) -> CliError {
+    if e.is_bad_input() {
+        CliError::BadInput(flag_wording(&e))
     } else {
-        MAX_ORDER
+        CliError::Failed(flag_wording(&e))
     }
 }
 
 /// The configuration to linearise.
-fn configuration(a: &Args) -> Result<Config, CliError> {
+fn configuration(a: &Args) -> Result<Configuration, CliError> {
+    let top = a.top as usize;
     if let Some(lat) = a.from_lattice {
         let (name, q) = (
             a.kernel.expect("clap requires"),
@@ -276,9 +199,8 @@ fn configuration(a: &Args) -> Result<Config, CliError> {
         );
         let lattice = Lattice::new(lat);
         let kernel = Kernel::new(name, lattice.dim())?;
-        let cells = a.cells as usize;
         // The block's matrix order d·N (N = cells^d × sites per cell) within the limit.
-        let limit = order_limit(a, lattice.dim());
+        let limit = order_limit(lattice.dim(), top);
         check_cells(
             a.cells,
             lat,
@@ -300,35 +222,28 @@ fn configuration(a: &Args) -> Result<Config, CliError> {
             &format!("the {name} support"),
             lat,
         )?;
-        if (cells as f64) * q <= 2.0 * kernel.support() {
-            return Err(CliError::BadInput(format!(
-                "--cells {cells} at --spacing {q} is shorter than twice the support {}: use more cells",
-                kernel.support()
-            )));
-        }
-        let rho0 = LatticeDispersion::new(&kernel, &lattice, q)
-            .map_err(bad)?
-            .rho0();
-        let block = periodic_block(lat, [cells; 3], q);
-        let eos = LinearEos {
-            c: 1.0,
-            rho0,
-            sigma0: a.stress * rho0,
-        };
-        let model = Model {
-            scheme: a.scheme.unwrap_or_default(),
-            ..Model::fluid(kernel, 1.0, eos, DensityForm::Summation)
-        };
-        return Ok(Config::of(
-            &Simulation::new(block.particles, block.domain, model).map_err(bad)?,
-        ));
+        return from_lattice_block(&LatticeBlock {
+            lattice: lat,
+            kernel: name,
+            spacing: q,
+            stress: a.stress,
+            cells: a.cells as usize,
+            scheme: a.scheme,
+        })
+        .map_err(cli_error);
     }
     let path = a
         .input
         .as_ref()
         .expect("clap requires INPUT or --from-lattice");
     if path.extension().and_then(|e| e.to_str()) != Some("toml") {
-        return from_file(a, path);
+        let material = FileMaterial {
+            kernel: a.kernel,
+            h: a.h,
+            sound_speed: a.sound_speed,
+            scheme: a.scheme,
+        };
+        return from_particle_file(path, &material, top).map_err(cli_error);
     }
     let ignored = [
         ("--kernel", a.kernel.is_some()),
@@ -341,109 +256,17 @@ fn configuration(a: &Args) -> Result<Config, CliError> {
             path.display()
         )));
     }
-    let scene = Scene::load(path).map_err(bad)?;
-    check_order(
-        &format!("{}: ", path.display()),
-        scene.dim(),
-        scene.particle_count(),
-        a.top,
-    )?;
-    let mut running = scene.start().map_err(bad)?;
-    if let Some(s) = a.scheme {
-        running.sim.model.scheme = s;
-    }
-    if running.sim.model.elastic.is_some() {
-        return Err(CliError::BadInput(format!(
-            "{}: modes of elastic solids are not available (the deviatoric stress is a state \
-             of its own); use a fluid scene",
-            path.display()
-        )));
-    }
-    Ok(Config::of(&running.sim))
+    from_scene(path, a.scheme, top).map_err(cli_error)
 }
 
-/// A spinner with the elapsed time while the eigen-solve runs (minutes at order 10 000), on
-/// stderr when it is a terminal; hidden otherwise (logs keep the one line above it).
-fn solve_ticker(template: &str) -> ProgressBar {
-    if !std::io::stderr().is_terminal() {
-        return ProgressBar::hidden();
-    }
-    let bar = ProgressBar::new_spinner()
-        .with_style(ProgressStyle::with_template(template).expect("valid template"));
-    bar.enable_steady_tick(std::time::Duration::from_millis(500));
-    bar
-}
-
-/// The dense path: the whole matrix and every ω².
-fn dense_path(
-    a: &Args,
-    conf: &Config,
-    regions: &[Region],
-    order: usize,
-    t: Instant,
-) -> Result<Modes, CliError> {
-    eprintln!("assembling the {order} × {order} linearised matrix ...");
-    let matrix = dynamical_matrix(&conf.interaction, conf.dim, &conf.x, &conf.m, &conf.links)
-        .map_err(bad)?;
-    eprintln!(
-        "eigen-solve ({:.1} s so far) ...",
-        t.elapsed().as_secs_f64()
-    );
-    let ticker = solve_ticker("eigen-solve {spinner} {elapsed}");
-    let m = modes(&matrix, conf.dim, &conf.m, regions, a.top as usize)
-        .map_err(|e| CliError::Failed(e.to_string()));
-    ticker.finish_and_clear();
-    m
-}
-
-/// The sparse path: the --top lowest ω² only, and whether the inertia proved them the lowest.
-fn sparse_path(
-    a: &Args,
-    conf: &Config,
-    regions: &[Region],
-    order: usize,
-) -> Result<(Modes, bool), CliError> {
-    if a.top as usize > SPARSE_MAX_TOP {
-        return Err(CliError::BadInput(format!(
-            "--top {} is out of range for the sparse path (expected 1..={SPARSE_MAX_TOP})",
-            a.top
-        )));
-    }
-    eprintln!(
-        "sparse path: the {order} × {order} linearised matrix kept sparse, its {} lowest ω² \
-         by shifted subspace iteration ...",
-        a.top
-    );
-    let ticker = solve_ticker("sparse eigen-solve {spinner} {elapsed} {msg}");
-    let t = Instant::now();
-    let cloud = crate::scheme::forces::Cloud {
-        dim: conf.dim,
-        x: &conf.x,
-        m: &conf.m,
-        links: &conf.links,
-    };
-    let out = sparse_modes(
-        &conf.interaction,
-        cloud,
-        regions,
-        a.top as usize,
-        &|it, r| ticker.set_message(format!("iteration {it}, residual {r:.1e}")),
-    );
-    ticker.finish_and_clear();
-    let (m, eigen) = out.map_err(|e| match e {
-        StabilityError::NotSelfAdjoint { .. } => CliError::BadInput(e.to_string()),
-        e => CliError::Failed(e.to_string()),
-    })?;
+/// The log lines of a sparse solve: its iteration, its fill-reducing order and its certificate.
+fn log_sparse(run: &SparseRun) {
     eprintln!(
         "sparse path: {} iterations, {} factorisation(s), shift {:.6e}, relative residual \
-         {:.1e}, {:.1} s",
-        eigen.iterations,
-        eigen.factorisations,
-        eigen.shift,
-        eigen.residual,
-        t.elapsed().as_secs_f64()
+         {:.1e}",
+        run.iterations, run.factorisations, run.shift, run.residual,
     );
-    if let Some(fill) = eigen.fill {
+    if let Some(fill) = run.fill {
         eprintln!(
             "sparse path: Cholesky factor in {} order: {} entries (nested dissection {}, AMD {})",
             if fill.dissection() {
@@ -460,38 +283,31 @@ fn sparse_path(
             fill.amd_factor_entries
         );
     }
-    let certified = match eigen.certificate {
-        Certificate::Proven { cut, below, tied } => {
-            eprintln!(
-                "sparse path: no mode missed: LDLᵀ inertia puts exactly {below} ω² below \
-                 {cut:.6e}, as many as found{}",
-                if tied > 0 {
-                    format!(
-                        ", and {tied} more at the last reported value to 1e-9 (a degenerate \
-                         set of which the table shows some)"
-                    )
-                } else {
-                    String::new()
-                }
-            );
-            true
-        }
-        Certificate::Unavailable { cut } => {
-            eprintln!(
-                "sparse path: warning: the LDLᵀ inertia below {cut:.6e} could not be trusted, \
-                 so these are the lowest ω² the iteration found, not proven the lowest (use \
-                 --path dense where the matrix fits)"
-            );
-            false
-        }
-    };
-    Ok((m, certified))
+    match run.certificate {
+        Certificate::Proven { cut, below, tied } => eprintln!(
+            "sparse path: no mode missed: LDLᵀ inertia puts exactly {below} ω² below \
+             {cut:.6e}, as many as found{}",
+            if tied > 0 {
+                format!(
+                    ", and {tied} more at the last reported value to 1e-9 (a degenerate \
+                     set of which the table shows some)"
+                )
+            } else {
+                String::new()
+            }
+        ),
+        Certificate::Unavailable { cut } => eprintln!(
+            "sparse path: warning: the LDLᵀ inertia below {cut:.6e} could not be trusted, \
+             so these are the lowest ω² the iteration found, not proven the lowest (use \
+             --path dense where the matrix fits)"
+        ),
+    }
 }
 
 /// The configuration and its reported modes for ParaView: point data `mass`, `region`
 /// (0 interior, 1 boundary, 2 void) and `mode_1`, `mode_2`, … (each mode's displacement
 /// shape, unit norm, in the table's order).
-fn modes_vtk(conf: &Config, regions: &[Region], m: &Modes) -> vtkio::Vtk {
+fn modes_vtk(conf: &Configuration, regions: &[Region], m: &Modes) -> vtkio::Vtk {
     use crate::vtu::{scalars, vectors};
     let mut point = vec![
         scalars("mass", conf.m.clone()),
@@ -507,53 +323,26 @@ fn modes_vtk(conf: &Config, regions: &[Region], m: &Modes) -> vtkio::Vtk {
 pub fn run(a: &Args) -> Result<(), CliError> {
     let t = Instant::now();
     let conf = configuration(a)?;
-    let order = conf.dim * conf.x.len();
-    check_order("", conf.dim, conf.x.len(), a.top)?;
-    let regions = regions(&conf.x, &conf.links);
-    let (m, path, certified) = match a.path {
-        SolvePath::Dense if order > MAX_ORDER => {
-            return Err(CliError::BadInput(format!(
-                "--path dense: the {order} × {order} matrix is above the dense limit \
-                 {MAX_ORDER} (use --path auto or sparse, with --top 1..={SPARSE_MAX_TOP})"
-            )));
-        }
-        SolvePath::Dense => (
-            dense_path(a, &conf, &regions, order, t)?,
-            SolvePath::Dense,
-            true,
-        ),
-        SolvePath::Sparse => {
-            let (m, certified) = sparse_path(a, &conf, &regions, order)?;
-            (m, SolvePath::Sparse, certified)
-        }
-        SolvePath::Auto if a.top as usize > SPARSE_MAX_TOP => (
-            dense_path(a, &conf, &regions, order, t)?,
-            SolvePath::Dense,
-            true,
-        ),
-        SolvePath::Auto => match sparse_path(a, &conf, &regions, order) {
-            Ok((m, certified)) => (m, SolvePath::Sparse, certified),
-            Err(e) if order <= MAX_ORDER => {
-                eprintln!("{e}: taking the dense path");
-                (
-                    dense_path(a, &conf, &regions, order, t)?,
-                    SolvePath::Dense,
-                    true,
-                )
-            }
-            Err(CliError::BadInput(e)) => {
-                return Err(CliError::BadInput(format!(
-                    "{e}; the dense path takes at most order {MAX_ORDER}"
-                )));
-            }
-            Err(e) => return Err(e),
-        },
+    let options = ModesOptions {
+        top: a.top as usize,
+        path: a.path,
     };
+    let bar = Bar::new("modes", "iterations");
+    let out = modes_of(&conf, &options, &bar);
+    bar.finish();
+    let solved = out.map_err(cli_error)?;
+    if let Some(why) = &solved.fallback {
+        eprintln!("{}: taking the dense path", flag_wording(why));
+    }
+    if let Some(run) = &solved.sparse {
+        log_sparse(run);
+    }
+    let (m, regions) = (&solved.modes, &solved.regions);
     let report = Report {
         n_particles: m.n_particles,
         matrix_size: m.matrix_size,
-        path,
-        certified,
+        path: solved.solver,
+        certified: solved.certified,
         self_adjoint: m.self_adjoint,
         asymmetry: m.asymmetry,
         seconds: t.elapsed().as_secs_f64(),
@@ -598,7 +387,7 @@ pub fn run(a: &Args) -> Result<(), CliError> {
             eprintln!("wrote {}", path.display());
         }
         let path = dir.join("modes.vtu");
-        crate::vtu::write(&path, modes_vtk(&conf, &regions, &m))
+        crate::vtu::write(&path, modes_vtk(&conf, regions, m))
             .map_err(|e| CliError::Failed(e.to_string()))?;
         eprintln!("wrote {}", path.display());
     }
@@ -617,8 +406,8 @@ pub fn run(a: &Args) -> Result<(), CliError> {
                     "general"
                 },
                 match report.path {
-                    SolvePath::Sparse => "sparse",
-                    _ => "dense",
+                    Solver::Sparse => "sparse",
+                    Solver::Dense => "dense",
                 },
                 report.asymmetry,
                 report.seconds

@@ -27,10 +27,10 @@ use num_dual::Dual64;
 use rayon::prelude::*;
 
 use super::dispersion::StabilityError;
-use super::inverse_iteration::lowest_eigenpairs;
 use super::regions::Region;
 use super::schur::{HessenbergForm, canonical_phase};
 use crate::lattice::Vec3;
+use crate::linalg::inverse_iteration::lowest_eigenpairs;
 use crate::scheme::forces::{Cloud, Interaction, Link};
 
 /// Largest matrix order the dense path accepts (10 000 × 10 000 f64 is 800 MB; faer needs a few
@@ -222,7 +222,20 @@ pub fn modes(
             }
         }
         let sym = s;
-        if wanted <= order / FEW_MODES {
+        // MEASURING ONLY: SPHSTAB_EIGEN = toolkit | faer | faer-reduction.
+        let variant = std::env::var("SPHSTAB_EIGEN").unwrap_or_else(|_| "toolkit".into());
+        if wanted <= order / FEW_MODES && variant == "faer-reduction" {
+            let (vals, u) = crate::linalg::dense::lowest_symmetric_eigenpairs(
+                sym,
+                wanted,
+                faer::get_global_parallelism(),
+            )?;
+            for k in 0..wanted {
+                all.push((vals[k], 0.0, shape_of(&|r| u[(r, k)])));
+            }
+            return Ok(finish(n, order, true, asymmetry, all, vals, regions));
+        }
+        if wanted <= order / FEW_MODES && variant == "toolkit" {
             // Every ω² from the tridiagonal, and only the wanted eigenvectors (inverse
             // iteration, carried back through the reflectors).
             let (vals, vectors) =
@@ -241,7 +254,18 @@ pub fn modes(
         return Ok(finish(n, order, true, asymmetry, all, omega2, regions));
     }
     // (the wanted ω², their eigenvectors, every ω²)
-    let (chosen, vectors, vals) = if wanted <= order / FEW_MODES {
+    let variant = std::env::var("SPHSTAB_EIGEN").unwrap_or_else(|_| "toolkit".into());
+    let (chosen, vectors, vals) = if wanted <= order / FEW_MODES && variant == "faer-reduction" {
+        let par = faer::get_global_parallelism();
+        let vals: Vec<Complex64> = s.eigenvalues()?;
+        let chosen: Vec<Complex64> = by_growth_rate(&vals)[..wanted]
+            .iter()
+            .map(|&k| vals[k])
+            .collect();
+        let form = crate::linalg::dense::Hessenberg::reduce(s, par)?;
+        let vectors = form.eigenvectors(&chosen, par)?;
+        (chosen, vectors, vals)
+    } else if wanted <= order / FEW_MODES && variant == "toolkit" {
         // Every ω² from the toolkit's Hessenberg QR, and only the wanted eigenvectors
         // (inverse iteration on the Hessenberg form, carried back through the reflectors).
         let par = faer::get_global_parallelism();

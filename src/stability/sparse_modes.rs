@@ -732,7 +732,12 @@ pub fn sparse_modes(
     if asymmetry > SYMMETRY_TOLERANCE {
         return Err(StabilityError::NotSelfAdjoint { asymmetry });
     }
-    let s = s.with_positions(&|r| x[r / dim])?;
+    // MEASURING ONLY: SPHSTAB_ORDER=amd skips nested dissection.
+    let s = if std::env::var("SPHSTAB_ORDER").as_deref() == Ok("amd") {
+        s
+    } else {
+        s.with_positions(&|r| x[r / dim])?
+    };
     let eigen = lowest_sparse_eigenpairs(&s, top, progress)?;
     let all: Vec<(f64, f64, Vec<Vec3>)> = eigen
         .values

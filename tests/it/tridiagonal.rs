@@ -21,7 +21,7 @@ use crate::common;
 
 use common::Rng;
 use faer::{Mat, Par, Side};
-use sphstab::stability::inverse_iteration::{lowest_eigenpairs, tridiagonal_eigenvectors};
+use sphstab::linalg::inverse_iteration::{lowest_eigenpairs, tridiagonal_eigenvectors};
 use sphstab::stability::tridiagonal::{symmetric_eigenvalues, tridiagonal_eigenvalues};
 
 const EPS: f64 = f64::EPSILON;

@@ -19,8 +19,8 @@
 use faer::linalg::evd::EvdError;
 use faer::{MatRef, Par};
 
-use super::tridiagonal::{Tridiagonal, tridiagonal_eigenvalues};
 use crate::random::uniform;
+use crate::stability::tridiagonal::{Tridiagonal, tridiagonal_eigenvalues};
 
 /// Inverse-iteration steps allowed per eigenvector (dstein's `MAXITS`).
 const MAX_STEPS: usize = 5;

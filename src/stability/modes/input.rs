@@ -1,0 +1,265 @@
+//! The configurations whose modes [`super::modes_of`] computes, and their readers: a scene's
+//! initial state, a solver snapshot (`.vtu`) or particle CSV, and a periodic lattice block.
+//! Each reader refuses, before it links a single particle, a configuration too large for the
+//! modes asked for ([`check_size`]).
+
+use std::path::Path;
+
+use super::ModesError;
+use crate::kernel::{Kernel, KernelName};
+use crate::lattice::{Lattice, LatticeName, Vec3};
+use crate::scheme::forces::{Cloud, Continuum, Interaction, Link};
+use crate::scheme::shape::ShapeScheme;
+use crate::scheme::{DensityForm, LinearEos, MomentumName};
+use crate::solver::lattice_block::periodic_block;
+use crate::solver::model::Model;
+use crate::solver::neighbours::NeighbourList;
+use crate::solver::particles::{Domain, Particles};
+use crate::solver::scene::Scene;
+use crate::solver::simulation::{Simulation, links_of};
+use crate::stability::configuration::MAX_ORDER;
+use crate::stability::dispersion::LatticeDispersion;
+use crate::stability::sparse_modes::{SPARSE_MAX_ORDER, SPARSE_MAX_TOP};
+
+/// A configuration to linearise: positions, masses, neighbour links and the interaction (the
+/// pair forces and their parameters, [`crate::scheme::forces`]).
+pub struct Configuration {
+    /// Dimension (1, 2 or 3).
+    pub dim: usize,
+    /// Positions, units of h.
+    pub x: Vec<Vec3>,
+    /// Masses.
+    pub m: Vec<f64>,
+    /// Each particle's neighbours.
+    pub links: Vec<Vec<Link>>,
+    /// The forces linearised.
+    pub interaction: Interaction,
+}
+
+impl Configuration {
+    /// The configuration of a simulation's current state, with its model's interaction.
+    pub fn of(sim: &Simulation) -> Configuration {
+        let p = &sim.particles;
+        Configuration {
+            dim: p.dim,
+            links: links_of(p, &sim.neighbours()),
+            x: p.x.clone(),
+            m: p.m.clone(),
+            interaction: sim.model.interaction(),
+        }
+    }
+
+    /// Particles.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// Whether there are no particles.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// The matrix order `d · N`.
+    pub fn order(&self) -> usize {
+        self.dim.saturating_mul(self.x.len())
+    }
+
+    /// Positions, masses and links as a [`Cloud`].
+    pub fn cloud(&self) -> Cloud<'_, f64> {
+        Cloud {
+            dim: self.dim,
+            x: &self.x,
+            m: &self.m,
+            links: &self.links,
+        }
+    }
+}
+
+/// The largest matrix order `modes_of` takes in dimension `dim` for `top` modes: the sparse
+/// path's limit ([`SPARSE_MAX_ORDER`]) for at most [`SPARSE_MAX_TOP`] modes, the dense limit
+/// ([`MAX_ORDER`]) for more.
+pub fn order_limit(dim: usize, top: usize) -> usize {
+    if top <= SPARSE_MAX_TOP {
+        SPARSE_MAX_ORDER[dim.clamp(1, 3) - 1]
+    } else {
+        MAX_ORDER
+    }
+}
+
+/// Refuses `n` particles in dimension `dim` whose `d·n × d·n` matrix exceeds the sparse
+/// path's limit, or the dense limit with more than [`SPARSE_MAX_TOP`] modes wanted.
+pub fn check_size(dim: usize, n: usize, top: usize) -> Result<(), ModesError> {
+    let order = dim.saturating_mul(n);
+    let limit = SPARSE_MAX_ORDER[dim.clamp(1, 3) - 1];
+    if order > limit {
+        return Err(ModesError::AboveSparseLimit {
+            particles: n,
+            order,
+            dim,
+            limit,
+        });
+    }
+    if order > MAX_ORDER && top > SPARSE_MAX_TOP {
+        return Err(ModesError::TooManyAboveDenseLimit {
+            particles: n,
+            order,
+            top,
+        });
+    }
+    Ok(())
+}
+
+/// Prefixes a size refusal with the file it came from.
+fn in_file(path: &Path, e: ModesError) -> ModesError {
+    ModesError::InFile {
+        file: path.display().to_string(),
+        error: Box::new(e),
+    }
+}
+
+/// The material of a snapshot or CSV, which the file does not carry.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct FileMaterial {
+    /// The kernel (required).
+    pub kernel: Option<KernelName>,
+    /// The smoothing length, where the file gives none (a CSV may, in a column `h`).
+    pub h: Option<f64>,
+    /// Sound speed c of the fluid (default 1).
+    pub sound_speed: Option<f64>,
+    /// Shape-function scheme (default: none).
+    pub scheme: Option<ShapeScheme>,
+}
+
+/// A snapshot (`.vtu`) or particle CSV ([`crate::solver::snapshot::read_configuration`]) as a
+/// fluid with free boundaries and summation density, each particle's stress linearised about
+/// its own value: `σ_i = σ_file − c²(ρ_i − ρ_i at the file's positions)` (linear equation of
+/// state about the file's state, c from `material`, default 1). `top`: the modes wanted
+/// ([`check_size`], checked before the neighbours are found).
+pub fn from_particle_file(
+    path: &Path,
+    material: &FileMaterial,
+    top: usize,
+) -> Result<Configuration, ModesError> {
+    let c = crate::solver::snapshot::read_configuration(path)?;
+    check_size(c.dim, c.x.len(), top).map_err(|e| in_file(path, e))?;
+    let file = || path.display().to_string();
+    let name = material
+        .kernel
+        .ok_or_else(|| ModesError::KernelMissing { file: file() })?;
+    let h = material
+        .h
+        .or(c.h)
+        .ok_or_else(|| ModesError::SmoothingLengthMissing { file: file() })?;
+    let kernel = Kernel::new(name, c.dim)?;
+    let mut p = Particles::empty(c.dim);
+    p.x = c.x.clone();
+    p.v = vec![[0.0; 3]; c.x.len()];
+    p.m = c.m.clone();
+    p.rho = c.rho.clone();
+    p.sigma = c.sigma.clone();
+    let domain = Domain {
+        dim: c.dim,
+        length: [0.0; 3],
+        periodic: [false; 3],
+    };
+    let nl = NeighbourList::build_for(&p, &domain, &kernel, h);
+    let links = links_of(&p, &nl);
+    let mut continuum = Continuum {
+        kernel,
+        h,
+        eos: LinearEos {
+            c: material.sound_speed.unwrap_or(1.0),
+            rho0: 1.0,
+            sigma0: 0.0,
+        },
+        momentum: MomentumName::Symmetric,
+        scheme: material.scheme.unwrap_or_default(),
+        artificial_stress: None,
+        reference: None,
+    };
+    let rho = continuum.densities(&Cloud {
+        dim: c.dim,
+        x: &c.x,
+        m: &c.m,
+        links: &links,
+    });
+    continuum.reference = Some(rho.into_iter().zip(c.sigma).collect());
+    Ok(Configuration {
+        dim: c.dim,
+        x: c.x,
+        m: c.m,
+        links,
+        interaction: Interaction::Continuum(Box::new(continuum)),
+    })
+}
+
+/// A scene file's initial state (its kernel, material and scheme; `scheme` overrides the
+/// scene's). Fluids only: an elastic solid's deviatoric stress is a state of its own, which
+/// the linearisation of positions does not cover. `top`: as in [`from_particle_file`].
+pub fn from_scene(
+    path: &Path,
+    scheme: Option<ShapeScheme>,
+    top: usize,
+) -> Result<Configuration, ModesError> {
+    let scene = Scene::load(path)?;
+    check_size(scene.dim(), scene.particle_count(), top).map_err(|e| in_file(path, e))?;
+    let mut running = scene.start()?;
+    if let Some(s) = scheme {
+        running.sim.model.scheme = s;
+    }
+    if running.sim.model.elastic.is_some() {
+        return Err(ModesError::ElasticScene {
+            file: path.display().to_string(),
+        });
+    }
+    Ok(Configuration::of(&running.sim))
+}
+
+/// A periodic lattice block for [`from_lattice_block`].
+#[derive(Clone, Copy, Debug)]
+pub struct LatticeBlock {
+    /// The lattice.
+    pub lattice: LatticeName,
+    /// The kernel.
+    pub kernel: KernelName,
+    /// Spacing q = Δx/h.
+    pub spacing: f64,
+    /// Background stress s (units ρ₀c²; σ₀ = s ρ₀).
+    pub stress: f64,
+    /// Cells per axis.
+    pub cells: usize,
+    /// Shape-function scheme (default: none).
+    pub scheme: Option<ShapeScheme>,
+}
+
+/// The periodic block of `block.cells` cells per axis, h = 1, c = 1, ρ₀ the lattice's
+/// summation density and σ₀ = s ρ₀, summation density. A block not longer than twice the
+/// kernel's support would let a particle meet its own periodic image.
+pub fn from_lattice_block(block: &LatticeBlock) -> Result<Configuration, ModesError> {
+    let lattice = Lattice::new(block.lattice);
+    let kernel = Kernel::new(block.kernel, lattice.dim())?;
+    let (cells, q) = (block.cells, block.spacing);
+    if (cells as f64) * q <= 2.0 * kernel.support() {
+        return Err(ModesError::BlockTooShort {
+            cells,
+            spacing: q,
+            support: kernel.support(),
+        });
+    }
+    let rho0 = LatticeDispersion::new(&kernel, &lattice, q)?.rho0();
+    let built = periodic_block(block.lattice, [cells; 3], q);
+    let eos = LinearEos {
+        c: 1.0,
+        rho0,
+        sigma0: block.stress * rho0,
+    };
+    let model = Model {
+        scheme: block.scheme.unwrap_or_default(),
+        ..Model::fluid(kernel, 1.0, eos, DensityForm::Summation)
+    };
+    Ok(Configuration::of(&Simulation::new(
+        built.particles,
+        built.domain,
+        model,
+    )?))
+}
