@@ -13,16 +13,19 @@ use super::{CliError, to_json};
 use crate::io::ensure_dir;
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{Lattice, LatticeName};
+use crate::linalg::LinalgError;
+use crate::linalg::sparse::Certificate;
 use crate::plot::modes::{ModePanel, ModesFigure};
 use crate::plot::save;
 use crate::scheme::shape::ShapeScheme;
 use crate::stability::configuration::{MAX_ORDER, Modes};
+use crate::stability::dispersion::StabilityError;
 use crate::stability::modes::{
     Configuration, FileMaterial, LatticeBlock, ModesError, ModesOptions, SolvePath, Solver,
     SparseRun, from_lattice_block, from_particle_file, from_scene, modes_of, order_limit,
 };
 use crate::stability::regions::Region;
-use crate::stability::sparse_modes::{Certificate, SPARSE_MAX_TOP};
+use crate::stability::sparse_modes::SPARSE_MAX_TOP;
 
 /// Unstable modes of a real particle configuration.
 ///
@@ -170,6 +173,9 @@ fn flag_wording(e: &ModesError) -> String {
             "--cells {cells} at --spacing {spacing} is shorter than twice the support {support}: \
              use more cells"
         ),
+        ModesError::Stability(StabilityError::Linalg(LinalgError::SparseMissed { .. })) => {
+            format!("{e} (use --path dense where the matrix fits)")
+        }
         ModesError::AboveSparseLimit { .. }
         | ModesError::ElasticScene { .. }
         | ModesError::Scene(_)
@@ -259,30 +265,13 @@ fn configuration(a: &Args) -> Result<Configuration, CliError> {
     from_scene(path, a.scheme, top).map_err(cli_error)
 }
 
-/// The log lines of a sparse solve: its iteration, its fill-reducing order and its certificate.
+/// The log lines of a sparse solve: its iteration and its certificate.
 fn log_sparse(run: &SparseRun) {
     eprintln!(
         "sparse path: {} iterations, {} factorisation(s), shift {:.6e}, relative residual \
          {:.1e}",
         run.iterations, run.factorisations, run.shift, run.residual,
     );
-    if let Some(fill) = run.fill {
-        eprintln!(
-            "sparse path: Cholesky factor in {} order: {} entries (nested dissection {}, AMD {})",
-            if fill.dissection() {
-                "nested-dissection"
-            } else {
-                "AMD"
-            },
-            if fill.dissection() {
-                fill.dissection_factor_entries
-            } else {
-                fill.amd_factor_entries
-            },
-            fill.dissection_factor_entries,
-            fill.amd_factor_entries
-        );
-    }
     match run.certificate {
         Certificate::Proven { cut, below, tied } => eprintln!(
             "sparse path: no mode missed: LDLᵀ inertia puts exactly {below} ω² below \

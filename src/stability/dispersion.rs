@@ -160,30 +160,9 @@ pub enum StabilityError {
          sparse path takes only self-adjoint schemes (SPH with summation density)"
     )]
     NotSelfAdjoint { asymmetry: f64 },
-    /// The sparse path's subspace iteration did not reach its residual tolerance.
-    #[error(
-        "the sparse eigen-solve did not converge in {iterations} iterations (largest relative \
-         residual of the wanted modes {residual:.1e}, tolerance {tolerance:.0e})"
-    )]
-    SparseNoConvergence {
-        iterations: usize,
-        residual: f64,
-        tolerance: f64,
-    },
-    /// The inertia of `S − σI`, σ just below the last reported value, counts more
-    /// eigenvalues below σ than the block found there.
-    #[error(
-        "the sparse eigen-solve missed eigenvalues: {below} lie below {cut:.6e} (LDLᵀ inertia) \
-         but the block found {found} (use --path dense where the matrix fits)"
-    )]
-    SparseMissed {
-        below: usize,
-        found: usize,
-        cut: f64,
-    },
-    /// The sparse factorisation could not be made (memory, or an index overflow).
-    #[error("the sparse factorisation failed: {0}")]
-    SparseFactorisation(String),
+    /// The sparse eigen-solve ([`crate::linalg::sparse`]).
+    #[error(transparent)]
+    Linalg(#[from] crate::linalg::LinalgError),
     /// A shape function could not be built (singular moment or correction matrix), or a
     /// scheme was combined with an effect it does not take.
     #[error(transparent)]

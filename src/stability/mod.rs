@@ -6,7 +6,6 @@
 pub mod chain_potential;
 pub mod configuration;
 pub mod dispersion;
-pub mod dissection;
 pub mod eigen;
 pub mod ksamples;
 pub mod leapfrog;

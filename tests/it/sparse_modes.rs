@@ -6,16 +6,16 @@ use crate::common;
 
 use sphstab::kernel::{Kernel, KernelName};
 use sphstab::lattice::{Lattice, LatticeName};
+use sphstab::linalg::sparse::{
+    Certificate, SPARSE_TOLERANCE, SymmetricSparse, eigenvalues_below, lowest_sparse_eigenpairs,
+};
 use sphstab::scheme::shape::ShapeScheme;
 use sphstab::solver::lattice_block::periodic_block;
 use sphstab::solver::simulation::links_of;
 use sphstab::stability::configuration::{dynamical_matrix, modes};
 use sphstab::stability::dispersion::LatticeDispersion;
 use sphstab::stability::regions::regions;
-use sphstab::stability::sparse_modes::{
-    Certificate, SPARSE_TOLERANCE, SymmetricSparse, eigenvalues_below, lowest_sparse_eigenpairs,
-    sparse_modes,
-};
+use sphstab::stability::sparse_modes::sparse_modes;
 
 /// The five-point Laplacian of an `a × b` grid with Dirichlet ends, minus `c`: eigenvalues
 /// `4 sin²(πi/(2(a+1))) + 4 sin²(πj/(2(b+1))) − c` with eigenvectors
@@ -162,23 +162,13 @@ fn wide_periodic_laplacian(a: usize, radius: f64, c: f64) -> SymmetricSparse {
     SymmetricSparse::from_entries(a * a * a, entries)
 }
 
-/// Nested dissection on a periodic 16³ lattice coupled within 2.6 spacings (4096 unknowns, 80
-/// couplings each) gives a smaller Cholesky factor than AMD, so it is the order kept; in that
-/// order the 7 lowest eigenvalues (k = 0 and the six k = 2π/16 along ±x, ±y, ±z) are Bloch's
-/// within `tol ‖S‖_G`, proven by the inertia count in the same order.
+/// On a periodic 16³ lattice coupled within 2.6 spacings (4096 unknowns, 80 couplings each)
+/// the 7 lowest eigenvalues (k = 0 and the six k = 2π/16 along ±x, ±y, ±z) are Bloch's within
+/// `tol ‖S‖_G`, proven by the inertia count.
 #[test]
-fn nested_dissection_is_kept_where_it_fills_less_and_changes_no_eigenvalue() {
+fn a_wide_periodic_laplacians_lowest_eigenvalues_are_blochs() {
     let (a, radius, c) = (16usize, 2.6, 0.05);
-    let s = wide_periodic_laplacian(a, radius, c)
-        .with_positions(&|r| [(r % a) as f64, ((r / a) % a) as f64, (r / (a * a)) as f64])
-        .unwrap();
-    let order = s.fill_order().expect("chosen");
-    eprintln!(
-        "factor entries: {} with nested dissection, {} with AMD",
-        order.dissection_factor_entries, order.amd_factor_entries
-    );
-    assert!(order.dissection());
-    assert!(order.dissection_factor_entries < order.amd_factor_entries);
+    let s = wide_periodic_laplacian(a, radius, c);
     let found = lowest_sparse_eigenpairs(&s, 7, &|_, _| {}).unwrap();
     let h = 2.0 * std::f64::consts::PI / a as f64;
     let first = offsets(radius)

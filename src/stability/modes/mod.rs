@@ -23,7 +23,8 @@ use serde::Serialize;
 use super::configuration::{MAX_ORDER, Modes, dynamical_matrix, modes};
 use super::dispersion::StabilityError;
 use super::regions::{Region, regions};
-use super::sparse_modes::{Certificate, FillSummary, SPARSE_MAX_TOP, sparse_modes};
+use super::sparse_modes::{SPARSE_MAX_TOP, sparse_modes};
+use crate::linalg::sparse::Certificate;
 use crate::progress::Progress;
 
 /// Which eigen-solve [`modes_of`] runs.
@@ -73,8 +74,6 @@ pub struct SparseRun {
     pub norm_bound: f64,
     /// What the `LDLᵀ` inertia proves.
     pub certificate: Certificate,
-    /// The factorisations' fill-reducing order.
-    pub fill: Option<FillSummary>,
 }
 
 /// The modes of a configuration and how they were found.
@@ -263,7 +262,6 @@ pub fn modes_of(
                 residual: eigen.residual,
                 norm_bound: eigen.norm_bound,
                 certificate: eigen.certificate,
-                fill: eigen.fill,
             }),
             fallback: None,
         })
