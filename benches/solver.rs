@@ -1,7 +1,6 @@
 //! Criterion benches of the solver: one leapfrog step (one right-hand side) of the rings scene
 //! (17 592 particles) and of the 100 × 100 fluid lattice, on one thread and on two; throughput
-//! in particle-evaluations per second (criterion's elements/s), under the binary's allocator
-//! policy ([`sphstab::allocator`]).
+//! in particle-evaluations per second (criterion's elements/s).
 
 use criterion::{Criterion, Throughput, criterion_group};
 
@@ -36,7 +35,6 @@ fn steps(c: &mut Criterion) {
 criterion_group!(benches, steps);
 
 fn main() {
-    sphstab::allocator::retain_freed_memory();
     benches();
     Criterion::default().configure_from_args().final_summary();
 }

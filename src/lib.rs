@@ -5,6 +5,8 @@
 //! - [`fastpoly`]: their f64 evaluation, cancellation-free near the breakpoints;
 //! - [`kernel`]: the seven SPH kernel families in 1D/2D/3D, exact and fast;
 //! - [`lattice`]: the six lattices (unit volume per particle) and their neighbour shells;
+//! - [`linalg`]: the linear algebra faer lacks (inverse iteration for a few eigenvectors, the
+//!   sparse lowest eigenpairs with their inertia certificate);
 //! - [`stability`]: dispersion relations D(k) in closed form and by exact linearisation,
 //!   eigen-solves, leapfrog amplification, onset, maps;
 //! - [`scheme`]: the discretised equations (density, equation of state, momentum forms,
@@ -17,8 +19,6 @@
 //! - [`plot`]: plotters figures, one function per kind of figure;
 //! - [`io`]: atomic file output;
 //! - [`vtu`]: ParaView `.vtu` files of particles and their point data;
-//! - [`allocator`]: the binary's malloc policy (freed buffers kept for the next step, large
-//!   blocks on huge pages);
 //! - [`cli`]: the `sphstab` command line (argument parsing and output; no numerics).
 //!
 //! Conventions (units h = c = ρ_ref = 1, σ > 0 in tension, q = Δx/h) are those of DESIGN.md.
@@ -26,7 +26,6 @@
 //! Cargo features: `scipy` adds `oracle` (scipy/numpy cross-checks through an embedded
 //! Python, pyo3) and `sphstab verify --scipy`; the default build needs no Python.
 
-pub mod allocator;
 pub mod cli;
 pub mod confirm;
 pub mod cost;

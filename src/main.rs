@@ -5,10 +5,6 @@ use clap::Parser;
 use clap::error::ErrorKind;
 use sphstab::cli::{Cli, one_line, run};
 
-/// Large blocks (the dense solves' matrices, the solver's particle buffers) on huge pages.
-#[global_allocator]
-static ALLOCATOR: sphstab::allocator::HugePages = sphstab::allocator::HugePages;
-
 /// A closed pipe downstream (`sphstab kernels | head -1`) ends the process quietly, as it ends
 /// any Unix filter, instead of a panic in `println!` (Rust starts programs ignoring SIGPIPE).
 #[cfg(unix)]
@@ -23,12 +19,6 @@ fn default_sigpipe() {
 fn main() {
     #[cfg(unix)]
     default_sigpipe();
-    // MEASURING ONLY: SPHSTAB_ALLOC=system runs with the system allocator's defaults.
-    if std::env::var("SPHSTAB_ALLOC").as_deref() == Ok("system") {
-        sphstab::allocator::ADVISE.store(false, std::sync::atomic::Ordering::Relaxed);
-    } else {
-        sphstab::allocator::retain_freed_memory();
-    }
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) => {
