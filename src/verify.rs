@@ -14,7 +14,7 @@ use serde::Serialize;
 
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{Lattice, LatticeName, Vec3};
-use crate::linalg::inverse_iteration::lowest_eigenpairs;
+use crate::linalg::dense::lowest_symmetric_eigenpairs;
 use crate::oracle::{self, OracleError};
 use crate::poly::to_f64;
 use crate::scheme::shape::ShapeScheme;
@@ -23,9 +23,7 @@ use crate::stability::dispersion::{LatticeDispersion, Sym3};
 use crate::stability::eigen::eigenvalues_faer;
 use crate::stability::leapfrog::{amplification_matrix, stable_dt};
 use crate::stability::linearised::{LinearisedDispersion, SchemeChoice};
-use crate::stability::schur::general_eigenvalues;
 use crate::stability::sparse_modes::sparse_modes;
-use crate::stability::tridiagonal::symmetric_eigenvalues;
 
 /// One family of checks.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -73,11 +71,6 @@ fn real(v: &[f64]) -> Vec<Complex64> {
 
 fn faer_general(m: &Mat<f64>) -> Vec<Complex64> {
     m.eigenvalues().unwrap_or_default()
-}
-
-fn toolkit_general(m: &Mat<f64>) -> Result<Vec<Complex64>, OracleError> {
-    general_eigenvalues(m.as_ref(), faer::Par::Seq)
-        .map_err(|_| OracleError::Call("the multishift QR did not converge".into()))
 }
 
 /// The leading `dim × dim` block of a [`Sym3`] as a faer matrix.
@@ -202,7 +195,6 @@ pub fn verify() -> Result<Vec<Check>, OracleError> {
         toolkit_worst,
         shape_worst,
         sparse_worst,
-        general_toolkit_worst,
     ] = configuration_checks()?;
     out.push(check(
         "finite configuration, SPH, self-adjoint",
@@ -216,9 +208,9 @@ pub fn verify() -> Result<Vec<Check>, OracleError> {
         gen_worst,
         1e-8,
     ));
-    // 5. The toolkit's blocked self-adjoint path (`stability::tridiagonal`) on random
-    //    symmetric matrices around its panel width, a graded one, and the configuration
-    //    matrix of family 4.
+    // 5. The few-modes path's eigenvalues (`linalg::dense`: faer's tridiagonalisation and
+    //    tridiagonal QR) on random symmetric matrices around faer's block sizes, a graded one,
+    //    and the configuration matrix of family 4.
     let mut worst = toolkit_worst;
     let mut state = 41u64;
     let orders = [1usize, 2, 31, 32, 33, 65, 200, 400];
@@ -233,20 +225,20 @@ pub fn verify() -> Result<Vec<Check>, OracleError> {
             }
         };
         let a = Mat::<f64>::from_fn(n, n, |r, c| 0.5 * (m[(r, c)] + m[(c, r)]) * g(r) * g(c));
-        let ours = symmetric_eigenvalues(a.as_ref(), faer::Par::Seq)
-            .map_err(|_| OracleError::Call("the blocked path did not converge".into()))?;
+        let (ours, _) = lowest_symmetric_eigenpairs(a.clone(), 0, faer::Par::Seq)
+            .map_err(|_| OracleError::Call("the tridiagonal path did not converge".into()))?;
         worst = worst.max(spectrum_distance(
             &real(&ours),
             &real(&oracle::eigvalsh(&a)?),
         ));
     }
     out.push(check(
-        "dense symmetric, blocked tridiagonal path, self-adjoint",
+        "dense symmetric, tridiagonal path of modes, self-adjoint",
         orders.len() + 1,
         worst,
         1e-10,
     ));
-    // 6. The few-modes path (`stability::inverse_iteration`): the eigenvectors of the lowest
+    // 6. The few-modes path (`linalg::inverse_iteration`): the eigenvectors of the lowest
     //    eigenvalues against scipy's eigh, on the configuration matrix of family 4 and random
     //    symmetric matrices around the panel width.
     let mut worst = shape_worst;
@@ -268,25 +260,6 @@ pub fn verify() -> Result<Vec<Check>, OracleError> {
         2,
         sparse_worst.max(free_body_sparse_check()?),
         1e-10,
-    ));
-    // 7b. The toolkit's general path (`stability::schur`: its blocked reduction and multishift
-    //     QR) against eigvals, on the corrected-SPH configuration matrix of family 4 and on
-    //     random matrices either side of the QR's switches (double-shift below 75, recursive
-    //     deflation windows from 590).
-    let mut worst = general_toolkit_worst;
-    let orders = [1usize, 2, 60, 150, 700];
-    for &n in &orders {
-        let a = Mat::<f64>::from_fn(n, n, |_, _| crate::random::uniform(&mut state));
-        worst = worst.max(spectrum_distance(
-            &toolkit_general(&a)?,
-            &oracle::eigvals(&a)?,
-        ));
-    }
-    out.push(check(
-        "dense general, multishift QR path, general",
-        orders.len() + 1,
-        worst,
-        1e-8,
     ));
     // 8. Kernel polynomials: the exact real roots of every piece of W'' against numpy.roots.
     let mut worst = 0.0f64;
@@ -342,8 +315,11 @@ const MODE_SHAPES: usize = 8;
 /// Davis–Kahan theorem `sin θ ≤ ‖r‖₂ / gap` for a residual `r`, so a backward-stable pair
 /// keeps this measure at the relative residuals, a few `n ε`, whatever the gap.
 fn mode_shape_distance(a: &Mat<f64>, count: usize) -> Result<f64, OracleError> {
-    let (values, ours) = lowest_eigenpairs(a.as_ref(), count, faer::Par::Seq)
+    let (values, u) = lowest_symmetric_eigenpairs(a.clone(), count, faer::Par::Seq)
         .map_err(|_| OracleError::Call("inverse iteration did not converge".into()))?;
+    let ours: Vec<Vec<f64>> = (0..count)
+        .map(|k| (0..a.nrows()).map(|r| u[(r, k)]).collect())
+        .collect();
     let (_, theirs) = oracle::eigh_lowest(a, count)?;
     let norm = values.iter().fold(1e-300_f64, |m, x| m.max(x.abs()));
     let mut worst = 0.0f64;
@@ -426,9 +402,9 @@ fn free_body_sparse_check() -> Result<f64, OracleError> {
 }
 
 /// Worst discrepancies on the configuration matrix: faer self-adjoint, faer general (corrected
-/// SPH), the toolkit's blocked path (self-adjoint), its lowest eigenvectors, the sparse
-/// path's lowest ω², and the toolkit's general path (corrected SPH).
-fn configuration_checks() -> Result<[f64; 6], OracleError> {
+/// SPH), the few-modes path's eigenvalues (self-adjoint), its lowest eigenvectors, and the
+/// sparse path's lowest ω².
+fn configuration_checks() -> Result<[f64; 5], OracleError> {
     use crate::solver::lattice_block::periodic_block;
     use crate::solver::neighbours::NeighbourList;
     use crate::solver::simulation::links_of;
@@ -444,7 +420,7 @@ fn configuration_checks() -> Result<[f64; 6], OracleError> {
     let nl = NeighbourList::build_for(&block.particles, &block.domain, &kernel, 1.0);
     let links = links_of(&block.particles, &nl);
     let p = &block.particles;
-    let mut worsts = [0.0f64; 6];
+    let mut worsts = [0.0f64; 5];
     for (slot, scheme) in [ShapeScheme::Sph, ShapeScheme::Corrected]
         .into_iter()
         .enumerate()
@@ -472,15 +448,14 @@ fn configuration_checks() -> Result<[f64; 6], OracleError> {
                 .self_adjoint_eigenvalues(Side::Lower)
                 .map_err(|_| OracleError::Call("faer did not converge".into()))?;
             let theirs = real(&oracle::eigvalsh(&sym)?);
-            let blocked = symmetric_eigenvalues(sym.as_ref(), faer::Par::Seq)
-                .map_err(|_| OracleError::Call("the blocked path did not converge".into()))?;
-            worsts[2] = spectrum_distance(&real(&blocked), &theirs);
+            let (few, _) = lowest_symmetric_eigenpairs(sym.clone(), 0, faer::Par::Seq)
+                .map_err(|_| OracleError::Call("the tridiagonal path did not converge".into()))?;
+            worsts[2] = spectrum_distance(&real(&few), &theirs);
             worsts[3] = mode_shape_distance(&sym, MODE_SHAPES)?;
             worsts[4] = sparse_distance(&model.interaction(), &p.x, &p.m, &links, &sym)?;
             spectrum_distance(&real(&ours), &theirs)
         } else {
             let theirs = oracle::eigvals(&s)?;
-            worsts[5] = spectrum_distance(&toolkit_general(&s)?, &theirs);
             spectrum_distance(&faer_general(&s), &theirs)
         };
     }

@@ -1,11 +1,9 @@
 //! `sphstab bench eigen`: faer's eigenvalue solves against scipy's LAPACK (feature `scipy`) on
 //! the same matrices, in the same process, both on the same number of threads (one by
-//! default). Both kinds also time the toolkit's own path: self-adjoint rows
-//! [`crate::stability::tridiagonal`] (blocked tridiagonalisation on faer's matrix product and
-//! the root-free QL), which `verify` and large configuration spectra use; general rows
-//! [`crate::stability::schur`] (the toolkit's blocked Hessenberg reduction, then its multishift
-//! QR with aggressive early deflation). General rows also time each path's Hessenberg reduction
-//! alone, which splits each solve into the reduction and the QR.
+//! default). Self-adjoint rows also time what `sphstab modes --top 5` costs on faer's full
+//! decomposition and on the few-modes path `modes` takes
+//! ([`crate::linalg::dense::lowest_symmetric_eigenpairs`]); general rows also time faer's and
+//! LAPACK's Hessenberg reductions alone, which splits each solve into the reduction and the QR.
 
 use std::time::Instant;
 
@@ -16,10 +14,8 @@ use serde::Serialize;
 
 use super::{CliError, to_json};
 use crate::cost::median;
-use crate::linalg::inverse_iteration::lowest_eigenpairs;
+use crate::linalg::dense::lowest_symmetric_eigenpairs;
 use crate::random::uniform;
-use crate::stability::schur::{general_eigenvalues, hessenberg_eigenvalues, hessenberg_reduction};
-use crate::stability::tridiagonal::symmetric_eigenvalues;
 
 /// One timed size and kind (JSON keys are a contract).
 #[derive(Debug, Serialize)]
@@ -34,17 +30,12 @@ pub struct EigenRow {
     pub scipy_seconds: Option<f64>,
     /// `faer_seconds / scipy_seconds`.
     pub ratio: Option<f64>,
-    /// Median time of the toolkit's own path: blocked tridiagonalisation and root-free QL
-    /// (self-adjoint rows), the toolkit's blocked Hessenberg reduction and multishift QR
-    /// (general rows).
-    pub toolkit_seconds: Option<f64>,
-    /// `toolkit_seconds / scipy_seconds`.
-    pub toolkit_ratio: Option<f64>,
     /// What `sphstab modes --top 5` costs on faer's path (every eigenvalue and eigenvector,
     /// `self_adjoint_eigen`); null on general rows.
     pub modes_faer_seconds: Option<f64>,
-    /// ... and on the toolkit's (every eigenvalue, the [`MODES_TOP`] lowest eigenvectors by
-    /// inverse iteration: [`lowest_eigenpairs`]), which `modes` takes; null on general rows.
+    /// ... and on the path `modes` takes (every eigenvalue, the [`MODES_TOP`] lowest
+    /// eigenvectors by inverse iteration: [`lowest_symmetric_eigenpairs`]); null on general
+    /// rows.
     pub modes_toolkit_seconds: Option<f64>,
     /// Median time of faer's Hessenberg reduction alone (`hessenberg_in_place`, with the
     /// block size faer's own eigen-solve uses); null on self-adjoint rows. The rest of
@@ -53,12 +44,6 @@ pub struct EigenRow {
     /// ... and of LAPACK's (`scipy.linalg.hessenberg`, i.e. `dgehrd`); null on self-adjoint
     /// rows or without the scipy feature.
     pub scipy_reduction_seconds: Option<f64>,
-    /// Median time of the toolkit's Hessenberg reduction alone ([`hessenberg_reduction`]);
-    /// null on self-adjoint rows.
-    pub toolkit_reduction_seconds: Option<f64>,
-    /// Median time of the toolkit's multishift QR alone, on the toolkit's reduction of the
-    /// matrix ([`hessenberg_eigenvalues`]); null on self-adjoint rows.
-    pub toolkit_qr_seconds: Option<f64>,
 }
 
 /// Eigenvectors wanted in the `modes` timings (`sphstab modes`' default `--top`).
@@ -158,12 +143,11 @@ pub fn bench_eigen(
             let m = matrix(n, symmetric, n as u64);
             let r = repeats(n, repeat);
             eprintln!("n = {n}, {kind}: {r} run(s) each ...");
-            // Interleaved (faer, toolkit, scipy, faer, ...) so that the machine's drift
-            // during the run falls on all three alike; medians of each.
-            let (mut faer, mut toolkit, mut scipy) = (Vec::new(), Vec::new(), Vec::new());
+            // Interleaved (faer, scipy, faer, ...) so that the machine's drift during the run
+            // falls on both alike; medians of each.
+            let (mut faer, mut scipy) = (Vec::new(), Vec::new());
             let (mut modes_faer, mut modes_toolkit) = (Vec::new(), Vec::new());
             let (mut faer_reduction, mut scipy_reduction) = (Vec::new(), Vec::new());
-            let (mut toolkit_reduction, mut toolkit_qr) = (Vec::new(), Vec::new());
             for _ in 0..r {
                 faer.push(timed_once(|| {
                     if symmetric {
@@ -172,17 +156,10 @@ pub fn bench_eigen(
                         m.eigenvalues().is_ok()
                     }
                 })?);
-                toolkit.push(timed_once(|| {
-                    if symmetric {
-                        symmetric_eigenvalues(m.as_ref(), par).is_ok()
-                    } else {
-                        general_eigenvalues(m.as_ref(), par).is_ok()
-                    }
-                })?);
                 if symmetric {
                     modes_faer.push(timed_once(|| m.self_adjoint_eigen(Side::Lower).is_ok())?);
                     modes_toolkit.push(timed_once(|| {
-                        lowest_eigenpairs(m.as_ref(), MODES_TOP, par).is_ok()
+                        lowest_symmetric_eigenpairs(m.clone(), MODES_TOP, par).is_ok()
                     })?);
                 }
                 scipy.extend(scipy_time(&m, kind, 1)?);
@@ -190,19 +167,11 @@ pub fn bench_eigen(
                     let t = Instant::now();
                     faer_hessenberg_reduction(m.clone().as_mut(), par);
                     faer_reduction.push(t.elapsed().as_secs_f64());
-                    let t = Instant::now();
-                    let mut h = m.clone();
-                    hessenberg_reduction(h.as_mut(), par);
-                    toolkit_reduction.push(t.elapsed().as_secs_f64());
-                    toolkit_qr.push(timed_once(|| {
-                        hessenberg_eigenvalues(h.as_ref(), par).is_ok()
-                    })?);
                     scipy_reduction.extend(scipy_time(&m, "hessenberg", 1)?);
                 }
             }
             let of = |mut v: Vec<f64>| (!v.is_empty()).then(|| median(&mut v));
             let faer_seconds = median(&mut faer);
-            let toolkit_seconds = of(toolkit);
             let scipy_seconds = of(scipy);
             let over = |t: f64| scipy_seconds.map(|s| t / s);
             rows.push(EigenRow {
@@ -211,14 +180,10 @@ pub fn bench_eigen(
                 faer_seconds,
                 scipy_seconds,
                 ratio: over(faer_seconds),
-                toolkit_seconds,
-                toolkit_ratio: toolkit_seconds.and_then(over),
                 modes_faer_seconds: of(modes_faer),
                 modes_toolkit_seconds: of(modes_toolkit),
                 faer_reduction_seconds: of(faer_reduction),
                 scipy_reduction_seconds: of(scipy_reduction),
-                toolkit_reduction_seconds: of(toolkit_reduction),
-                toolkit_qr_seconds: of(toolkit_qr),
             });
         }
     }
@@ -226,7 +191,7 @@ pub fn bench_eigen(
         super::args::TableFormat::Json => println!("{}", to_json(&rows)),
         super::args::TableFormat::Table => {
             println!(
-                "| n | kind | faer [s] | scipy [s] | faer/scipy | faer growth exponent | toolkit [s] | toolkit/scipy | modes, faer [s] | modes, toolkit [s] |\n|---|---|---|---|---|---|---|---|---|---|"
+                "| n | kind | faer [s] | scipy [s] | faer/scipy | faer growth exponent | modes, faer [s] | modes, few-modes path [s] |\n|---|---|---|---|---|---|---|---|"
             );
             for (i, r) in rows.iter().enumerate() {
                 // t ∝ n^p between this size and the previous one of the same kind.
@@ -235,34 +200,30 @@ pub fn bench_eigen(
                 });
                 let opt = |x: Option<f64>, f: &dyn Fn(f64) -> String| x.map_or("-".into(), f);
                 println!(
-                    "| {} | {} | {:.4} | {} | {} | {} | {} | {} | {} | {} |",
+                    "| {} | {} | {:.4} | {} | {} | {} | {} | {} |",
                     r.n,
                     r.kind,
                     r.faer_seconds,
                     opt(r.scipy_seconds, &|x| format!("{x:.4}")),
                     opt(r.ratio, &|x| format!("{x:.2}")),
                     opt(p, &|x| format!("{x:.2}")),
-                    opt(r.toolkit_seconds, &|x| format!("{x:.4}")),
-                    opt(r.toolkit_ratio, &|x| format!("{x:.2}")),
                     opt(r.modes_faer_seconds, &|x| format!("{x:.4}")),
                     opt(r.modes_toolkit_seconds, &|x| format!("{x:.4}"))
                 );
             }
             println!(
-                "\nGeneral solves split into the Hessenberg reduction and the QR (faer's and scipy's QR: total − reduction, from the medians of separate runs; the toolkit's QR timed alone on its own reduction):\n\n| n | faer reduction [s] | toolkit reduction [s] | scipy reduction [s] | faer QR [s] | toolkit QR [s] | scipy QR [s] |\n|---|---|---|---|---|---|---|"
+                "\nGeneral solves split into the Hessenberg reduction and the QR (the QR: total − reduction, from the medians of separate runs):\n\n| n | faer reduction [s] | scipy reduction [s] | faer QR [s] | scipy QR [s] |\n|---|---|---|---|---|"
             );
             for r in rows.iter().filter(|r| r.kind == "general") {
                 let opt = |x: Option<f64>| x.map_or("-".into(), |x| format!("{x:.4}"));
                 let rest =
                     |total: Option<f64>, part: Option<f64>| total.zip(part).map(|(t, p)| t - p);
                 println!(
-                    "| {} | {} | {} | {} | {} | {} | {} |",
+                    "| {} | {} | {} | {} | {} |",
                     r.n,
                     opt(r.faer_reduction_seconds),
-                    opt(r.toolkit_reduction_seconds),
                     opt(r.scipy_reduction_seconds),
                     opt(rest(Some(r.faer_seconds), r.faer_reduction_seconds)),
-                    opt(r.toolkit_qr_seconds),
                     opt(rest(r.scipy_seconds, r.scipy_reduction_seconds))
                 );
             }

@@ -11,43 +11,24 @@
 //! is orthogonalised (modified Gram–Schmidt) against the earlier vectors of its cluster, the
 //! run of eigenvalues whose gaps are below `10⁻³ ‖T‖₁`.
 //!
-//! Used by [`crate::stability::configuration::modes`] for the few most unstable modes, with
-//! [`crate::stability::tridiagonal::Tridiagonal::back_transform`] carrying them back to the
-//! configuration's coordinates: `O(n)` per step and `O(n²)` per vector, instead of all `n`
-//! eigenvectors.
+//! Why it stays: faer's self-adjoint decomposition gives all `n` eigenvectors (`O(n³)` flops
+//! and an `n × n` matrix); `modes` wants a few. [`super::dense::lowest_symmetric_eigenpairs`]
+//! runs this on faer's tridiagonal and carries the vectors back through faer's reflectors:
+//! `O(n)` per step and `O(n²)` per vector. Measured on `sphstab modes` (docs/performance.md):
+//! the free 30 × 30 body's `--path dense --top 5` took 1.9 s and 71 MB this way against 4.1 s
+//! and 178 MB with faer's full decomposition (2.2× faster, 2.5× smaller).
 
 use faer::linalg::evd::EvdError;
-use faer::{MatRef, Par};
 
 use crate::random::uniform;
-use crate::stability::tridiagonal::{Tridiagonal, tridiagonal_eigenvalues};
 
 /// Inverse-iteration steps allowed per eigenvector (dstein's `MAXITS`).
 const MAX_STEPS: usize = 5;
 /// Steps taken after the growth test first passes (dstein's `EXTRA`).
 const EXTRA_STEPS: usize = 2;
 
-/// Every eigenvalue of the symmetric `a` (lower triangle read), ascending, and unit
-/// eigenvectors of the `count` lowest: the blocked tridiagonalisation (`par` its panel
-/// updates' parallelism), the root-free QL, inverse iteration on the tridiagonal and the
-/// back-transformation.
-pub fn lowest_eigenpairs(
-    a: MatRef<'_, f64>,
-    count: usize,
-    par: Par,
-) -> Result<(Vec<f64>, Vec<Vec<f64>>), EvdError> {
-    let t = Tridiagonal::reduce(a, par)?;
-    let (mut values, mut off) = (t.d.clone(), t.e.clone());
-    tridiagonal_eigenvalues(&mut values, &mut off)?;
-    let mut vectors = tridiagonal_eigenvectors(&t.d, &t.e, &values[..count.min(values.len())])?;
-    for v in &mut vectors {
-        t.back_transform(v);
-    }
-    Ok((values, vectors))
-}
-
 /// Unit eigenvectors of the symmetric tridiagonal (`d`, `e`) for the eigenvalues `lambdas`
-/// (ascending, e.g. from [`crate::stability::tridiagonal::tridiagonal_eigenvalues`]).
+/// (ascending, e.g. faer's eigenvalues of the tridiagonal).
 /// A vector whose iteration does not pass the growth test in `MAX_STEPS` (5) steps gives
 /// `EvdError::NoConvergence`.
 pub fn tridiagonal_eigenvectors(

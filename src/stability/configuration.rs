@@ -10,13 +10,14 @@
 //!
 //! Where the scheme conserves energy (SPH with summation density), `m_i J_ij` is the negative
 //! Hessian of the energy and the mass-weighted `S = M^{1/2} A M^{−1/2}` is symmetric, with real
-//! ω² and orthogonal modes: the toolkit's blocked tridiagonalisation ([`super::tridiagonal`])
-//! gives every ω² and inverse iteration the few wanted modes ([`super::inverse_iteration`]);
-//! faer's self-adjoint solver is used when many are wanted. Otherwise (corrected SPH, MLS) the
-//! toolkit's Hessenberg reduction and QR ([`super::schur`]) give every ω² and inverse iteration
-//! on the Hessenberg form the few wanted modes, or faer's general solver every mode when many
-//! are wanted; complex modes are turned to [`super::schur::canonical_phase`] before their real
-//! part is drawn. The choice is made by measuring the asymmetry of S.
+//! ω² and orthogonal modes: faer's tridiagonalisation and tridiagonal QR give every ω² and
+//! inverse iteration the few wanted modes ([`crate::linalg::dense::lowest_symmetric_eigenpairs`]);
+//! faer's self-adjoint decomposition is used when many are wanted. Otherwise (corrected SPH,
+//! MLS) faer's general solver gives every ω² and inverse iteration on faer's Hessenberg form
+//! the few wanted modes ([`crate::linalg::dense::Hessenberg`]), or faer's full decomposition
+//! every mode when many are wanted; complex modes are turned to
+//! [`crate::linalg::hessenberg_vectors::canonical_phase`] before their real part is drawn. The
+//! choice is made by measuring the asymmetry of S.
 //!
 //! A periodic configuration's spectrum is the union of the lattice D(k) spectra over the
 //! commensurate k (Bloch's theorem; checked in the tests to 1e-9).
@@ -28,9 +29,9 @@ use rayon::prelude::*;
 
 use super::dispersion::StabilityError;
 use super::regions::Region;
-use super::schur::{HessenbergForm, canonical_phase};
 use crate::lattice::Vec3;
-use crate::linalg::inverse_iteration::lowest_eigenpairs;
+use crate::linalg::dense::{Hessenberg, lowest_symmetric_eigenpairs};
+use crate::linalg::hessenberg_vectors::canonical_phase;
 use crate::scheme::forces::{Cloud, Interaction, Link};
 
 /// Largest matrix order the dense path accepts (10 000 × 10 000 f64 is 800 MB; faer needs a few
@@ -222,26 +223,13 @@ pub fn modes(
             }
         }
         let sym = s;
-        // MEASURING ONLY: SPHSTAB_EIGEN = toolkit | faer | faer-reduction.
-        let variant = std::env::var("SPHSTAB_EIGEN").unwrap_or_else(|_| "toolkit".into());
-        if wanted <= order / FEW_MODES && variant == "faer-reduction" {
-            let (vals, u) = crate::linalg::dense::lowest_symmetric_eigenpairs(
-                sym,
-                wanted,
-                faer::get_global_parallelism(),
-            )?;
+        if wanted <= order / FEW_MODES {
+            // Every ω² from faer's tridiagonal, and only the wanted eigenvectors (inverse
+            // iteration, carried back through the reflectors).
+            let (vals, u) =
+                lowest_symmetric_eigenpairs(sym, wanted, faer::get_global_parallelism())?;
             for k in 0..wanted {
                 all.push((vals[k], 0.0, shape_of(&|r| u[(r, k)])));
-            }
-            return Ok(finish(n, order, true, asymmetry, all, vals, regions));
-        }
-        if wanted <= order / FEW_MODES && variant == "toolkit" {
-            // Every ω² from the tridiagonal, and only the wanted eigenvectors (inverse
-            // iteration, carried back through the reflectors).
-            let (vals, vectors) =
-                lowest_eigenpairs(sym.as_ref(), wanted, faer::get_global_parallelism())?;
-            for (k, v) in vectors.iter().enumerate() {
-                all.push((vals[k], 0.0, shape_of(&|r| v[r])));
             }
             return Ok(finish(n, order, true, asymmetry, all, vals, regions));
         }
@@ -254,28 +242,16 @@ pub fn modes(
         return Ok(finish(n, order, true, asymmetry, all, omega2, regions));
     }
     // (the wanted ω², their eigenvectors, every ω²)
-    let variant = std::env::var("SPHSTAB_EIGEN").unwrap_or_else(|_| "toolkit".into());
-    let (chosen, vectors, vals) = if wanted <= order / FEW_MODES && variant == "faer-reduction" {
+    let (chosen, vectors, vals) = if wanted <= order / FEW_MODES {
+        // Every ω² from faer's general solver, and only the wanted eigenvectors (inverse
+        // iteration on faer's Hessenberg form, carried back through its reflectors).
         let par = faer::get_global_parallelism();
         let vals: Vec<Complex64> = s.eigenvalues()?;
         let chosen: Vec<Complex64> = by_growth_rate(&vals)[..wanted]
             .iter()
             .map(|&k| vals[k])
             .collect();
-        let form = crate::linalg::dense::Hessenberg::reduce(s, par)?;
-        let vectors = form.eigenvectors(&chosen, par)?;
-        (chosen, vectors, vals)
-    } else if wanted <= order / FEW_MODES && variant == "toolkit" {
-        // Every ω² from the toolkit's Hessenberg QR, and only the wanted eigenvectors
-        // (inverse iteration on the Hessenberg form, carried back through the reflectors).
-        let par = faer::get_global_parallelism();
-        let form = HessenbergForm::reduce(s.as_ref(), par)?;
-        let vals = form.eigenvalues(par)?;
-        let chosen: Vec<Complex64> = by_growth_rate(&vals)[..wanted]
-            .iter()
-            .map(|&k| vals[k])
-            .collect();
-        let vectors = form.eigenvectors(&chosen)?;
+        let vectors = Hessenberg::reduce(s, par)?.eigenvectors(&chosen, par)?;
         (chosen, vectors, vals)
     } else {
         let evd = s.eigen()?;

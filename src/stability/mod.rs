@@ -16,7 +16,5 @@ pub mod onset;
 pub mod pairing;
 pub mod regions;
 pub mod scheme_map;
-pub mod schur;
 pub mod sparse_modes;
 pub mod symbolic;
-pub mod tridiagonal;
