@@ -31,9 +31,9 @@ use crate::stability::sparse_modes::SPARSE_MAX_TOP;
 ///
 /// Assembles the dN × dN linearisation of the solver's own pair forces about the configuration
 /// (exact, by dual numbers; summation density), solves it (self-adjoint on the mass-weighted
-/// matrix where the scheme conserves energy, general otherwise: every ω² by the toolkit's
-/// blocked reduction and QR, the --top modes by inverse iteration; faer's full decomposition
-/// when more than an eighth of the modes are wanted) and reports the
+/// matrix where the scheme conserves energy, general otherwise: every ω² by faer's reduction
+/// and QR, the --top modes by inverse iteration; faer's full decomposition when more than an
+/// eighth of the modes are wanted) and reports the
 /// --top fastest-growing modes (for a self-adjoint scheme, the smallest ω²): growth rate
 /// Re √(−ω²), participation ratio (1 = every particle moves alike, 1/N = one particle), the
 /// shares on the outer boundary and near voids (surface particles, with fewer than 90 % of the

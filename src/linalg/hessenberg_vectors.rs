@@ -13,6 +13,12 @@
 //! (a multiple eigenvalue computed twice): each of their iterates is orthogonalised against the
 //! cluster's earlier vectors, so that a multiple eigenvalue gets independent vectors of its
 //! eigenspace.
+//!
+//! Why it stays: faer's general decomposition gives every eigenvector (an `n × n` complex
+//! matrix); `modes` wants a few. Measured on `sphstab modes corrected1276.toml --scheme
+//! corrected --top 5` (docs/performance.md): 35 s and 226 MB with faer's eigenvalues, faer's
+//! Hessenberg reduction and this inverse iteration, against 35 s and 389 MB with faer's
+//! `eigen` (1.7× smaller).
 
 use faer::MatRef;
 use faer::linalg::evd::EvdError;

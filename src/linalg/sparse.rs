@@ -1,6 +1,6 @@
-//! The lowest eigenpairs of a sparse symmetric matrix `S` (in [`crate::stability::sparse_modes`]
-//! the mass-weighted dynamical matrix `M^{1/2} A M^{−1/2}`) by subspace iteration with shift-and-invert and Rayleigh–Ritz
-//! (Saad, *Numerical Methods for Large Eigenvalue Problems*, 2nd ed., SIAM 2011, §5.1 and §4.3).
+//! The lowest eigenpairs of a sparse symmetric matrix `S` (in
+//! [`crate::stability::sparse_modes`] the mass-weighted dynamical matrix `M^{1/2} A M^{−1/2}`)
+//! by subspace iteration with shift-and-invert and Rayleigh–Ritz (Saad, *Numerical Methods for Large Eigenvalue Problems*, 2nd ed., SIAM 2011, §5.1 and §4.3).
 //!
 //! A block `X` of `p = count + guard` orthonormal vectors is iterated as
 //! `Y = (S − τI)⁻¹ X`, `Q = qr(Y)`, `QᵀSQ = ZΘZᵀ`, `X = QZ`. The shift `τ` lies below every
@@ -27,6 +27,10 @@
 //! Problem*, SIAM 1998, §3.3). Where the count exceeds them, a second cut just below the
 //! last reported value tells partners of a degenerate set larger than the block (the rest of
 //! the count lies between the cuts) from an eigenvalue missed lower down (an error).
+//!
+//! Why it stays: faer has sparse factorisations but no sparse eigen-solver, and no inertia
+//! count. Measured on `sphstab modes free70.toml --top 5` (docs/performance.md): 3.1 s and
+//! 80 MB on this path, against 285 s and 2.3 GB on the dense one.
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::linalg::cholesky::{
