@@ -2,6 +2,11 @@
 //! reductions (tridiagonal, Hessenberg) and eigenvalue solvers, and inverse iteration
 //! ([`super::inverse_iteration`], [`super::hessenberg_vectors`]) for the few eigenvectors, which
 //! faer does not offer (its decompositions give all `n` of them, `O(n³)` flops and `n²` numbers).
+//!
+//! The reductions and eigenvalue solvers are faer's: a hand-written blocked
+//! tridiagonalisation and multishift QR measure at most 1.43× faster on `sphstab modes` for the
+//! configurations of docs/performance.md (free 70² body `--path dense`, corrected 1276-particle
+//! body), below the 1.5× that would pay for them.
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::evd::hessenberg::{hessenberg_in_place, hessenberg_in_place_scratch};

@@ -16,9 +16,9 @@
 //!
 //! Why it stays: faer's general decomposition gives every eigenvector (an `n × n` complex
 //! matrix); `modes` wants a few. Measured on `sphstab modes corrected1276.toml --scheme
-//! corrected --top 5` (docs/performance.md): 35 s and 226 MB with faer's eigenvalues, faer's
-//! Hessenberg reduction and this inverse iteration, against 35 s and 389 MB with faer's
-//! `eigen` (1.7× smaller).
+//! corrected --top 5` (docs/performance.md): 35.0 s and 221 MiB with faer's eigenvalues,
+//! faer's Hessenberg reduction and this inverse iteration, against 35.5 s and 380 MiB with
+//! faer's `eigen` (medians; 1.7× smaller).
 
 use faer::MatRef;
 use faer::linalg::evd::EvdError;

@@ -15,8 +15,8 @@
 //! and an `n × n` matrix); `modes` wants a few. [`super::dense::lowest_symmetric_eigenpairs`]
 //! runs this on faer's tridiagonal and carries the vectors back through faer's reflectors:
 //! `O(n)` per step and `O(n²)` per vector. Measured on `sphstab modes` (docs/performance.md):
-//! the free 30 × 30 body's `--path dense --top 5` took 1.9 s and 71 MB this way against 4.1 s
-//! and 178 MB with faer's full decomposition (2.2× faster, 2.5× smaller).
+//! the free 30 × 30 body's `--path dense --top 5` took 1.98 s and 70 MiB this way against
+//! 3.73 s and 173 MiB with faer's full decomposition (medians; 1.9× faster, 2.5× smaller).
 
 use faer::linalg::evd::EvdError;
 

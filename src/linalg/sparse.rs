@@ -30,7 +30,7 @@
 //!
 //! Why it stays: faer has sparse factorisations but no sparse eigen-solver, and no inertia
 //! count. Measured on `sphstab modes free70.toml --top 5` (docs/performance.md): 3.1 s and
-//! 80 MB on this path, against 285 s and 2.3 GB on the dense one.
+//! 78 MiB on this path, against 234 s and 2.2 GiB on the dense one.
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::linalg::cholesky::{

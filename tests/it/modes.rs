@@ -156,23 +156,23 @@ fn a_free_body_shows_boundary_modes_and_the_bulk_tension_instability() {
 }
 
 /// A free rectangular body in tension (12 × 9 particles, so no x ↔ y symmetry doubles its
-/// modes): the few-modes path (the toolkit's tridiagonalisation and inverse iteration) and
+/// modes): the few-modes path (faer's tridiagonalisation and inverse iteration) and
 /// faer's full decomposition give the same spectrum within 16 n ε ‖A‖ (each within 8 n ε ‖A‖
 /// of the truth), and the same mode shapes up to sign where a mode is separated from the rest
 /// of the spectrum, within 16 n ε ‖A‖ over that gap (Davis–Kahan, both sides' errors).
 #[test]
 fn the_few_modes_path_agrees_with_faers_full_decomposition() {
     let few = 4;
-    let (toolkit, faer) = few_and_all_modes(ShapeScheme::Sph, few);
-    assert!(toolkit.self_adjoint && faer.self_adjoint);
+    let (few_path, faer) = few_and_all_modes(ShapeScheme::Sph, few);
+    assert!(few_path.self_adjoint && faer.self_adjoint);
     let norm = faer.omega2.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
     let order = faer.omega2.len();
     let tol = 16.0 * order as f64 * f64::EPSILON * norm;
-    for (x, y) in toolkit.omega2.iter().zip(&faer.omega2) {
+    for (x, y) in few_path.omega2.iter().zip(&faer.omega2) {
         assert!((x - y).abs() <= tol, "ω² {x} vs {y}");
     }
-    assert_eq!(toolkit.modes.len(), few);
-    for (k, (t, f)) in toolkit.modes.iter().zip(&faer.modes).enumerate() {
+    assert_eq!(few_path.modes.len(), few);
+    for (k, (t, f)) in few_path.modes.iter().zip(&faer.modes).enumerate() {
         assert!((t.omega2 - f.omega2).abs() <= tol);
         let gap = faer
             .omega2
@@ -398,8 +398,8 @@ fn the_general_path_ranks_modes_by_growth_rate() {
     );
 }
 
-/// The general path's two solves (the toolkit's Hessenberg QR with inverse iteration for a few
-/// modes, faer's full decomposition for many) on a free body of the corrected scheme, whose
+/// The general path's two solves (faer's eigenvalues with inverse iteration on its Hessenberg
+/// form for a few modes, faer's full decomposition for many) on a free body of the corrected scheme, whose
 /// matrix is not symmetric at the boundary: the same every Re ω² and the same fastest modes.
 /// Both are backward stable, so eigenvalues agree within κ ε ‖A‖ (1e-8 ‖A‖ allows condition
 /// numbers κ up to 10⁷, the oracle's general tolerance); shapes (both turned to the canonical
@@ -409,19 +409,19 @@ fn the_general_path_ranks_modes_by_growth_rate() {
 #[test]
 fn the_general_few_modes_path_agrees_with_faers_full_decomposition() {
     let few = 4;
-    let (toolkit, faer) = few_and_all_modes(ShapeScheme::Corrected, few);
-    assert!(!toolkit.self_adjoint && !faer.self_adjoint);
+    let (few_path, faer) = few_and_all_modes(ShapeScheme::Corrected, few);
+    assert!(!few_path.self_adjoint && !faer.self_adjoint);
     let norm = faer.omega2.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
-    for (x, y) in toolkit.omega2.iter().zip(&faer.omega2) {
+    for (x, y) in few_path.omega2.iter().zip(&faer.omega2) {
         assert!((x - y).abs() <= 1e-8 * norm, "Re ω² {x} vs {y}");
     }
-    assert_eq!(toolkit.modes.len(), few);
+    assert_eq!(few_path.modes.len(), few);
     assert!(
-        toolkit.modes[0].growth_rate > 0.0,
+        few_path.modes[0].growth_rate > 0.0,
         "the tension instability is found"
     );
     let mut compared = 0;
-    for (k, (t, f)) in toolkit.modes.iter().zip(&faer.modes).enumerate() {
+    for (k, (t, f)) in few_path.modes.iter().zip(&faer.modes).enumerate() {
         assert!((t.growth_rate - f.growth_rate).abs() <= 1e-8 * norm.sqrt());
         let gap = faer
             .omega2
