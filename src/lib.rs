@@ -6,6 +6,8 @@
 //! - [`kernel`]: the seven SPH kernel families in 1D/2D/3D, exact and fast;
 //! - [`kernel_report`]: the kernels' summaries and exact pieces as reports;
 //! - [`lattice`]: the six lattices (unit volume per particle) and their neighbour shells;
+//! - [`linalg`]: the linear algebra faer lacks (inverse iteration for a few eigenvectors, the
+//!   sparse lowest eigenpairs with their inertia certificate);
 //! - [`stability`]: dispersion relations D(k) in closed form and by exact linearisation,
 //!   eigen-solves, leapfrog amplification, onset, maps;
 //! - [`scheme`]: the discretised equations (density, equation of state, momentum forms,
@@ -24,8 +26,6 @@
 //! - [`bench_cases`]: the reference problems of `sphstab bench` and the criterion benches;
 //! - [`io`]: atomic file output;
 //! - [`vtu`]: ParaView `.vtu` files of particles and their point data;
-//! - [`allocator`]: the binary's malloc policy (freed buffers kept for the next step, large
-//!   blocks on huge pages);
 //! - [`cli`]: the `sphstab` command line (argument parsing and output; no numerics).
 //!
 //! Conventions (units h = c = ρ_ref = 1, σ > 0 in tension, q = Δx/h) are those of DESIGN.md.
@@ -33,7 +33,6 @@
 //! Cargo features: `scipy` adds `oracle` (scipy/numpy cross-checks through an embedded
 //! Python, pyo3) and `sphstab verify --scipy`; the default build needs no Python.
 
-pub mod allocator;
 pub mod bench_cases;
 pub mod cli;
 pub mod confirm;
@@ -43,6 +42,7 @@ pub mod io;
 pub mod kernel;
 pub mod kernel_report;
 pub mod lattice;
+pub mod linalg;
 #[cfg(feature = "scipy")]
 pub mod oracle;
 pub mod paper;

@@ -13,12 +13,21 @@
 //! (a multiple eigenvalue computed twice): each of their iterates is orthogonalised against the
 //! cluster's earlier vectors, so that a multiple eigenvalue gets independent vectors of its
 //! eigenspace.
+//!
+//! Why it stays: faer's general decomposition gives every eigenvector (an `n × n` complex
+//! matrix); `modes` wants a few. Measured on `sphstab modes corrected1276.toml --scheme
+//! corrected --top 5` (docs/performance.md): 35.0 s and 221 MiB with faer's eigenvalues,
+//! faer's Hessenberg reduction and this inverse iteration, against 35.5 s and 380 MiB with
+//! faer's `eigen` (medians; 1.7× smaller).
 
+use faer::MatRef;
 use faer::linalg::evd::EvdError;
 use num_complex::Complex64;
 
-use super::Square;
-use super::small::{SAFE_MIN, ULP};
+/// The unit roundoff as LAPACK's `dlamch('P')` takes it.
+const ULP: f64 = f64::EPSILON;
+/// The smallest normal number (`dlamch('S')`).
+const SAFE_MIN: f64 = f64::MIN_POSITIVE;
 
 /// Start vectors tried per eigenvalue before giving up.
 const MAX_STARTS: usize = 5;
@@ -38,8 +47,8 @@ struct Factors {
 
 impl Factors {
     /// Factorises `H − λI` for the Hessenberg part of `h`, pivots raised to `eps3`.
-    fn new(h: &Square, lambda: Complex64, eps3: f64) -> Self {
-        let n = h.n;
+    fn new(h: MatRef<'_, f64>, lambda: Complex64, eps3: f64) -> Self {
+        let n = h.nrows();
         let mut f = Factors {
             u: Vec::with_capacity(n * (n + 1) / 2),
             exchanged: vec![false; n],
@@ -98,11 +107,12 @@ impl Factors {
 /// Unit right eigenvectors of the Hessenberg part of `h` for `lambdas`, in the basis of `h`
 /// (not yet carried back through the reduction). A vector that fails the growth test from
 /// every start gives `EvdError::NoConvergence`.
-pub(super) fn hessenberg_eigenvectors(
-    h: &Square,
+pub fn hessenberg_eigenvectors(
+    h: MatRef<'_, f64>,
     lambdas: &[Complex64],
 ) -> Result<Vec<Vec<Complex64>>, EvdError> {
-    let n = h.n;
+    assert_eq!(h.nrows(), h.ncols(), "a square matrix");
+    let n = h.nrows();
     let norm1 = (0..n)
         .map(|j| (0..(j + 2).min(n)).map(|i| h[(i, j)].abs()).sum::<f64>())
         .fold(0.0, f64::max);
