@@ -1,6 +1,6 @@
 //! With the `scipy` feature, links the embedded Python's libpython with an rpath, so that the
 //! binary loads the interpreter it was built against (and its site-packages with scipy), not
-//! whichever libpython the system's loader finds first (PITFALLS.md).
+//! whichever libpython the system's loader finds first.
 
 fn main() {
     #[cfg(feature = "scipy")]

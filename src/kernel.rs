@@ -1,7 +1,7 @@
 //! SPH smoothing kernels as exact piecewise polynomials, with fast f64 evaluation.
 //!
-//! A kernel is `W(r, h) = σ_d h^{−d} f(r/h)` (DESIGN.md, "Kernels"), with the shape `f` below and
-//! `σ_d` chosen so that `W` integrates to one over `ℝ^d`:
+//! A kernel is `W(r, h) = σ_d h^{−d} f(r/h)` (docs/conventions.md, "Kernels"), with the shape `f`
+//! below and `σ_d` chosen so that `W` integrates to one over `ℝ^d`:
 //! `σ_d = 1 / (c_d ∫₀^R f(q) q^{d−1} dq)` with `c₁ = 2`, `c₂ = 2π`, `c₃ = 4π`, computed exactly, so
 //! that `σ_d` is a rational (1D) or a rational times `1/π` (2D, 3D).
 //!
@@ -34,7 +34,7 @@ use crate::fastpoly::FastPiecewise;
 use crate::poly::{Piecewise, Poly, Rational, RealPoint, int, rat, to_f64};
 use crate::scheme::Real;
 
-/// The kernel families of DESIGN.md, by their CLI names.
+/// The kernel families of docs/conventions.md, by their CLI names.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum KernelName {
     /// M4 cubic B-spline, support 2h.
@@ -54,7 +54,7 @@ pub enum KernelName {
 }
 
 impl KernelName {
-    /// Every kernel, in the order of DESIGN.md.
+    /// Every kernel, in the order of docs/conventions.md.
     pub const ALL: [KernelName; 7] = [
         KernelName::CubicSpline,
         KernelName::QuarticSpline,
@@ -99,7 +99,7 @@ impl KernelName {
         }
     }
 
-    /// The shape `f(q)` in DESIGN.md's notation, for display.
+    /// The shape `f(q)` in the notation of docs/conventions.md, for display.
     pub fn shape_formula(self, dim: usize) -> &'static str {
         let one_d = dim == 1;
         match self {

@@ -1,4 +1,4 @@
-//! Uniform particle lattices and their neighbour shells (DESIGN.md, "Lattices").
+//! Uniform particle lattices and their neighbour shells (docs/conventions.md, "Lattices").
 //!
 //! Primitive vectors, rescaled so that every lattice has unit volume per particle (so that
 //! `Δx = (volume per particle)^(1/d)` is the length unit of a lattice in units of Δx):
@@ -14,7 +14,7 @@ use std::str::FromStr;
 /// A 3-vector; lattices of lower dimension leave the trailing components zero.
 pub type Vec3 = [f64; 3];
 
-/// The lattices of DESIGN.md, by their CLI names.
+/// The lattices of docs/conventions.md, by their CLI names.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum LatticeName {
     /// 1D chain.

@@ -21,7 +21,8 @@
 //!   blocks on huge pages);
 //! - [`cli`]: the `sphstab` command line (argument parsing and output; no numerics).
 //!
-//! Conventions (units h = c = ρ_ref = 1, σ > 0 in tension, q = Δx/h) are those of DESIGN.md.
+//! Conventions (units h = c = ρ_ref = 1, σ > 0 in tension, q = Δx/h) are those of
+//! docs/conventions.md.
 //!
 //! Cargo features: `scipy` adds `oracle` (scipy/numpy cross-checks through an embedded
 //! Python, pyo3) and `sphstab verify --scipy`; the default build needs no Python.

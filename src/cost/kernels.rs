@@ -14,15 +14,15 @@
 //! ⟨∇f⟩_i = Σ_{j≠i} V_j (f_j − f_i) ∇_i W_ij,   ∇_i W_ij = W'(r_ij) (x_i − x_j)/r_ij,
 //! ```
 //!
-//! with `V_j = Δx²` (`m = ρ_ref Δx^d`, `ρ_j = ρ_ref`, DESIGN.md). The error of each is the
-//! relative rms over the particles against the exact field:
+//! with `V_j = Δx²` (`m = ρ_ref Δx^d`, `ρ_j = ρ_ref`, docs/conventions.md). The error of each is
+//! the relative rms over the particles against the exact field:
 //! `e_f = [Σ_i (⟨f⟩_i − f(x_i))² / Σ_i f(x_i)²]^½` and
 //! `e_∇ = [Σ_i |⟨∇f⟩_i − ∇f(x_i)|² / Σ_i |∇f(x_i)|²]^½`.
 //!
 //! # Setup
 //!
-//! Units h = 1 (DESIGN.md). Particles sit on a square lattice of spacing Δx in a periodic box
-//! `L × W`, each displaced by an independent uniform jitter in `[−ε Δx, ε Δx]` per component
+//! Units h = 1 (docs/conventions.md). Particles sit on a square lattice of spacing Δx in a periodic
+//! box `L × W`, each displaced by an independent uniform jitter in `[−ε Δx, ε Δx]` per component
 //! ([`JitteredLattice`], a seeded SplitMix64), so the error is the discretisation error of a
 //! disordered particle set rather than the spectral (aliasing) error of a perfect lattice. The
 //! field is the plane wave `f(x, y) = sin(2πx/L)`. At fixed h the knob `h/Δx` is raised, so the

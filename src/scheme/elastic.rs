@@ -10,7 +10,8 @@
 //! with `(∇v)_ab = ∂v_a/∂x_b` from the SPH velocity gradient
 //! `(∇v)_i = Σ_j (m_j/ρ_j)(v_j − v_i) ⊗ ∇_i W_ij`. In 2D this is plane strain (`ε̇_zz = 0`, the
 //! tracked `S_zz` does not act in the plane). A 1D bar carries uniaxial stress: no pressure
-//! term, and `dσ/dt = E ∂v/∂x`, so its wave speed is `sqrt(E/ρ0)` (DESIGN.md's 1D convention).
+//! term, and `dσ/dt = E ∂v/∂x`, so its wave speed is `sqrt(E/ρ0)` (the 1D convention of
+//! docs/conventions.md).
 
 use serde::{Deserialize, Serialize};
 

@@ -1,5 +1,5 @@
 //! The discretised equations, defined once: the pair terms and constitutive laws that the
-//! explicit solver integrates and that the stability analysis linearises (DESIGN.md,
+//! explicit solver integrates and that the stability analysis linearises (docs/conventions.md,
 //! "Conventions").
 //!
 //! - [`fluid`]: summation and continuity density, the linear equation of state, the symmetric

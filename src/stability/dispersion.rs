@@ -2,9 +2,9 @@
 //!
 //! # Derivation
 //!
-//! Units h = c = ρ_ref = 1 (DESIGN.md). Particles sit at `x_j = R_j + u_j` on a lattice of
-//! spacing Δx = q with mass `m = Δx^d`. Summation density `ρ_i = Σ_j m W(|x_i − x_j|)` (self term
-//! included) gives the equilibrium `ρ0 = m Σ_R W(|R|)`; the linear equation of state is
+//! Units h = c = ρ_ref = 1 (docs/conventions.md). Particles sit at `x_j = R_j + u_j` on a lattice
+//! of spacing Δx = q with mass `m = Δx^d`. Summation density `ρ_i = Σ_j m W(|x_i − x_j|)` (self
+//! term included) gives the equilibrium `ρ0 = m Σ_R W(|R|)`; the linear equation of state is
 //! `σ_i = σ0 − c²(ρ_i − ρ0)` with `σ0 = s ρ0 c²`. The symmetric momentum equation is
 //! `a_i = Σ_j m (P_i + P_j) ∇_i W_ij` with `P = σ/ρ²` and `∇_i W_ij = W'(r_ij) r̂_ij`,
 //! `r_ij = x_i − x_j`.

@@ -14,9 +14,9 @@
 //!    and the dual-number `D(k)` of the corrected and MLS schemes.
 //!
 //! Expected values come from the invariants themselves or from sums written here (own primitive
-//! vectors of DESIGN.md, own shells, own reciprocal vectors); every tolerance is a round-off or
-//! truncation bound stated next to it. Units and conventions are DESIGN.md's: h = c = 1,
-//! σ > 0 in tension, q = Δx/h, m = Δx^d, k in units of 1/Δx.
+//! vectors of docs/conventions.md, own shells, own reciprocal vectors); every tolerance is a
+//! round-off or truncation bound stated next to it. Units and conventions are those of
+//! docs/conventions.md: h = c = 1, σ > 0 in tension, q = Δx/h, m = Δx^d, k in units of 1/Δx.
 //!
 //! Cases come from a fixed proptest seed, so every run tests the same points, and failures
 //! write no regression file (they print their shrunk input). Case counts are set per property
@@ -99,7 +99,7 @@ fn spacing_for(dim: usize, u: f64) -> f64 {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Lattice sums over the own lattice description (DESIGN.md; tests/common/lattice.rs)
+// Lattice sums over the own lattice description (docs/conventions.md; tests/common/lattice.rs)
 // ---------------------------------------------------------------------------------------------
 
 /// Own `D(k) = (1 + 2s) μ² g gᵀ − 4 s μ Σ_R H(R) sin²(k·R/2)` over the full shell, with
@@ -269,7 +269,8 @@ fn jittered_block(
     (block.particles, block.domain)
 }
 
-/// The fluid model of DESIGN.md's units with the given kernel, background, scheme and forms.
+/// The fluid model of docs/conventions.md's units with the given kernel, background, scheme and
+/// forms.
 fn model(
     kern: &Kernel,
     rho0: f64,
@@ -873,8 +874,8 @@ proptest! {
 // 4. Analysis = solver
 // ---------------------------------------------------------------------------------------------
 
-/// Interior breakpoints and support of each kernel's radial function (DESIGN.md's table; the
-/// Gaussian's truncation at 3h, where W jumps by e⁻⁹).
+/// Interior breakpoints and support of each kernel's radial function (docs/conventions.md's table;
+/// the Gaussian's truncation at 3h, where W jumps by e⁻⁹).
 fn breakpoints(name: KernelName) -> &'static [f64] {
     match name {
         KernelName::CubicSpline => &[1.0, 2.0],

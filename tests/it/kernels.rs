@@ -1,11 +1,11 @@
 //! Claims about the SPH kernels (`sphstab::kernel`): exact shapes, normalisation, smoothness,
 //! f64 accuracy, inflection points and the vector helpers.
 //!
-//! Expected values come from an independent description of DESIGN.md's table (`Design` below,
-//! evaluated from the truncated-power / Wendland formulas directly, never through the crate's
-//! `Piecewise`), from hand integration (Beta integrals, worked in the comments), from published
-//! constants, or from independent f64 computations written here (bisection, quadrature, finite
-//! differences).
+//! Expected values come from an independent description of docs/conventions.md's table (`Design`
+//! below, evaluated from the truncated-power / Wendland formulas directly, never through the
+//! crate's `Piecewise`), from hand integration (Beta integrals, worked in the comments), from
+//! published constants, or from independent f64 computations written here (bisection, quadrature,
+//! finite differences).
 
 use nalgebra::{SMatrix, SVector};
 use num_traits::{One, Signed, Zero};
@@ -69,10 +69,10 @@ fn exact_of(x: f64) -> Rational {
 }
 
 // ---------------------------------------------------------------------------------------------
-// An independent description of DESIGN.md's kernel table
+// An independent description of docs/conventions.md's kernel table
 // ---------------------------------------------------------------------------------------------
 
-/// A shape from DESIGN.md, in the form it is written there.
+/// A shape from docs/conventions.md, in the form it is written there.
 enum Design {
     /// `Σ cⱼ (aⱼ − q)₊ⁿ`.
     Spline {
@@ -239,8 +239,8 @@ fn every_shape_and_its_first_two_derivatives_match_the_design_formula_at_rationa
 
 #[test]
 fn cubic_spline_pieces_are_designs_explicit_form_in_every_dimension() {
-    // DESIGN.md: 1 − 3/2 q² + 3/4 q³ on [0, 1) and ¼(2 − q)³ = 2 − 3q + 3/2 q² − 1/4 q³ on
-    // [1, 2).
+    // docs/conventions.md: 1 − 3/2 q² + 3/4 q³ on [0, 1) and ¼(2 − q)³ = 2 − 3q + 3/2 q² − 1/4 q³
+    // on [1, 2).
     let inner = Poly::from_ratios(&[(1, 1), (0, 1), (-3, 2), (3, 4)]);
     let outer = Poly::from_ratios(&[(2, 1), (-3, 1), (3, 2), (-1, 4)]);
     for dim in DIMS {

@@ -3,6 +3,7 @@
 
 mod checkpoint;
 mod cli;
+mod cli_docs;
 mod common;
 mod cost;
 mod cost_kernels;

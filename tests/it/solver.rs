@@ -7,12 +7,13 @@
 //! - the leapfrog's closed forms: its invariant `v² + ω²(1 − ω²Δt²/4)u²` for a harmonic mode
 //!   (energy error bound and Δt² scaling) and its growth factor `λ = x + √(x² − 1)`,
 //!   `x = 1 + γ²Δt²/2` for an unstable one;
-//! - lattice sums written here (summation density and dynamical matrix `D(k)` of DESIGN.md) and
-//!   an O(N²) brute-force SPH right-hand side (minimum-image pairs, summation or continuity
-//!   density, symmetric or EQ 11 momentum equation) written here.
+//! - lattice sums written here (summation density and dynamical matrix `D(k)` of
+//!   docs/conventions.md) and an O(N²) brute-force SPH right-hand side (minimum-image pairs,
+//!   summation or continuity density, symmetric or EQ 11 momentum equation) written here.
 //!
-//! Units and conventions are DESIGN.md's: h = c = 1, σ > 0 in tension, q = Δx/h, m = Δx^d,
-//! k in units of 1/Δx. Randomness is a fixed-seed SplitMix64, so every run tests the same points.
+//! Units and conventions are those of docs/conventions.md: h = c = 1, σ > 0 in tension, q = Δx/h,
+//! m = Δx^d, k in units of 1/Δx. Randomness is a fixed-seed SplitMix64, so every run tests the same
+//! points.
 
 // Index loops mirror the formulas (D_ab, components of x_i − x_j) they implement.
 #![allow(clippy::needless_range_loop)]
@@ -100,8 +101,8 @@ fn lattice_rho0(kern: &Kernel, dim: usize, q: f64) -> f64 {
     m * (kern.radial(0.0, 1.0).w + sum)
 }
 
-/// Own dynamical matrix of DESIGN.md's linearisation (chain d = 1, square d = 2), full lattice
-/// sums: `D = (1 + 2s) μ² g gᵀ − 4 s μ Σ_R H(R) sin²(k·n/2)`, `g = Σ_R sin(k·n) ∇W(R)`,
+/// Own dynamical matrix of docs/conventions.md's linearisation (chain d = 1, square d = 2), full
+/// lattice sums: `D = (1 + 2s) μ² g gᵀ − 4 s μ Σ_R H(R) sin²(k·n/2)`, `g = Σ_R sin(k·n) ∇W(R)`,
 /// `μ = m/ρ0`, `H = W'' r̂r̂ᵀ + (W'/r)(I − r̂r̂ᵀ)`, k in units of 1/Δx.
 fn own_dynamical(kern: &Kernel, dim: usize, q: f64, k: &Vec3, s: f64) -> [[f64; 2]; 2] {
     let mu = q.powi(dim as i32) / lattice_rho0(kern, dim, q);
@@ -163,7 +164,7 @@ fn block_spectrum(kern: &Kernel, dim: usize, q: f64, n: usize, s: f64) -> (f64, 
         })
 }
 
-/// The fluid model of DESIGN.md: h = 1, c = 1, `σ0 = s ρ0`.
+/// The fluid model of docs/conventions.md: h = 1, c = 1, `σ0 = s ρ0`.
 fn model(kern: Kernel, rho0: f64, s: f64, density: DensityForm, momentum: MomentumName) -> Model {
     let eos = LinearEos {
         c: 1.0,

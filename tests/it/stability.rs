@@ -7,13 +7,13 @@
 //!   (summation density with self term, linear equation of state with background stress,
 //!   symmetric momentum equation or the seed's EQ 11 form, minimum-image pair search), their
 //!   force-constant matrix by finite differences, and its Bloch transform;
-//! - lattice sums written here over the tests' own lattices (primitive vectors from DESIGN.md and
-//!   shell enumeration, tests/common/lattice.rs);
+//! - lattice sums written here over the tests' own lattices (primitive vectors from
+//!   docs/conventions.md and shell enumeration, tests/common/lattice.rs);
 //! - hand derivations (worked in the comments), Poisson summation of the cubic B-spline's Fourier
 //!   transform, closed-form leapfrog roots, brute-force bisections over the stress.
 //!
-//! Units and conventions are DESIGN.md's: h = c = 1, σ > 0 in tension, q = Δx/h, m = Δx^d,
-//! k in units of 1/Δx.
+//! Units and conventions are those of docs/conventions.md: h = c = 1, σ > 0 in tension, q = Δx/h,
+//! m = Δx^d, k in units of 1/Δx.
 
 // Index loops mirror the matrix formulas (D_ij, Φ_(i,a),(j,b)) they implement.
 #![allow(clippy::needless_range_loop)]
@@ -55,7 +55,7 @@ fn faer_eigenvalues(a: &Sym3, d: usize) -> Vec<f64> {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Lattice sums over the own lattice description (DESIGN.md; tests/common/lattice.rs)
+// Lattice sums over the own lattice description (docs/conventions.md; tests/common/lattice.rs)
 // ---------------------------------------------------------------------------------------------
 
 /// One lattice vector's data for the sums: `R` (units of Δx), `∇W`, `∇∇W`.
@@ -65,7 +65,7 @@ struct Term {
     hess: Sym3,
 }
 
-/// Lattice sums of `kernel` on `lattice` at spacing q, computed here from DESIGN.md's
+/// Lattice sums of `kernel` on `lattice` at spacing q, computed here from docs/conventions.md's
 /// definitions: `m = q^d`, `ρ0 = m (W(0) + Σ_R W(|R| q))`.
 struct Sums {
     dim: usize,
@@ -164,7 +164,7 @@ impl Sums {
 // The second method: SPH on a finite periodic block, linearised by finite differences
 // ---------------------------------------------------------------------------------------------
 
-/// The two momentum equations of DESIGN.md.
+/// The two momentum equations of docs/conventions.md.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Form {
     /// `a_i = Σ_j m (σ_i/ρ_i² + σ_j/ρ_j²) ∇_i W_ij`.
@@ -1015,7 +1015,7 @@ fn dynamical_matrix_is_invariant_under_the_lattice_point_group() {
 // Tensile instability on the chain
 // ---------------------------------------------------------------------------------------------
 
-/// The cubic spline in 1D written out from DESIGN.md: W = (2/3) f.
+/// The cubic spline in 1D written out from docs/conventions.md: W = (2/3) f.
 fn cubic_w(q: f64) -> (f64, f64, f64) {
     let s = 2.0 / 3.0;
     if q < 1.0 {
@@ -1442,7 +1442,8 @@ proptest! {
 // Symbolic chain dispersion
 // ---------------------------------------------------------------------------------------------
 
-/// Interior breakpoints and support of each polynomial kernel's shape (DESIGN.md's table).
+/// Interior breakpoints and support of each polynomial kernel's shape (docs/conventions.md's
+/// table).
 fn breakpoints(name: KernelName) -> Vec<Rational> {
     match name {
         KernelName::CubicSpline => vec![int(1), int(2)],

@@ -1,5 +1,5 @@
-//! The tests' own description of DESIGN.md's lattices, independent of `sphstab::lattice`, and
-//! small helpers on 3 × 3 blocks (shared by tests/stability.rs and tests/invariants.rs).
+//! The tests' own description of docs/conventions.md's lattices, independent of `sphstab::lattice`,
+//! and small helpers on 3 × 3 blocks (shared by tests/stability.rs and tests/invariants.rs).
 
 use std::f64::consts::TAU;
 
@@ -54,7 +54,7 @@ pub fn nalgebra_eigenvalues(a: &Sym3, d: usize) -> Vec<f64> {
     e
 }
 
-/// DESIGN.md's primitive vectors, rescaled here to unit volume per particle (|det| = 1).
+/// docs/conventions.md's primitive vectors, rescaled here to unit volume per particle (|det| = 1).
 pub fn primitive(l: LatticeName) -> Vec<Vec3> {
     let r3 = 3f64.sqrt();
     let raw: Vec<Vec3> = match l {

@@ -44,7 +44,7 @@ impl Rng {
     }
 }
 
-/// A fluid model of DESIGN.md's units (h = 1, c = 1, σ0 = s ρ0) with the given scheme.
+/// A fluid model of docs/conventions.md's units (h = 1, c = 1, σ0 = s ρ0) with the given scheme.
 pub fn fluid_model(kernel: Kernel, rho0: f64, s: f64, scheme: ShapeScheme) -> Model {
     let eos = LinearEos {
         c: 1.0,
