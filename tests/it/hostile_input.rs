@@ -31,11 +31,11 @@ const FILE: &str = "fuzz.toml";
 
 /// The example scenes the mutations start from.
 const EXAMPLES: [&str; 5] = [
-    include_str!("../analysis/scenes/chain_tension.toml"),
-    include_str!("../analysis/scenes/chain_tension_mls.toml"),
-    include_str!("../analysis/scenes/rings.toml"),
-    include_str!("../analysis/scenes/rings_plain.toml"),
-    include_str!("../analysis/scenes/square_compression.toml"),
+    include_str!("../../analysis/scenes/chain_tension.toml"),
+    include_str!("../../analysis/scenes/chain_tension_mls.toml"),
+    include_str!("../../analysis/scenes/rings.toml"),
+    include_str!("../../analysis/scenes/rings_plain.toml"),
+    include_str!("../../analysis/scenes/square_compression.toml"),
 ];
 
 /// Texts that parsed as a scene, and scenes that were started (over every fuzz test).
