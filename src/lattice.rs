@@ -1,4 +1,4 @@
-//! Uniform particle lattices and their neighbour shells (DESIGN.md, "Lattices").
+//! Uniform particle lattices and their neighbour shells (docs/conventions.md, "Lattices").
 //!
 //! Primitive vectors, rescaled so that every lattice has unit volume per particle (so that
 //! `Δx = (volume per particle)^(1/d)` is the length unit of a lattice in units of Δx):
@@ -19,7 +19,7 @@ pub type Vec3 = [f64; 3];
 /// type of the crate (the solver's tensors, the analysis' symmetric D(k)).
 pub type Mat3 = [[f64; 3]; 3];
 
-/// The lattices of DESIGN.md, by their CLI names.
+/// The lattices of docs/conventions.md, by their CLI names.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum LatticeName {
     /// 1D chain.

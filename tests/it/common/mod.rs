@@ -18,7 +18,7 @@ pub mod lattice;
 /// The crate's SplitMix64 ([`sphstab::random::SplitMix64`]), the test data's generator.
 pub use sphstab::random::SplitMix64 as Rng;
 
-/// A fluid model of DESIGN.md's units (h = 1, c = 1, σ0 = s ρ0) with the given scheme.
+/// A fluid model of docs/conventions.md's units (h = 1, c = 1, σ0 = s ρ0) with the given scheme.
 pub fn fluid_model(kernel: Kernel, rho0: f64, s: f64, scheme: ShapeScheme) -> Model {
     let eos = LinearEos {
         c: 1.0,
