@@ -13,6 +13,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::kernel::{Kernel, KernelName};
+use crate::lattice::Mat3;
 use crate::lattice::{Lattice, LatticeName, Vec3};
 use crate::scheme::shape::ShapeScheme;
 use crate::scheme::{ArtificialStress, DensityForm, Elastic, LinearEos, MomentumName};
@@ -20,7 +21,6 @@ use crate::solver::growth::fit_growth;
 use crate::solver::lattice_block::{Mode, periodic_block};
 use crate::solver::model::{Model, StepError};
 use crate::solver::simulation::{Simulation, seed_integrated_fields};
-use crate::lattice::Mat3;
 use crate::stability::dispersion::{LatticeDispersion, StabilityError};
 use crate::stability::eigen::{eigenvalues_small, eigenvector_2x2, growth_rate};
 use crate::stability::linearised::{LinearisedDispersion, SchemeChoice};

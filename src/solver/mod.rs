@@ -27,8 +27,3 @@ pub mod particles;
 pub mod rhs;
 pub mod simulation;
 pub mod snapshot;
-
-// The scene layer at the paths it had inside the solver, for code merged from branches that
-// still import them; delete once every import reads `crate::scene`.
-#[doc(hidden)]
-pub use crate::scene::{self, checkpoint, run};

@@ -11,10 +11,7 @@ use super::configuration::{
 use super::dispersion::StabilityError;
 use super::regions::Region;
 use crate::lattice::Vec3;
-use crate::linalg::sparse::{SymmetricSparse, lowest_sparse_eigenpairs};
-
-/// The sparse solve's result types, where the sparse path's callers name them.
-pub use crate::linalg::sparse::{Certificate, SPARSE_TOLERANCE, SparseEigen};
+use crate::linalg::sparse::{SparseEigen, SymmetricSparse, lowest_sparse_eigenpairs};
 use crate::scheme::forces::{Cloud, Interaction};
 
 /// Largest matrix order the sparse path accepts in 1, 2 and 3 dimensions, for a few GB and a

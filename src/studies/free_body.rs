@@ -1,25 +1,24 @@
 //! Modes of free square bodies in tension (`sphstab modes`): the fastest modes sit on the
 //! boundary, the sparse path agrees with the dense one, and the fastest bulk mode approaches
-//! the periodic lattice's rate as the body grows. The modes pipeline is run here step by step
-//! (scene, links, dynamical matrix, regions, dense and sparse modes).
+//! the periodic lattice's rate as the body grows, each body solved by the modes entry point
+//! ([`modes_of`]) on both paths.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use super::{Artifacts, Check, Study, StudyError, StudyOptions, config};
-
-const STUDY: &str = "free-body modes";
 use crate::io::write_atomic;
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{Lattice, LatticeName, Vec3};
+use crate::linalg::sparse::{Certificate, SPARSE_TOLERANCE};
 use crate::plot::modes::{ModePanel, ModesFigure};
 use crate::plot::save;
+use crate::progress::Silent;
 use crate::scene::Scene;
-use crate::solver::simulation::links_of;
-use crate::stability::configuration::{dynamical_matrix, modes};
 use crate::stability::linearised::{LinearisedDispersion, SchemeChoice};
-use crate::stability::regions::regions;
-use crate::stability::sparse_modes::{Certificate, SPARSE_TOLERANCE, sparse_modes};
+use crate::stability::modes::{Configuration, ModesOptions, SolvePath, modes_of};
+
+const STUDY: &str = "free-body modes";
 
 /// One body of the study.
 #[derive(Clone, Debug)]
@@ -86,15 +85,18 @@ pub fn free_body_modes(opts: &StudyOptions) -> Result<Study<FreeBodyData>, Study
         let scene = Scene::parse(&text, config::SHOWN).map_err(StudyError::failed(STUDY))?;
         let sim = scene.start().map_err(StudyError::failed(STUDY))?.sim;
         let p = &sim.particles;
-        let links = links_of(p, &sim.neighbours());
-        let inter = sim.model.interaction();
-        let a =
-            dynamical_matrix(&inter, 2, &p.x, &p.m, &links).map_err(StudyError::failed(STUDY))?;
-        let sites = regions(&p.x, &links);
-        let m = modes(&a, 2, &p.m, &sites, 2 * p.len()).map_err(StudyError::failed(STUDY))?;
+        let conf = Configuration::of(&sim);
+        let solve = |top, path| {
+            modes_of(&conf, &ModesOptions { top, path }, &Silent).map_err(StudyError::failed(STUDY))
+        };
+        let dense = solve(2 * p.len(), SolvePath::Dense)?;
+        let m = &dense.modes;
         // The sparse path (what `modes` takes above the dense limit) on the same body.
-        let (sparse, eigen) = sparse_modes(&inter, p.cloud(&links), &sites, 6, &|_, _| {})
-            .map_err(StudyError::failed(STUDY))?;
+        let sparse = solve(6, SolvePath::Sparse)?;
+        let eigen = sparse
+            .sparse
+            .ok_or_else(|| StudyError::failed(STUDY)("the sparse path did not run"))?;
+        let sparse = sparse.modes;
         let worst = sparse
             .omega2
             .iter()
