@@ -43,6 +43,7 @@ pub mod io;
 pub mod kernel;
 pub mod kernel_report;
 pub mod lattice;
+pub mod limits;
 pub mod linalg;
 #[cfg(feature = "scipy")]
 pub mod oracle;

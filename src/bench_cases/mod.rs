@@ -2,6 +2,8 @@
 //! (`benches/`): the two reference growth-rate maps and the two solver scenes, and their timed
 //! runs (medians over repetitions, [`crate::cost::median`]).
 
+pub mod eigen;
+
 use std::path::Path;
 use std::time::Instant;
 
@@ -113,6 +115,12 @@ pub enum BenchError {
     /// A step failed.
     #[error("{0}")]
     Step(String),
+    /// An eigen-solver did not converge.
+    #[error("an eigen-solver did not converge")]
+    NoConvergence,
+    /// The scipy oracle failed.
+    #[error("{0}")]
+    Oracle(String),
 }
 
 /// Runs `steps` leapfrog steps of `scene` from its initial state, `repeat` times, on `threads`
