@@ -469,7 +469,7 @@ impl Kernel {
             .expect("a kernel has breakpoints")
     }
 
-    /// The open q-intervals where `W'' > 0` (the seed's tension-unstable spacings).
+    /// The open q-intervals where `W'' > 0` (the paper's tension-unstable spacings).
     pub fn positive_curvature(&self) -> Vec<(RealPoint, RealPoint)> {
         self.exact[2].positive_intervals()
     }

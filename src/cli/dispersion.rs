@@ -49,7 +49,7 @@ pub struct Args {
     /// [-1000, 1000].
     #[arg(long, value_parser = wavevector, allow_hyphen_values = true)]
     pub k: Option<Wavevector>,
-    /// Momentum equation: symmetric (σ_i/ρ_i² + σ_j/ρ_j²) or paper (the seed's EQ 11).
+    /// Momentum equation: symmetric (σ_i/ρ_i² + σ_j/ρ_j²) or paper (the paper's EQ 11).
     #[arg(long, value_enum, default_value_t = Form::Symmetric)]
     pub form: Form,
     /// Density: summation, or continuity (same D(k) plus a neutral density mode).

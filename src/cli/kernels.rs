@@ -7,8 +7,8 @@ use crate::kernel_report::{summaries, table};
 /// List every kernel: support, exact normalisation, inflection point, W(0).
 ///
 /// With h = 1: the support radius R, the normalisation σ_d (exact, and in f64), the spacing q*
-/// where |W'| is largest (the inflection point of W, past which the seed's pair force decays as
-/// particles separate), W(0), and the q-intervals where W'' > 0 (tension unstable by the seed's
+/// where |W'| is largest (the inflection point of W, past which the paper's pair force decays as
+/// particles separate), W(0), and the q-intervals where W'' > 0 (tension unstable by the paper's
 /// criterion W''·σ > 0).
 #[derive(Debug, clap::Args)]
 pub struct Args {

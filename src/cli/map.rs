@@ -25,7 +25,7 @@ use crate::stability::shard::{MapSweep, Shard, ShardError, compute_shard};
 /// without k = 0); hexagonal, bcc, fcc the same resolution over the whole reciprocal cell.
 /// Writes CSV with the header kernel,lattice,spacing,stress,growth_rate,k1[,k2[,k3]],omega2_min
 /// (k of the mode with the smallest ω², units 1/Δx) and, with --plot, a heatmap per kernel
-/// (log colour scale) with the onset contour and the seed's criterion W''(Δx)σ > 0.
+/// (log colour scale) with the onset contour and the paper's criterion W''(Δx)σ > 0.
 /// With --shard I/N only the I-th of N contiguous, balanced slices of the CSV rows is computed
 /// and written as a shard file (a comment line with the spec, then the header and the rows);
 /// `sphstab merge` joins the shards into the unsharded CSV, byte for byte.

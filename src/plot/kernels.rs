@@ -198,7 +198,7 @@ impl KernelFigure {
             "inflection point q* of W (W'' = 0).",
             "Past q* the pair force weakens as",
             "the particles separate: in tension",
-            "(σ W'' > 0) they clump, the seed's",
+            "(σ W'' > 0) they clump, the paper's",
             "tensile instability.",
         ]
         .iter()

@@ -1,6 +1,6 @@
 //! A generic figure of line panels: several labelled series per panel, optionally on
 //! logarithmic axes (drawn as log10 with `1e·` tick labels) and with point markers. The
-//! seed's reproductions (momentum drift, fits, balloon, three particles) are all of this kind.
+//! paper's reproductions (momentum drift, fits, balloon, three particles) are all of this kind.
 
 use plotters::coord::Shift;
 use plotters::prelude::*;

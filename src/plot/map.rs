@@ -1,5 +1,5 @@
 //! Growth-rate heatmaps: one panel per kernel over spacing × stress, log colour scale with a
-//! colour bar, the onset contour (the boundary of γ > [`UNSTABLE`]) and the seed's criterion
+//! colour bar, the onset contour (the boundary of γ > [`UNSTABLE`]) and the paper's criterion
 //! boundary W''(Δx)·σ = 0 (the zeros of W'' and the line σ = 0).
 
 use plotters::coord::Shift;
@@ -229,7 +229,7 @@ impl MapFigure<'_> {
                 first = false;
             }
         }
-        // The seed's criterion W''(Δx)σ > 0: its boundary is σ = 0 and the zeros of W''.
+        // The paper's criterion W''(Δx)σ > 0: its boundary is σ = 0 and the zeros of W''.
         let k = Kernel::new(kernel, self.spec.lattice.dim()).expect("dimension 1..=3");
         let dash = RGBColor(220, 30, 30).stroke_width((2.0 * s) as u32);
         let (q0, q1) = (qe[0], qe[qe.len() - 1]);

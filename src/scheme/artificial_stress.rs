@@ -4,7 +4,7 @@
 //! The momentum equation gains the pair term `Σ_j m_j f_ij^n (R_i + R_j)·∇_i W_ij` with
 //! `f_ij = W(r_ij)/W(Δp)` (`Δp` the initial particle spacing) and, per particle, `R_i` built in
 //! the principal axes of its stress: each principal stress `σ'_a > 0` (tension, positive in the
-//! seed's sign) gives `R'_a = −ε σ'_a/ρ_i²`, each compressive one `R'_a = 0`; `R_i` is `R'`
+//! paper's sign) gives `R'_a = −ε σ'_a/ρ_i²`, each compressive one `R'_a = 0`; `R_i` is `R'`
 //! rotated back. A fluid's isotropic stress has every principal value equal to σ, so its `R_i`
 //! is the scalar `−ε σ_i/ρ_i²` when σ_i > 0.
 

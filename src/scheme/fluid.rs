@@ -6,7 +6,7 @@
 //! - continuity density `dρ_i/dt = Σ_j m_j (v_i − v_j)·∇_i W_ij`;
 //! - linear equation of state `σ = σ0 − c²(ρ − ρ0)` (σ positive in tension);
 //! - momentum, symmetric: `a_i = Σ_j m_j (σ_i/ρ_i² + σ_j/ρ_j²) ∇_i W_ij`;
-//!   the seed's EQ 11: `a_i = Σ_j m_j (σ_i + σ_j)/(ρ_i ρ_j) ∇_i W_ij`.
+//!   the paper's EQ 11: `a_i = Σ_j m_j (σ_i + σ_j)/(ρ_i ρ_j) ∇_i W_ij`.
 //!
 //! The momentum form is a type parameter ([`MomentumForm`]), so the pair loop is monomorphised
 //! for the form a scene names and carries no branch for the other.
@@ -42,7 +42,7 @@ impl MomentumForm for Symmetric {
     }
 }
 
-/// `F_ij = (σ_i + σ_j)/(ρ_i ρ_j)` (the seed's EQ 11; conserves momentum).
+/// `F_ij = (σ_i + σ_j)/(ρ_i ρ_j)` (the paper's EQ 11; conserves momentum).
 #[derive(Clone, Copy, Debug)]
 pub struct Paper;
 

@@ -242,7 +242,7 @@ pub fn mls_gradients<T: Real>(
         .collect())
 }
 
-/// The MLS shape-function values `φ_J(x)` (for fits of a field, the seed's Figure 3).
+/// The MLS shape-function values `φ_J(x)` (for fits of a field, the paper's Figure 3).
 pub fn mls_values<T: Real>(
     dim: usize,
     h: f64,

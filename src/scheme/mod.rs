@@ -3,7 +3,7 @@
 //! "Conventions").
 //!
 //! - [`fluid`]: summation and continuity density, the linear equation of state, the symmetric
-//!   and the seed's EQ 11 momentum forms, Monaghan's artificial viscosity;
+//!   and the paper's EQ 11 momentum forms, Monaghan's artificial viscosity;
 //! - [`elastic`]: Hooke's law with the Jaumann stress rate and the SPH velocity gradient
 //!   (Gray, Monaghan & Swift 2001);
 //! - [`artificial_stress`]: Monaghan's (2000) artificial stress against the tensile

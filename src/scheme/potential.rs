@@ -1,4 +1,4 @@
-//! Pair potentials for particle chains (the seed's section 5): the force on I from J is
+//! Pair potentials for particle chains (the paper's section 5): the force on I from J is
 //! `F_IJ = −V'(r) (x_I − x_J)/r`, antisymmetric, so momentum is conserved pair by pair.
 //!
 //! Units: the potentials are written in their own natural units, with unit particle mass.
@@ -7,7 +7,7 @@
 //!   `V'' = 12 r⁻⁸ (13 r⁻⁶ − 7)`: the inflection, where a stretched chain's spring constant
 //!   changes sign, is at `r = (13/7)^{1/6} ≈ 1.109` (i.e. `(26/7)^{1/6} σ`). Cut off at
 //!   `1.8 r_eq` (2.02σ), between the first and second neighbours of any chain stretched past
-//!   equilibrium, so that a chain is the seed's nearest-neighbour chain.
+//!   equilibrium, so that a chain is the paper's nearest-neighbour chain.
 //! - Gravity `V(r) = −G m² / r` with `G m² = 1`: `V' = r⁻²`, `V'' = −2 r⁻³ < 0`, attractive and
 //!   unstable at every spacing (Jeans); cut off at 1.5 (nearest neighbours at unit spacing).
 

@@ -1,8 +1,8 @@
 //! The shape-function schemes: how a particle's acceleration is built from its neighbours'
-//! stresses (the seed's sections 3 and 4).
+//! stresses (the paper's sections 3 and 4).
 //!
 //! With area vectors `A_IJ` the force on particle I from J is `F_IJ = A_IJ (σ_I + σ_J)`
-//! (the seed's EQ 11 form); momentum is conserved pair by pair exactly when `A_IJ = −A_JI`,
+//! (the paper's EQ 11 form); momentum is conserved pair by pair exactly when `A_IJ = −A_JI`,
 //! which holds when every particle uses the same shape function:
 //! - `sph`: `A_IJ = V_I V_J ∇_I W_IJ`, antisymmetric because W is one even function (with the
 //!   symmetric momentum form `m_I m_J (σ_I/ρ_I² + σ_J/ρ_J²) ∇_I W_IJ`, conservative as well);
@@ -11,17 +11,17 @@
 //!   so gradients of linear fields are exact; `B_I ≠ B_J` on a distorted set breaks the
 //!   antisymmetry;
 //! - `mls`: linear-basis moving least squares with the kernel as weight
-//!   ([`super::mls`]); the acceleration is the seed's EQ 6, the collocated divergence
+//!   ([`super::mls`]); the acceleration is the paper's EQ 6, the collocated divergence
 //!   `m_I a_I = V_I Σ_J σ_J ∇φ_J(x_I)` (J over all particles, I included). With the MLS area
 //!   vectors `Â_IJ = V_I ∇φ_J(x_I)` and `Σ_J ∇φ_J = 0` this is the identity
 //!   `m_I a_I = Σ_{J≠I} Â_IJ (σ_I + σ_J) + 2σ_I Â_II`, the form used (pair forces plus a
 //!   self force). `Â_IJ ≠ −Â_JI` in general: not conservative. And because `Σ_J Â_IJ = 0` for
 //!   every configuration, a uniform background stress exerts no force at all: MLS neither
 //!   sees free boundaries nor goes unstable in tension;
-//! - `symmetrised-mls`: the seed's EQ 15–16, `Ā_IJ = (Â_IJ − Â_JI)/2`: conservative again, and
+//! - `symmetrised-mls`: the paper's EQ 15–16, `Ā_IJ = (Â_IJ − Â_JI)/2`: conservative again, and
 //!   `Σ_J Ā_IJ ≠ 0`, which restores both the boundary force and the tensile instability.
 //!
-//! On a uniform lattice all four coincide in their area vectors' antisymmetry (the seed's
+//! On a uniform lattice all four coincide in their area vectors' antisymmetry (the paper's
 //! remark) but not in their linearisation.
 
 use serde::{Deserialize, Serialize};
@@ -35,9 +35,9 @@ pub enum ShapeScheme {
     Sph,
     /// SPH with the kernel-gradient correction (not conservative).
     Corrected,
-    /// Linear moving least squares, the seed's EQ 6 (not conservative; stable in tension).
+    /// Linear moving least squares, the paper's EQ 6 (not conservative; stable in tension).
     Mls,
-    /// Moving least squares with symmetrised area vectors, the seed's EQ 15–16.
+    /// Moving least squares with symmetrised area vectors, the paper's EQ 15–16.
     SymmetrisedMls,
 }
 

@@ -219,7 +219,7 @@ struct Rates {
 /// continuity density at the summation density of the positions, a 1D bar's stress at
 /// `S = −(E/ρ0)(ρ − ρ0)` (the strain of the displacements, `δρ/ρ0 = −ε`). Then the run starts
 /// on the same linear state as the summation form; a uniform start would add a non-growing
-/// offset of the seed's size to the mode (about 1 % on a fitted growth rate). Summation-density
+/// offset of the seeded amplitude's size to the mode (about 1 % on a fitted growth rate). Summation-density
 /// fluids and 2D/3D solids are left as they are.
 pub fn seed_integrated_fields(p: &mut Particles, domain: &Domain, model: &Model) {
     let continuity = model.density == DensityForm::Continuity;

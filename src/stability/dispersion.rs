@@ -33,7 +33,7 @@
 //! nearest neighbours, at `k = π/Δx`: `g = 0` and `ω² = −8 s c² (m/ρ0) W''(Δx)`, unstable exactly
 //! when `s W''(Δx) > 0` (Swegle, Hicks & Attaway 1995).
 //!
-//! **The seed's EQ 11 form** `a_i = Σ_j m (σ_i + σ_j)/(ρ_i ρ_j) ∇_i W_ij` linearises to the same
+//! **The paper's EQ 11 form** `a_i = Σ_j m (σ_i + σ_j)/(ρ_i ρ_j) ∇_i W_ij` linearises to the same
 //! `D(k)`: `F = (σ_i + σ_j)/(ρ_iρ_j)` has `F0 = 2P0` and `δF = −α(δρ_i + δρ_j) = δP_i + δP_j`.
 //! The two forms differ only at second order about a uniform state.
 //!

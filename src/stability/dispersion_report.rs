@@ -31,7 +31,7 @@ pub enum Method {
 pub enum Form {
     /// a_i = Σ m (σ_i/ρ_i² + σ_j/ρ_j²) ∇W.
     Symmetric,
-    /// a_i = Σ m (σ_i + σ_j)/(ρ_i ρ_j) ∇W (the seed's EQ 11).
+    /// a_i = Σ m (σ_i + σ_j)/(ρ_i ρ_j) ∇W (the paper's EQ 11).
     Paper,
 }
 

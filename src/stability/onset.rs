@@ -10,7 +10,7 @@
 //!
 //! **Infinitesimal stress.** `s_t = 0` needs a mode with `a = 0`, i.e. `g(k) = 0`, and `b > 0`
 //! (and `s_c = 0` one with `b < 0`). `g(π) = 0` always (every `sin nπ` vanishes), where
-//! `sin²(nπ/2)` keeps the odd neighbours: `b(π) = 8 (m/ρ0) Σ_{n odd} W''(nΔx)` (the seed's
+//! `sin²(nπ/2)` keeps the odd neighbours: `b(π) = 8 (m/ρ0) Σ_{n odd} W''(nΔx)` (the paper's
 //! criterion generalised to many neighbours; cubic spline in tension: `(2/3, 2)`). But g can
 //! also vanish inside the zone: with `x = cos k`, `g ∝ sin k · G(x)` for a polynomial G, and
 //! every root of G in (−1, 1) is a further candidate (cubic spline: `(1/4, 1/2)`, where

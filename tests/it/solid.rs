@@ -1,5 +1,5 @@
 //! Claims about the elastic solid, the artificial stress, bodies and the effect switches of the
-//! solver, and the seed's solid case (the colliding rings).
+//! solver, and the paper's solid case (the colliding rings).
 //!
 //! Independent truths used: the closed-form rotation `R S Rᵀ` of a stress under rigid spin (the
 //! Jaumann rate must reproduce it), Hooke's law under a uniform strain rate, the principal-axis
@@ -493,7 +493,7 @@ fn a_1d_elastic_bar_in_tension_grows_and_goes_unstable_where_the_analysis_says()
     );
 }
 
-/// The seed's solid case at the coarse resolution (Δx = 1e-3, 4416 particles): without the
+/// The paper's solid case at the coarse resolution (Δx = 1e-3, 4416 particles): without the
 /// artificial stress the colliding rings clump once the rebound puts them in tension (minimum
 /// pair distance below 0.5 Δx, the fracture criterion); with it they stay whole (above 0.5 Δx).
 #[test]
@@ -532,7 +532,7 @@ fn rubber_rings_fracture_without_artificial_stress_and_stay_whole_with_it() {
 /// summation density). The scene starts its continuity density and stress consistent with the
 /// seeded positions, so the measured rate is within 1e-3 (leapfrog error γ²Δt²/24 ≈ 1e-6 and the
 /// fit's ~1e-6 measured here, with margin); a uniform start adds a non-growing offset of the
-/// seed's size, 4e-3 off here.
+/// seeded amplitude's size, 4e-3 off here.
 #[test]
 fn a_bar_scene_grows_at_the_analysis_rate() {
     let (q, s, k) = (0.6, 0.05, 0.9 * std::f64::consts::PI);

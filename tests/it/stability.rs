@@ -5,7 +5,7 @@
 //! Expected values come from independent derivations, never from the code under test:
 //! - a second method: the SPH equations written out here for a finite periodic block of particles
 //!   (summation density with self term, linear equation of state with background stress,
-//!   symmetric momentum equation or the seed's EQ 11 form, minimum-image pair search), their
+//!   symmetric momentum equation or the paper's EQ 11 form, minimum-image pair search), their
 //!   force-constant matrix by finite differences, and its Bloch transform;
 //! - lattice sums written here over the tests' own lattices (primitive vectors from
 //!   docs/conventions.md and shell enumeration, tests/common/lattice.rs);
@@ -169,7 +169,7 @@ impl Sums {
 enum Form {
     /// `a_i = Σ_j m (σ_i/ρ_i² + σ_j/ρ_j²) ∇_i W_ij`.
     Symmetric,
-    /// The seed's EQ 11: `a_i = Σ_j m (σ_i + σ_j)/(ρ_i ρ_j) ∇_i W_ij`.
+    /// The paper's EQ 11: `a_i = Σ_j m (σ_i + σ_j)/(ρ_i ρ_j) ∇_i W_ij`.
     Paper,
 }
 
