@@ -118,8 +118,8 @@ fn scipy_time(_: &Mat<f64>, _: &str, _: usize) -> Result<Option<f64>, BenchError
 }
 
 /// Times faer (and scipy, with the feature) on random matrices of the orders `sizes`, general
-/// and self-adjoint, `repeat` runs each (see [`repeats`]), with `threads` threads for both
-/// libraries. Sets faer's global parallelism and the BLAS thread variables of this process.
+/// and self-adjoint, `repeat` runs each (at most 3 from order 2000), with `threads` threads for
+/// both libraries. Sets faer's global parallelism and the BLAS thread variables of this process.
 /// `progress` is told each (order, kind) finished, of all, with a note naming it.
 pub fn time_eigen(
     sizes: &[usize],

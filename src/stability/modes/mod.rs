@@ -58,7 +58,7 @@ pub struct ModesOptions {
     pub path: SolvePath,
 }
 
-/// How the sparse path's iteration went ([`crate::stability::sparse_modes::SparseEigen`]
+/// How the sparse path's iteration went ([`crate::linalg::sparse::SparseEigen`]
 /// without its vectors).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SparseRun {
