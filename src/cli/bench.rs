@@ -26,16 +26,14 @@ use crate::stability::map::mode_evaluations;
 /// `bench eigen [--sizes 500,1000,2000,4000]` times faer's eigenvalues of random general and
 /// symmetric matrices against scipy.linalg.eigvals / eigvalsh on the same matrices in the same
 /// process (needs the scipy feature; without it only faer is timed), both on --threads threads
-/// (default 1 here), and
-/// prints the ratio and how faer's time grows with n. Both kinds also time the toolkit's own
-/// path (blocked tridiagonalisation and root-free QL; blocked Hessenberg reduction and
-/// multishift QR). General rows also time the three Hessenberg reductions alone (faer's, the
-/// toolkit's, LAPACK's) and the toolkit's QR alone, and a second table splits each general solve
-/// into the reduction and the QR. Each size runs --repeat times (at most 3 from n = 2000),
-/// interleaved, and medians are reported. JSON: rows of n, kind, faer_seconds, scipy_seconds,
-/// ratio, toolkit_seconds, toolkit_ratio, modes_faer_seconds, modes_toolkit_seconds,
-/// faer_reduction_seconds, toolkit_reduction_seconds, scipy_reduction_seconds,
-/// toolkit_qr_seconds.
+/// (default 1 here), and prints the ratio and how faer's time grows with n. Self-adjoint rows
+/// also time what `modes --top 5` costs on faer's full decomposition and on the few-modes path
+/// `modes` takes (faer's tridiagonalisation, then inverse iteration); general rows also time
+/// faer's and LAPACK's Hessenberg reductions alone, and a second table splits each general
+/// solve into the reduction and the QR. Each size runs --repeat times (at most 3 from
+/// n = 2000), interleaved, and medians are reported. JSON: rows of n, kind, faer_seconds,
+/// scipy_seconds, ratio, modes_faer_seconds, modes_toolkit_seconds, faer_reduction_seconds,
+/// scipy_reduction_seconds.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// What to time.

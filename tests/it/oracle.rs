@@ -3,17 +3,16 @@
 use std::process::Command;
 
 /// faer and scipy agree on every kind of matrix the toolkit builds: 1e-10 of the largest
-/// eigenvalue on the self-adjoint ones (lattice D(k), the mass-weighted SPH configuration, and
-/// the toolkit's own blocked tridiagonal path on random, graded and configuration matrices,
-/// its inverse-iteration eigenvectors against eigh's, and the sparse path's lowest ω²),
-/// 1e-8 on the general ones (the corrected and MLS schemes' D(k), the corrected configuration,
-/// the leapfrog amplification matrices up to 0.999 of the stability limit, where the
-/// eigenvalue pair nearly coalesces at −1, and the toolkit's own multishift QR on random and
-/// configuration matrices); the exact W'' roots agree with numpy.roots to 1e-9.
+/// eigenvalue on the self-adjoint ones (lattice D(k), the mass-weighted SPH configuration, the
+/// tridiagonal path `modes` takes on random, graded and configuration matrices, its
+/// inverse-iteration eigenvectors against eigh's, and the sparse path's lowest ω²), 1e-8 on the
+/// general ones (the corrected and MLS schemes' D(k), the corrected configuration, the leapfrog
+/// amplification matrices up to 0.999 of the stability limit, where the eigenvalue pair nearly
+/// coalesces at −1); the exact W'' roots agree with numpy.roots to 1e-9.
 #[test]
 fn faer_and_scipy_agree_on_the_matrices_the_toolkit_builds() {
     let checks = sphstab::verify::verify().expect("scipy is installed for the feature's tests");
-    assert_eq!(checks.len(), 10);
+    assert_eq!(checks.len(), 9);
     for c in &checks {
         eprintln!(
             "{}: {} cases, {:e} (tolerance {:e})",
@@ -60,11 +59,10 @@ fn a_missing_scipy_is_a_clear_message() {
 
 /// `bench eigen` times faer against scipy on the same matrices and splits the general solves
 /// into the Hessenberg reduction and the rest: every row has the contract's keys, the scipy
-/// column and its ratio are filled (the feature is on), and the reduction columns are filled
-/// on general rows only, each a positive time below that of the whole solves it is part of
-/// (faer's and the toolkit's, which share faer's reduction; measured at 10–20 % of them at
-/// n = 200 and 500, far outside the spread of repeats). The toolkit's own path is timed on
-/// both kinds.
+/// column and its ratio are filled (the feature is on), the reduction columns are filled on
+/// general rows only, each a positive time below that of the whole solve it is part of
+/// (measured at 10–20 % of it at n = 200 and 500, far outside the spread of repeats), and the
+/// two `modes` timings are filled on self-adjoint rows only.
 #[test]
 fn bench_eigen_reports_both_libraries_and_the_reduction_split() {
     let o = Command::new(env!("CARGO_BIN_EXE_sphstab"))
@@ -85,24 +83,18 @@ fn bench_eigen_reports_both_libraries_and_the_reduction_split() {
             time("scipy_seconds").unwrap(),
         );
         assert!((time("ratio").unwrap() - faer / scipy).abs() <= 1e-12 * faer / scipy);
-        let toolkit = time("toolkit_seconds").unwrap();
-        assert!(
-            (time("toolkit_ratio").unwrap() - toolkit / scipy).abs() <= 1e-12 * toolkit / scipy
-        );
         match r["kind"].as_str().unwrap() {
             "general" => {
-                // Each part of a path against that path's whole solve (at n = 300 the
-                // reduction is about a quarter of it, the QR three quarters).
                 assert!(time("faer_reduction_seconds").unwrap() < faer);
-                assert!(time("toolkit_reduction_seconds").unwrap() < toolkit);
-                assert!(time("toolkit_qr_seconds").unwrap() < toolkit);
                 assert!(time("scipy_reduction_seconds").unwrap() < scipy);
+                assert!(r["modes_faer_seconds"].is_null());
+                assert!(r["modes_toolkit_seconds"].is_null());
             }
             "self-adjoint" => {
                 assert!(r["faer_reduction_seconds"].is_null());
-                assert!(r["toolkit_reduction_seconds"].is_null());
                 assert!(r["scipy_reduction_seconds"].is_null());
-                assert!(r["toolkit_qr_seconds"].is_null());
+                assert!(time("modes_faer_seconds").is_some());
+                assert!(time("modes_toolkit_seconds").is_some());
             }
             other => panic!("kind {other}"),
         }
