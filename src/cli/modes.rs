@@ -22,7 +22,7 @@ use crate::stability::configuration::{MAX_ORDER, Modes};
 use crate::stability::dispersion::StabilityError;
 use crate::stability::modes::{
     Configuration, FileMaterial, LatticeBlock, ModesError, ModesOptions, SolvePath, Solver,
-    SparseRun, from_lattice_block, from_particle_file, from_scene, modes_of, order_limit,
+    SparseRun, from_lattice_block, from_particle_file, modes_of, order_limit,
 };
 use crate::stability::regions::Region;
 use crate::stability::sparse_modes::SPARSE_MAX_TOP;
@@ -262,7 +262,7 @@ fn configuration(a: &Args) -> Result<Configuration, CliError> {
             path.display()
         )));
     }
-    from_scene(path, a.scheme, top).map_err(cli_error)
+    crate::scene::modes_configuration(path, a.scheme, top).map_err(cli_error)
 }
 
 /// The log lines of a sparse solve: its iteration and its certificate.

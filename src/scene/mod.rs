@@ -43,6 +43,7 @@ mod effects;
 mod error;
 mod geometry;
 mod limits;
+mod modes;
 mod parse;
 pub mod run;
 mod schema;
@@ -50,6 +51,7 @@ mod schema;
 pub use build::{Material, Running, Scene, Step};
 pub use error::SceneError;
 pub use geometry::{Body, Geometry, Shape};
+pub use modes::modes_configuration;
 
 /// Largest number of particles a scene may create (about 0.5 GiB of particle state; the
 /// neighbour lists are bounded by [`MAX_PAIRS`]).

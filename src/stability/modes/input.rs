@@ -1,5 +1,6 @@
-//! The configurations whose modes [`super::modes_of`] computes, and their readers: a scene's
-//! initial state, a solver snapshot (`.vtu`) or particle CSV, and a periodic lattice block.
+//! The configurations whose modes [`super::modes_of`] computes, and their readers: a solver
+//! snapshot (`.vtu`) or particle CSV, and a periodic lattice block (a scene's initial state is
+//! read by [`crate::scene::modes_configuration`], above the analysis).
 //! Each reader refuses, before it links a single particle, a configuration too large for the
 //! modes asked for ([`check_size`]).
 
@@ -8,7 +9,6 @@ use std::path::Path;
 use super::ModesError;
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{Lattice, LatticeName, Vec3};
-use crate::scene::Scene;
 use crate::scheme::forces::{Cloud, Continuum, Interaction, Link};
 use crate::scheme::shape::ShapeScheme;
 use crate::scheme::{DensityForm, LinearEos, MomentumName};
@@ -110,7 +110,7 @@ pub fn check_size(dim: usize, n: usize, top: usize) -> Result<(), ModesError> {
 }
 
 /// Prefixes a size refusal with the file it came from.
-fn in_file(path: &Path, e: ModesError) -> ModesError {
+pub fn in_file(path: &Path, e: ModesError) -> ModesError {
     ModesError::InFile {
         file: path.display().to_string(),
         error: Box::new(e),
@@ -191,28 +191,6 @@ pub fn from_particle_file(
         links,
         interaction: Interaction::Continuum(Box::new(continuum)),
     })
-}
-
-/// A scene file's initial state (its kernel, material and scheme; `scheme` overrides the
-/// scene's). Fluids only: an elastic solid's deviatoric stress is a state of its own, which
-/// the linearisation of positions does not cover. `top`: as in [`from_particle_file`].
-pub fn from_scene(
-    path: &Path,
-    scheme: Option<ShapeScheme>,
-    top: usize,
-) -> Result<Configuration, ModesError> {
-    let scene = Scene::load(path)?;
-    check_size(scene.dim(), scene.particle_count(), top).map_err(|e| in_file(path, e))?;
-    let mut running = scene.start()?;
-    if let Some(s) = scheme {
-        running.sim.model.scheme = s;
-    }
-    if running.sim.model.elastic.is_some() {
-        return Err(ModesError::ElasticScene {
-            file: path.display().to_string(),
-        });
-    }
-    Ok(Configuration::of(&running.sim))
 }
 
 /// A periodic lattice block for [`from_lattice_block`].

@@ -15,7 +15,7 @@ pub mod input;
 
 pub use input::{
     Configuration, FileMaterial, LatticeBlock, check_size, from_lattice_block, from_particle_file,
-    from_scene, order_limit,
+    in_file, order_limit,
 };
 
 use serde::Serialize;
@@ -160,9 +160,9 @@ pub enum ModesError {
         spacing: f64,
         support: f64,
     },
-    /// The scene file.
-    #[error(transparent)]
-    Scene(#[from] crate::scene::SceneError),
+    /// The scene file, refused with its one-line message (`FILE:LINE: ...`).
+    #[error("{0}")]
+    Scene(String),
     /// The snapshot or CSV.
     #[error(transparent)]
     Read(#[from] crate::solver::snapshot::ReadError),
