@@ -10,7 +10,7 @@
 //! roots, where no evaluation of a rounded input can be accurate in relative terms.
 
 use crate::poly::{Piecewise, Poly, Rational, to_f64};
-use crate::scheme::Real;
+use crate::real::Real;
 
 /// Largest number of coefficients of one piece (degree 15); the kernels need at most 12.
 pub const MAX_COEFFS: usize = 16;

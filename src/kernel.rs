@@ -32,7 +32,7 @@ use num_traits::{One, Zero};
 
 use crate::fastpoly::FastPiecewise;
 use crate::poly::{Piecewise, Poly, Rational, RealPoint, int, rat, to_f64};
-use crate::scheme::Real;
+use crate::real::Real;
 
 /// The kernel families of docs/conventions.md, by their CLI names.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]

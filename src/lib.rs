@@ -1,11 +1,15 @@
 //! sphstab: linear stability analysis of SPH and other meshless particle methods.
 //!
 //! Map of the crate:
+//! - [`real`]: the scalar the discretised equations are written in (f64 or a dual number);
 //! - [`poly`]: exact piecewise polynomials with rational coefficients, Sturm root isolation;
 //! - [`fastpoly`]: their f64 evaluation, cancellation-free near the breakpoints;
 //! - [`kernel`]: the seven SPH kernel families in 1D/2D/3D, exact and fast;
 //! - [`kernel_report`]: the kernels' summaries and exact pieces as reports;
 //! - [`lattice`]: the six lattices (unit volume per particle) and their neighbour shells;
+//! - [`limits`]: the accepted range of every numeric input, and the checks across inputs;
+//! - [`random`]: the one reproducible pseudo-random generator (SplitMix64);
+//! - [`progress`]: the one observer of long work;
 //! - [`linalg`]: the linear algebra faer lacks (inverse iteration for a few eigenvectors, the
 //!   sparse lowest eigenpairs with their inertia certificate);
 //! - [`stability`]: dispersion relations D(k) in closed form and by exact linearisation,
@@ -22,10 +26,12 @@
 //! - [`rings`]: the paper's solid case, colliding rubber rings with and without artificial stress;
 //! - [`studies`]: the studies of `sphstab reproduce`, each its data and its verification rows,
 //!   and the REPORT.md they make;
+//! - [`cost`]: work-precision studies, what each digit of accuracy costs;
 //! - [`plot`]: plotters figures, one function per kind of figure;
 //! - [`bench_cases`]: the reference problems of `sphstab bench` and the criterion benches;
 //! - [`io`]: atomic file output;
 //! - [`vtu`]: ParaView `.vtu` files of particles and their point data;
+//! - `oracle`, `verify` (feature `scipy`): the cross-checks against scipy and numpy;
 //! - [`cli`]: the `sphstab` command line (argument parsing and output; no numerics).
 //!
 //! Conventions (units h = c = ρ_ref = 1, σ > 0 in tension, q = Δx/h) are those of
@@ -52,6 +58,7 @@ pub mod plot;
 pub mod poly;
 pub mod progress;
 pub mod random;
+pub mod real;
 pub mod rings;
 pub mod scene;
 pub mod scheme;

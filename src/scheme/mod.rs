@@ -31,8 +31,4 @@ pub use fluid::{
 
 pub use crate::lattice::Mat3;
 
-/// A real scalar the discretised equations can be evaluated in: f64, or a forward-mode dual
-/// number (`num_dual::Dual64`) carrying one exact directional derivative along.
-pub trait Real: num_dual::DualNum<Primitive = f64> + Copy + Send + Sync {}
-
-impl<T: num_dual::DualNum<Primitive = f64> + Copy + Send + Sync> Real for T {}
+pub use crate::real::Real;
