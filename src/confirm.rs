@@ -85,10 +85,10 @@ pub enum ConfirmError {
     #[error(transparent)]
     Solver(#[from] StepError),
     /// A lattice the periodic block cannot be built from.
-    #[error("confirm supports --lattice chain, square or sc (got {0})")]
+    #[error("the confirmation runs on the one-site lattices chain, square and sc (got {0})")]
     Lattice(String),
     /// The elastic bar on a lattice that is not the chain.
-    #[error("the elastic bar (--material bar) runs on the chain lattice only (got {0})")]
+    #[error("the elastic bar runs on the chain lattice only (got {0})")]
     BarNeedsChain(String),
     /// A mode that does not fit the block.
     #[error(
@@ -96,13 +96,12 @@ pub enum ConfirmError {
     )]
     ModeDoesNotFit { k: Vec3, cells: usize },
     /// A scheme other than sph, or artificial stress, off the chain.
-    #[error(
-        "--scheme {0} and --artificial-stress are confirmed on the chain lattice only (use --lattice chain)"
-    )]
+    #[error("the scheme {0} and artificial stress are confirmed on the chain lattice only")]
     SchemeNeedsChain(ShapeScheme),
     /// The block is too small for the kernel.
     #[error(
-        "a block of {cells} cells at spacing {spacing} is shorter than twice the kernel support {support}: use more --cells"
+        "a block of {cells} cells at spacing {spacing} is shorter than twice the kernel support \
+         {support}: use more cells"
     )]
     BlockTooSmall {
         cells: usize,

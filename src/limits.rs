@@ -241,9 +241,9 @@ pub fn k_points(lattice: LatticeName, n: u32) -> u64 {
     lattice.k_sample_count(n)
 }
 
-/// Refuses a `--k-samples` resolution whose k-sample set on `lattice` exceeds
-/// [`MAX_K_POINTS`], naming the largest resolution accepted there.
-pub fn check_k_samples(n: u32, lattice: LatticeName) -> Result<(), LimitError> {
+/// Refuses a k-sample resolution `n` (the input `name`, e.g. `--k-samples`) whose k-sample set
+/// on `lattice` exceeds [`MAX_K_POINTS`], naming the largest resolution accepted there.
+pub fn check_k_samples(name: &str, n: u32, lattice: LatticeName) -> Result<(), LimitError> {
     let points = k_points(lattice, n);
     if points <= MAX_K_POINTS {
         return Ok(());
@@ -253,8 +253,8 @@ pub fn check_k_samples(n: u32, lattice: LatticeName) -> Result<(), LimitError> {
         .find(|&m| k_points(lattice, m) <= MAX_K_POINTS)
         .unwrap_or(1);
     Err(LimitError(format!(
-        "--k-samples {n} is out of range: it gives {points} wavevectors on the {lattice} \
-         lattice, more than the limit {MAX_K_POINTS} (expected --k-samples <= {largest} here)"
+        "{name} {n} is out of range: it gives {points} wavevectors on the {lattice} \
+         lattice, more than the limit {MAX_K_POINTS} (expected {name} <= {largest} here)"
     )))
 }
 
@@ -265,9 +265,11 @@ pub fn block_particles(lattice: LatticeName, cells: u32) -> u64 {
         .saturating_mul(lattice.sites_per_cell() as u64)
 }
 
-/// Refuses `--cells` whose periodic block on `lattice` would hold more than `limit` particles
-/// (`why` says where the limit comes from), naming the largest cell count accepted there.
+/// Refuses a cell count `cells` (the input `name`, e.g. `--cells`) whose periodic block on
+/// `lattice` would hold more than `limit` particles (`why` says where the limit comes from),
+/// naming the largest cell count accepted there.
 pub fn check_cells(
+    name: &str,
     cells: u32,
     lattice: LatticeName,
     limit: u64,
@@ -282,7 +284,7 @@ pub fn check_cells(
         .find(|&c| block_particles(lattice, c) <= limit)
         .unwrap_or(1);
     Err(LimitError(format!(
-        "--cells {cells} is out of range: the {lattice} block would hold {n} particles, more \
-         than the limit {limit} ({why}; expected --cells <= {largest} here)"
+        "{name} {cells} is out of range: the {lattice} block would hold {n} particles, more \
+         than the limit {limit} ({why}; expected {name} <= {largest} here)"
     )))
 }

@@ -9,7 +9,7 @@ use super::args::{
 };
 use super::dispersion::{Density, Form};
 use super::{CliError, to_json};
-use crate::confirm::{ConfirmResult, ConfirmSpec, confirm, sweep_stress};
+use crate::confirm::{ConfirmError, ConfirmResult, ConfirmSpec, confirm, sweep_stress};
 use crate::kernel::KernelName;
 use crate::lattice::LatticeName;
 use crate::scheme::shape::ShapeScheme;
@@ -95,8 +95,29 @@ struct SweepReport {
     runs: Vec<ConfirmResult>,
 }
 
-fn bad(e: crate::confirm::ConfirmError) -> CliError {
-    CliError::BadInput(e.to_string())
+/// The library's error as the command's one line, naming the flags where an input is at fault.
+fn bad(e: ConfirmError) -> CliError {
+    CliError::BadInput(match e {
+        ConfirmError::Lattice(l) => {
+            format!("confirm supports --lattice chain, square or sc (got {l})")
+        }
+        ConfirmError::BarNeedsChain(l) => {
+            format!("the elastic bar (--material bar) runs on the chain lattice only (got {l})")
+        }
+        ConfirmError::SchemeNeedsChain(scheme) => format!(
+            "--scheme {scheme} and --artificial-stress are confirmed on the chain lattice only \
+             (use --lattice chain)"
+        ),
+        ConfirmError::BlockTooSmall {
+            cells,
+            spacing,
+            support,
+        } => format!(
+            "a block of {cells} cells at spacing {spacing} is shorter than twice the kernel \
+             support {support}: use more --cells"
+        ),
+        e => e.to_string(),
+    })
 }
 
 /// Most solver runs of one `--sweep-stress` (each up to 50 000 steps).
@@ -109,6 +130,7 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         check_dimension("--mode", m, a.lattice)?;
     }
     check_cells(
+        "--cells",
         a.cells,
         a.lattice,
         crate::scene::MAX_PARTICLES as u64,

@@ -79,7 +79,7 @@ impl Args {
                 i + 1
             )));
         }
-        check_k_samples(self.k_samples, self.lattice)?;
+        check_k_samples("--k-samples", self.k_samples, self.lattice)?;
         for k in kernels {
             check_neighbours(
                 "--spacing",

@@ -208,6 +208,7 @@ fn configuration(a: &Args) -> Result<Configuration, CliError> {
         // The block's matrix order d·N (N = cells^d × sites per cell) within the limit.
         let limit = order_limit(lattice.dim(), top);
         check_cells(
+            "--cells",
             a.cells,
             lat,
             (limit / lattice.dim()) as u64,

@@ -6,7 +6,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::CliError;
 use super::progress::Bar;
-use crate::scene::checkpoint::{CheckpointError, SceneSource};
+use crate::scene::checkpoint::{CheckpointError, SceneSource, SourceError};
 use crate::scene::run::{RunControl, RunError, Summary, resume, run_controlled};
 
 /// Run a scene file with the particle solver.
@@ -69,8 +69,8 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         }
         (None, Some(path)) => {
             let out = a.out.clone().expect("clap requires --out without --resume");
-            let (source, scene) =
-                SceneSource::read(path, a.coarse).map_err(|e| CliError::BadInput(e.to_string()))?;
+            let (source, scene) = SceneSource::read(path, a.coarse)
+                .map_err(|e| CliError::BadInput(source_error(&e)))?;
             let summary = run_controlled(&scene, &source.file, &out, control(Some(&source)))
                 .map_err(cli_error)?;
             (out, summary)
@@ -81,10 +81,26 @@ pub fn run(a: &Args) -> Result<(), CliError> {
     finish(&out, summary)
 }
 
+/// A scene that cannot be read, in the command's words: the coarsened scene is `--coarse`'s.
+fn source_error(e: &SourceError) -> String {
+    match e {
+        SourceError::Scene(e) => e.to_string(),
+        SourceError::CoarseEmpty { file, dx } => format!(
+            "{file}:0: --coarse: no particles at twice the spacing (lattice.dx = {dx}); run \
+             without --coarse or enlarge the bodies"
+        ),
+        SourceError::CoarseStep { file, dt, end } => format!(
+            "{file}:0: --coarse: the doubled step time.dt = {dt} exceeds time.end = {end} \
+             (expected dt <= end); run without --coarse or lengthen the run"
+        ),
+    }
+}
+
 fn cli_error(e: RunError) -> CliError {
     match e {
         RunError::Output(o) => CliError::Output(o),
         RunError::Checkpoint(CheckpointError::Output(o)) => CliError::Output(o),
+        RunError::Checkpoint(CheckpointError::Scene(s)) => CliError::BadInput(source_error(&s)),
         RunError::Checkpoint(c) => CliError::BadInput(c.to_string()),
         RunError::Snapshot(s) => CliError::Failed(s.to_string()),
     }

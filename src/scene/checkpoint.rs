@@ -31,9 +31,41 @@ pub struct SceneSource {
     pub coarse: bool,
 }
 
+/// Why a scene could not be read for a run: the file itself, or its coarsened form.
+#[derive(Debug, thiserror::Error)]
+pub enum SourceError {
+    /// The scene file.
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    /// The coarsened scene ([`Scene::coarsened`]) holds no particle.
+    #[error(
+        "{file}:0: the coarsened scene holds no particles at twice the spacing \
+         (lattice.dx = {dx}); run at full resolution or enlarge the bodies"
+    )]
+    CoarseEmpty {
+        /// The scene file.
+        file: String,
+        /// The coarsened spacing.
+        dx: f64,
+    },
+    /// The coarsened scene's doubled fixed step passes its end time.
+    #[error(
+        "{file}:0: the coarsened scene's doubled step time.dt = {dt} exceeds time.end = {end} \
+         (expected dt <= end); run at full resolution or lengthen the run"
+    )]
+    CoarseStep {
+        /// The scene file.
+        file: String,
+        /// The doubled step.
+        dt: f64,
+        /// The end time.
+        end: f64,
+    },
+}
+
 impl SceneSource {
     /// Reads a scene file; returns its source and its scene (coarsened with `coarse`).
-    pub fn read(path: &Path, coarse: bool) -> Result<(SceneSource, Scene), SceneError> {
+    pub fn read(path: &Path, coarse: bool) -> Result<(SceneSource, Scene), SourceError> {
         let source = SceneSource {
             file: path.display().to_string(),
             text: Scene::read_text(path)?,
@@ -45,30 +77,24 @@ impl SceneSource {
 
     /// The scene it describes. With `coarse`, the coarsened scene is checked again: it must
     /// still hold particles and its doubled fixed step must not pass `time.end`.
-    pub fn scene(&self) -> Result<Scene, SceneError> {
+    pub fn scene(&self) -> Result<Scene, SourceError> {
         let scene = Scene::parse(&self.text, &self.file)?;
         if !self.coarse {
             return Ok(scene);
         }
         let coarse = scene.coarsened();
-        let refuse = |message: String| SceneError {
-            file: self.file.clone(),
-            line: 0,
-            message,
-        };
         if coarse.particle_count() == 0 {
-            return Err(refuse(format!(
-                "--coarse: no particles at twice the spacing (lattice.dx = {}); \
-                 run without --coarse or enlarge the bodies",
-                coarse.dx
-            )));
+            return Err(SourceError::CoarseEmpty {
+                file: self.file.clone(),
+                dx: coarse.dx,
+            });
         }
         match coarse.step {
-            Step::Fixed(dt) if dt > coarse.end => Err(refuse(format!(
-                "--coarse: the doubled step time.dt = {dt} exceeds time.end = {} \
-                 (expected dt <= end); run without --coarse or lengthen the run",
-                coarse.end
-            ))),
+            Step::Fixed(dt) if dt > coarse.end => Err(SourceError::CoarseStep {
+                file: self.file.clone(),
+                dt,
+                end: coarse.end,
+            }),
             Step::Fixed(_) | Step::Cfl(_) => Ok(coarse),
         }
     }
@@ -128,7 +154,7 @@ pub enum CheckpointError {
     },
     /// The kept scene no longer parses.
     #[error(transparent)]
-    Scene(#[from] SceneError),
+    Scene(#[from] SourceError),
     /// The state does not fit the scene.
     #[error("the checkpoint does not fit its scene: {0}")]
     Mismatch(String),

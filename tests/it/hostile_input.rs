@@ -458,13 +458,13 @@ fn k_point_counts_are_those_of_the_sample_sets() {
             assert_eq!(args::k_points(name, n), real, "{name} {n}");
         }
     }
-    assert!(args::check_k_samples(4096, LatticeName::Chain).is_ok());
-    let e = args::check_k_samples(4096, LatticeName::Sc)
+    assert!(args::check_k_samples("--k-samples", 4096, LatticeName::Chain).is_ok());
+    let e = args::check_k_samples("--k-samples", 4096, LatticeName::Sc)
         .unwrap_err()
         .to_string();
     // (160 + 1)³ − 1 = 4173280 ≤ 2^22 = 4194304 < 162³ − 1.
     assert!(e.contains("--k-samples <= 160 here"), "{e}");
-    assert!(args::check_k_samples(160, LatticeName::Sc).is_ok());
+    assert!(args::check_k_samples("--k-samples", 160, LatticeName::Sc).is_ok());
 }
 
 #[test]
