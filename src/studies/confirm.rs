@@ -63,6 +63,30 @@ pub struct ConfirmData {
     pub square_sweeps: Vec<Sweep>,
 }
 
+/// One onset sweep of the study: `n` stresses evenly over `range` for `spec`, with its figure
+/// panel titled by `title` (given the swept mode's k, units 1/Δx).
+fn onset_sweep(
+    body: &'static str,
+    spec: &ConfirmSpec,
+    range: (f64, f64),
+    n: usize,
+    title: impl FnOnce(&[f64]) -> String,
+) -> Result<Sweep, StudyError> {
+    let sw =
+        sweep_stress(spec, &linspace(range.0, range.1, n)).map_err(StudyError::failed(STUDY))?;
+    let panel = sweep_panel(title(&sw.k), spec, &sw, range)?;
+    Ok(Sweep {
+        body,
+        kernel: spec.kernel,
+        lattice: spec.lattice,
+        spacing: spec.spacing,
+        cells: spec.cells,
+        range,
+        result: sw,
+        panel,
+    })
+}
+
 /// A confirmation panel: the analysis' growth rate of the sweep's mode over `range` (200
 /// points) and the runs' measured rates.
 fn sweep_panel(
@@ -157,22 +181,8 @@ pub fn confirmation(
                 ..ConfirmSpec::fluid(k, LatticeName::Chain, q, cells)
             };
             let body = if bar { "elastic bar" } else { "fluid" };
-            let sw = sweep_stress(&spec, &linspace(lo, hi, n)).map_err(&bad)?;
-            let panel = sweep_panel(
-                format!("{body}: {k}, chain, q = {q}, k = {:.4}", sw.k[0]),
-                &spec,
-                &sw,
-                (lo, hi),
-            )?;
-            Ok(Sweep {
-                body,
-                kernel: k,
-                lattice: LatticeName::Chain,
-                spacing: q,
-                cells,
-                range: (lo, hi),
-                result: sw,
-                panel,
+            onset_sweep(body, &spec, (lo, hi), n, |k_mode| {
+                format!("{body}: {k}, chain, q = {q}, k = {:.4}", k_mode[0])
             })
         })
         .collect::<Result<Vec<_>, StudyError>>()?;
@@ -187,27 +197,12 @@ pub fn confirmation(
     let square_sweeps = square_cases
         .par_iter()
         .map(|&(k, q, cells)| {
-            let (lo, hi) = (-0.02, 0.05);
             let spec = ConfirmSpec::fluid(k, LatticeName::Square, q, cells);
-            let sw = sweep_stress(&spec, &linspace(lo, hi, 8)).map_err(&bad)?;
-            let panel = sweep_panel(
+            onset_sweep("fluid", &spec, (-0.02, 0.05), 8, |k_mode| {
                 format!(
                     "fluid: {k}, square, q = {q}, k = ({:.4}, {:.4})",
-                    sw.k[0], sw.k[1]
-                ),
-                &spec,
-                &sw,
-                (lo, hi),
-            )?;
-            Ok(Sweep {
-                body: "fluid",
-                kernel: k,
-                lattice: LatticeName::Square,
-                spacing: q,
-                cells,
-                range: (lo, hi),
-                result: sw,
-                panel,
+                    k_mode[0], k_mode[1]
+                )
             })
         })
         .collect::<Result<Vec<_>, StudyError>>()?;
