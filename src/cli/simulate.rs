@@ -1,12 +1,13 @@
-//! `sphstab simulate SCENE.toml --out DIR`: run a scene, stream diagnostics, write snapshots;
-//! stop with a checkpoint on Ctrl-C/SIGTERM (or after --max-steps) and `--resume DIR`.
+//! `sphstab simulate SCENE.toml --out DIR`: run a scene, stream diagnostics, write snapshots
+//! and checkpoints as it goes; stop with a checkpoint on Ctrl-C/SIGTERM (or after --max-steps)
+//! and `--resume DIR`, also after a hard kill.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::CliError;
 use super::progress::Bar;
-use crate::scene::checkpoint::{CheckpointError, SceneSource, SourceError};
+use crate::scene::checkpoint::{Checkpoint, CheckpointError, SceneSource, SourceError};
 use crate::scene::run::{RunControl, RunError, Summary, resume, run_controlled};
 
 /// Run a scene file with the particle solver.
@@ -18,10 +19,17 @@ use crate::scene::run::{RunControl, RunError, Summary, resume, run_controlled};
 /// and DIR/summary.json at the end. A non-finite value stops the run, naming the step, particle
 /// and quantity; everything written until then stays complete. Scene keys: docs/scenes.md.
 ///
-/// Ctrl-C or SIGTERM finishes the current step, writes its diagnostics row and
-/// DIR/checkpoint.json, and exits with code 130; `sphstab simulate --resume DIR` continues the
-/// run bit for bit as if it had not been interrupted. --max-steps N stops the same way once
-/// the step counter reaches N (exit code 0), e.g. to split a run under a batch time limit.
+/// The run writes DIR/checkpoint.json as it goes: at step 0, then every --checkpoint-every N
+/// steps (scene key output.checkpoint_every), else once a minute of wall time; each is written
+/// whole or not at all and flushed to disk. After a hard kill (SIGKILL, the out-of-memory
+/// killer, a power cut) or a full disk, `sphstab simulate --resume DIR` continues from the last
+/// checkpoint: the diagnostics rows and snapshots written after it are dropped first, and the
+/// finished run is bit for bit the run that was never stopped (but for its wall time). A
+/// truncated, edited or other run's checkpoint is refused in one line (exit code 2).
+///
+/// Ctrl-C or SIGTERM finishes the current step, writes its diagnostics row and the
+/// checkpoint, and exits with code 130. --max-steps N stops the same way once the step counter
+/// reaches N (exit code 0), e.g. to split a run under a batch time limit.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// The scene file (TOML); not with --resume.
@@ -39,6 +47,10 @@ pub struct Args {
     /// Stop with a checkpoint once the step counter reaches N (N >= 1).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
     pub max_steps: Option<u64>,
+    /// Write the checkpoint every N steps (N >= 1), overriding output.checkpoint_every; the
+    /// default is once a minute of wall time.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    pub checkpoint_every: Option<u64>,
 }
 
 /// Set by the Ctrl-C / SIGTERM handler; the run stops after the current step.
@@ -54,6 +66,7 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         progress: &bar,
         max_steps: a.max_steps,
         source,
+        checkpoint_every: a.checkpoint_every,
     };
     let (out, summary) = match (&a.resume, &a.scene) {
         (Some(dir), _) => {
@@ -65,14 +78,15 @@ pub fn run(a: &Args) -> Result<(), CliError> {
                     dir.display()
                 )));
             }
-            (dir.clone(), resume(dir, control(None)).map_err(cli_error)?)
+            let summary = resume(dir, control(None)).map_err(|e| cli_error(e, dir))?;
+            (dir.clone(), summary)
         }
         (None, Some(path)) => {
             let out = a.out.clone().expect("clap requires --out without --resume");
             let (source, scene) = SceneSource::read(path, a.coarse)
                 .map_err(|e| CliError::BadInput(source_error(&e)))?;
             let summary = run_controlled(&scene, &source.file, &out, control(Some(&source)))
-                .map_err(cli_error)?;
+                .map_err(|e| cli_error(e, &out))?;
             (out, summary)
         }
         (None, None) => unreachable!("clap requires SCENE or --resume"),
@@ -96,10 +110,25 @@ fn source_error(e: &SourceError) -> String {
     }
 }
 
-fn cli_error(e: RunError) -> CliError {
+/// A run's error in the command's words. A file that could not be written (a full disk, a
+/// file-size limit) stops the run; its last checkpoint is intact, and the line says so.
+fn cli_error(e: RunError, out: &Path) -> CliError {
+    let unwritten = |o: crate::io::OutputError| {
+        let ckpt = Checkpoint::path(out);
+        if ckpt.exists() {
+            CliError::Failed(format!(
+                "{o}; the last checkpoint {} is intact: continue with `sphstab simulate \
+                 --resume {}` once there is room",
+                ckpt.display(),
+                out.display()
+            ))
+        } else {
+            CliError::Output(o)
+        }
+    };
     match e {
-        RunError::Output(o) => CliError::Output(o),
-        RunError::Checkpoint(CheckpointError::Output(o)) => CliError::Output(o),
+        RunError::Output(o) => unwritten(o),
+        RunError::Checkpoint(CheckpointError::Output(o)) => unwritten(o),
         RunError::Checkpoint(CheckpointError::Scene(s)) => CliError::BadInput(source_error(&s)),
         RunError::Checkpoint(c) => CliError::BadInput(c.to_string()),
         RunError::Snapshot(s) => CliError::Failed(s.to_string()),

@@ -96,6 +96,9 @@ pub struct Scene {
     pub diagnostics_every: u64,
     /// Snapshot every N steps (0: none).
     pub snapshot_every: u64,
+    /// Checkpoint every N steps (`None`: every [`super::run::CHECKPOINT_SECONDS`] of wall
+    /// time).
+    pub checkpoint_every: Option<u64>,
 }
 
 /// A running scene: the simulation and, with a seeded mode, its probe.

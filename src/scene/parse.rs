@@ -205,7 +205,7 @@ impl Validator<'_> {
         )?;
         let init = self.initial(&raw.initial, dim, &geometry)?;
         let (step, end) = self.time(&raw.time)?;
-        let (diagnostics_every, snapshot_every) = self.output(raw)?;
+        let (diagnostics_every, snapshot_every, checkpoint_every) = self.output(raw)?;
         let fx = self.effects(&raw.effects, dim, &material)?;
         let scene = Scene {
             kernel,
@@ -233,6 +233,7 @@ impl Validator<'_> {
             end,
             diagnostics_every,
             snapshot_every,
+            checkpoint_every,
         };
         self.limits(&scene, raw)?;
         Ok(scene)
@@ -426,8 +427,8 @@ impl Validator<'_> {
         Ok((step, end))
     }
 
-    /// `output.diagnostics_every` and `output.snapshot_every`.
-    fn output(&self, raw: &SceneFile) -> Result<(u64, u64), SceneError> {
+    /// `output.diagnostics_every`, `output.snapshot_every` and `output.checkpoint_every`.
+    fn output(&self, raw: &SceneFile) -> Result<(u64, u64, Option<u64>), SceneError> {
         // An interval longer than the longest run would never fire: at most MAX_STEPS.
         let every = |v: &Option<Spanned<i64>>, key: &str, default: i64, min: i64| {
             v.as_ref().map_or(Ok(default as u64), |v| {
@@ -452,6 +453,10 @@ impl Validator<'_> {
                 1,
             )?,
             every(&raw.output.snapshot_every, "output.snapshot_every", 0, 0)?,
+            match &raw.output.checkpoint_every {
+                None => None,
+                v => Some(every(v, "output.checkpoint_every", 1, 1)?),
+            },
         ))
     }
 }

@@ -1,14 +1,16 @@
-//! Running a scene to its end: diagnostics rows, snapshots and the summary; stopping early
-//! with a checkpoint (on Ctrl-C/SIGTERM or after a number of steps) and resuming from it.
+//! Running a scene to its end: diagnostics rows, snapshots and the summary; checkpoints as the
+//! run goes (every `output.checkpoint_every` steps, else every [`CHECKPOINT_SECONDS`] of wall
+//! time), stopping early with one (on Ctrl-C/SIGTERM or after a number of steps), and resuming
+//! from the last one, also after a hard kill or a full disk.
 
 use std::path::Path;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use serde::Serialize;
 
 use super::build::{Running, Scene, Step};
-use super::checkpoint::{Checkpoint, CheckpointError, LoopState, SceneSource};
-use crate::io::{OutputError, ensure_dir, write_atomic};
+use super::checkpoint::{Checkpoint, CheckpointError, LoopState, RunManifest, SceneSource};
+use crate::io::{OutputError, ensure_dir, remove_stale_temporaries, write_atomic};
 use crate::progress::{Progress, Silent};
 use crate::solver::growth::fit_growth;
 use crate::solver::output::{Diagnostics, DiagnosticsCsv, Snapshots};
@@ -25,9 +27,34 @@ pub struct RunControl<'a> {
     /// Stop once the step counter reaches this (a run split into parts, e.g. under a batch
     /// system's time limit).
     pub max_steps: Option<u64>,
-    /// The scene's file and text, which the checkpoint keeps; without it the run cannot stop
-    /// early.
+    /// The scene's file and text, which the checkpoint keeps; without it the run writes no
+    /// checkpoint and cannot stop early.
     pub source: Option<&'a SceneSource>,
+    /// Write a checkpoint every this many steps (N >= 1), overriding the scene's
+    /// `output.checkpoint_every`; without either, every [`CHECKPOINT_SECONDS`] of wall time.
+    pub checkpoint_every: Option<u64>,
+}
+
+/// The wall time between two checkpoints of a run whose scene and flags set no step interval:
+/// a run killed at any moment loses at most about this much work.
+pub const CHECKPOINT_SECONDS: f64 = 60.0;
+
+/// When a run writes its checkpoint as it goes.
+#[derive(Clone, Copy, Debug)]
+enum Cadence {
+    /// Every N steps.
+    Steps(u64),
+    /// After this much wall time since the last one.
+    Wall(Duration),
+}
+
+impl Cadence {
+    fn due(self, step: u64, last: Instant) -> bool {
+        match self {
+            Cadence::Steps(n) => step.is_multiple_of(n),
+            Cadence::Wall(d) => last.elapsed() >= d,
+        }
+    }
 }
 
 impl Default for RunControl<'_> {
@@ -37,6 +64,7 @@ impl Default for RunControl<'_> {
             progress: &Silent,
             max_steps: None,
             source: None,
+            checkpoint_every: None,
         }
     }
 }
@@ -46,6 +74,7 @@ impl std::fmt::Debug for RunControl<'_> {
         f.debug_struct("RunControl")
             .field("max_steps", &self.max_steps)
             .field("source", &self.source)
+            .field("checkpoint_every", &self.checkpoint_every)
             .finish_non_exhaustive()
     }
 }
@@ -129,10 +158,14 @@ pub fn run_scene(scene: &Scene, name: &str, out: &Path) -> Result<Summary, RunEr
     run_controlled(scene, name, out, RunControl::default())
 }
 
-/// [`run_scene`], reporting to `control.progress` and stopping early as `control` says: after
-/// the step in which the observer asks to stop or the step counter reaches `max_steps`, it writes a diagnostics row for that step,
-/// `out/checkpoint.json` ([`Checkpoint`]) and a summary with status "interrupted". A stale
-/// checkpoint of an earlier run in `out` is removed.
+/// [`run_scene`], reporting to `control.progress`, checkpointing and stopping early as
+/// `control` says. With a source, it writes `out/run.json` ([`RunManifest`]) and
+/// `out/checkpoint.json` ([`Checkpoint`]) at step 0 and then at the cadence (steps, or wall
+/// time), after the step's diagnostics row and snapshot, with the rows flushed to disk first.
+/// After the step in which the observer asks to stop or the step counter reaches `max_steps`,
+/// it writes a diagnostics row for that step, the checkpoint and a summary with status
+/// "interrupted". A stale checkpoint of an earlier run in `out` is removed; a run that reaches
+/// its end removes its own after writing the summary.
 pub fn run_controlled(
     scene: &Scene,
     name: &str,
@@ -141,15 +174,21 @@ pub fn run_controlled(
 ) -> Result<Summary, RunError> {
     ensure_dir(out)?;
     Checkpoint::remove(out)?;
+    if let Some(source) = control.source {
+        RunManifest::of(source).save(out)?;
+    }
     drive(scene, name, out, control, None)
 }
 
-/// Continues the interrupted run in `out` from its checkpoint, with the scene the checkpoint
-/// keeps (not the scene file as it is now): diagnostics rows after the checkpoint's last
-/// regular row are dropped and the run goes on, bit for bit the run that was not interrupted.
-/// `control` may stop it again.
+/// Continues the run in `out` from its last checkpoint, whether it was stopped or killed, with
+/// the scene the checkpoint keeps (not the scene file as it is now). The checkpoint must be
+/// intact and of this directory's run ([`Checkpoint::load`], [`RunManifest::check`]) and the
+/// diagnostics must hold every row up to it. Diagnostics rows after the checkpoint's step, and
+/// snapshots after it, are dropped, temporary files of a killed writer removed, and the run
+/// goes on, bit for bit the run that was not interrupted. `control` may stop it again.
 pub fn resume(out: &Path, control: RunControl) -> Result<Summary, RunError> {
     let ckpt = Checkpoint::load(out)?;
+    RunManifest::check(out, &ckpt)?;
     let scene = ckpt.source.scene().map_err(CheckpointError::from)?;
     let name = ckpt.source.file.clone();
     let source = ckpt.source.clone();
@@ -233,9 +272,20 @@ fn drive(
                 .restore(ckpt.sim)
                 .map_err(CheckpointError::Mismatch)?;
             let at = running.sim.step;
-            let csv =
-                DiagnosticsCsv::resume(&csv_path, scene.dim(), |s| s <= at && s % every == 0)?;
-            let snaps = Snapshots::with_entries(out, ckpt.run.snapshots.clone());
+            let (kept, rows) = DiagnosticsCsv::kept(&csv_path, |s| s <= at && s % every == 0)?;
+            // The regular rows of steps 0, every, 2 every, … up to the checkpoint.
+            let expected = (at / every + 1) as usize;
+            if rows != expected {
+                return Err(CheckpointError::Mismatch(format!(
+                    "{} holds {rows} of the {expected} diagnostics rows up to the checkpoint's \
+                     step {at}",
+                    csv_path.display()
+                ))
+                .into());
+            }
+            remove_stale_temporaries(out)?;
+            let csv = DiagnosticsCsv::resume(&csv_path, scene.dim(), &kept)?;
+            let snaps = Snapshots::resume(out, ckpt.run.snapshots.clone(), at)?;
             (csv, snaps, ckpt.run)
         }
     };
@@ -248,6 +298,26 @@ fn drive(
     let progress = control.progress;
     let total = (planned > 0).then_some(planned);
     progress.advance(running.sim.step, total);
+    let cadence = match control.checkpoint_every.or(scene.checkpoint_every) {
+        Some(n) => Cadence::Steps(n),
+        None => Cadence::Wall(Duration::from_secs_f64(CHECKPOINT_SECONDS)),
+    };
+    // The checkpoint of the state now: the loop's state with the snapshots and the wall time.
+    let seal = |running: &Running, state: &LoopState, snaps: &Snapshots, source: &SceneSource| {
+        let mut run = state.clone();
+        run.snapshots = snaps.entries().to_vec();
+        run.wall_seconds = wall_before + started.elapsed().as_secs_f64();
+        Checkpoint {
+            source: source.clone(),
+            sim: running.sim.state(),
+            run,
+        }
+    };
+    let mut last_checkpoint = Instant::now();
+    if let (Some(source), 0) = (control.source, running.sim.step) {
+        csv.sync()?;
+        seal(&running, &state, &snaps, source).save(out)?;
+    }
     let mut stop_row = None;
     loop {
         let dt = match scene.step {
@@ -303,6 +373,14 @@ fn drive(
         if stop {
             break;
         }
+        if let Some(source) = control.source
+            && !at_end
+            && cadence.due(step, last_checkpoint)
+        {
+            csv.sync()?;
+            seal(&running, &state, &snaps, source).save(out)?;
+            last_checkpoint = Instant::now();
+        }
     }
     // The end of the run so far: an interrupted run's stop row, else the last regular row.
     let interrupted = stop_row.is_some();
@@ -343,21 +421,19 @@ fn drive(
         let source = control
             .source
             .expect("only a run with a source stops early");
-        state.snapshots = snaps.entries().to_vec();
-        state.wall_seconds = s.wall_seconds;
-        let path = Checkpoint {
-            version: Checkpoint::VERSION,
-            source: source.clone(),
-            sim: running.sim.state(),
-            run: state,
-        }
-        .save(out)?;
+        csv.sync()?;
+        let mut ckpt = seal(&running, &state, &snaps, source);
+        ckpt.run.wall_seconds = s.wall_seconds;
+        let path = ckpt.save(out)?;
         s.status = "interrupted";
         s.checkpoint = Some(path.display().to_string());
-    } else {
-        Checkpoint::remove(out)?;
     }
     write_atomic(&out.join("summary.json"), (json(&s) + "\n").as_bytes())?;
+    if !interrupted {
+        // After the summary: a run killed between the two resumes from its last checkpoint
+        // and ends the same.
+        Checkpoint::remove(out)?;
+    }
     Ok(s)
 }
 

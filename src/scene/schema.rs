@@ -127,10 +127,11 @@ pub struct TimeSection {
     pub end: Spanned<f64>,
 }
 
-/// `[output]`: the diagnostics and snapshot intervals, in steps.
+/// `[output]`: the diagnostics, snapshot and checkpoint intervals, in steps.
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct OutputSection {
     pub diagnostics_every: Option<Spanned<i64>>,
     pub snapshot_every: Option<Spanned<i64>>,
+    pub checkpoint_every: Option<Spanned<i64>>,
 }

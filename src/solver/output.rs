@@ -73,24 +73,34 @@ impl DiagnosticsCsv {
         })
     }
 
-    /// Reopens the file of an interrupted run for appending, keeping its header and the rows
-    /// `keep(step)` accepts (the rows an uninterrupted run would have written up to the
-    /// checkpoint); the kept part is rewritten atomically first.
-    pub fn resume(
-        path: &Path,
-        dim: usize,
-        keep: impl Fn(u64) -> bool,
-    ) -> Result<Self, OutputError> {
+    /// The part of an interrupted run's file to keep: its header and the complete rows (ending
+    /// in a newline, with the header's number of fields) whose step `keep(step)` accepts, the
+    /// rows an uninterrupted run would have written up to the checkpoint. A row torn by a kill
+    /// or a full disk is never complete, so never kept. Returns the text and its row count;
+    /// nothing is written.
+    pub fn kept(path: &Path, keep: impl Fn(u64) -> bool) -> Result<(String, usize), OutputError> {
         let text = std::fs::read_to_string(path).map_err(err(path))?;
-        let mut lines = text.lines();
-        let mut kept = lines.next().map_or(String::new(), |h| format!("{h}\n"));
+        let mut lines = text.split_inclusive('\n');
+        let Some(head) = lines.next().filter(|h| h.ends_with('\n')) else {
+            return Ok((String::new(), 0));
+        };
+        let fields = head.split(',').count();
+        let mut kept = head.to_string();
+        let mut rows = 0;
         for line in lines {
+            let complete = line.ends_with('\n') && line.split(',').count() == fields;
             let step = line.split(',').nth(1).and_then(|s| s.parse::<u64>().ok());
-            if step.is_some_and(&keep) {
+            if complete && step.is_some_and(&keep) {
                 kept += line;
-                kept += "\n";
+                rows += 1;
             }
         }
+        Ok((kept, rows))
+    }
+
+    /// Reopens the file of an interrupted run for appending, after rewriting it atomically as
+    /// `kept` ([`DiagnosticsCsv::kept`]).
+    pub fn resume(path: &Path, dim: usize, kept: &str) -> Result<Self, OutputError> {
         write_atomic(path, kept.as_bytes())?;
         let file = std::fs::OpenOptions::new()
             .append(true)
@@ -101,6 +111,13 @@ impl DiagnosticsCsv {
             path: path.to_path_buf(),
             dim,
         })
+    }
+
+    /// Flushes the rows written so far to disk (`fsync`), so that a checkpoint written next
+    /// never refers to rows a power cut could lose.
+    pub fn sync(&mut self) -> Result<(), OutputError> {
+        self.file.flush().map_err(err(&self.path))?;
+        self.file.get_ref().sync_data().map_err(err(&self.path))
     }
 
     /// Appends one row and flushes it (numbers in Rust's shortest round-trip form, with an
@@ -193,6 +210,32 @@ impl Snapshots {
         }
     }
 
+    /// The snapshots of a run resumed at step `at` whose checkpoint lists `entries`: the index
+    /// is rewritten with them alone and the snapshot files of later steps (written after the
+    /// checkpoint by the run that was stopped) are removed; the resumed run writes them again.
+    pub fn resume(dir: &Path, entries: Vec<(f64, String)>, at: u64) -> Result<Self, OutputError> {
+        let later = |name: &str| {
+            name.strip_prefix("snapshot_")
+                .and_then(|n| n.strip_suffix(".vtu"))
+                .and_then(|n| n.parse::<u64>().ok())
+                .is_some_and(|step| step > at)
+        };
+        for entry in std::fs::read_dir(dir).map_err(err(dir))? {
+            let path = entry.map_err(err(dir))?.path();
+            if path
+                .file_name()
+                .is_some_and(|n| later(&n.to_string_lossy()))
+            {
+                std::fs::remove_file(&path).map_err(err(&path))?;
+            }
+        }
+        let snaps = Snapshots::with_entries(dir, entries);
+        if !snaps.entries.is_empty() {
+            snaps.write_index()?;
+        }
+        Ok(snaps)
+    }
+
     /// The index's entries: time and file name of every snapshot written.
     pub fn entries(&self) -> &[(f64, String)] {
         &self.entries
@@ -204,6 +247,12 @@ impl Snapshots {
         let path = self.dir.join(&name);
         vtu::write(&path, particles_vtk(p))?;
         self.entries.push((time, name));
+        self.write_index()?;
+        Ok(())
+    }
+
+    /// Rewrites `snapshots.pvd` with the entries.
+    fn write_index(&self) -> Result<(), OutputError> {
         let mut pvd = String::from(
             "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n",
         );
@@ -211,7 +260,6 @@ impl Snapshots {
             pvd += &format!("    <DataSet timestep=\"{t}\" part=\"0\" file=\"{f}\"/>\n");
         }
         pvd += "  </Collection>\n</VTKFile>\n";
-        write_atomic(&self.dir.join("snapshots.pvd"), pvd.as_bytes())?;
-        Ok(())
+        write_atomic(&self.dir.join("snapshots.pvd"), pvd.as_bytes())
     }
 }

@@ -11,7 +11,7 @@ use sphstab::scene::checkpoint::{Checkpoint, SceneSource};
 use sphstab::scene::run::{RunControl, resume, run_controlled, run_scene};
 
 /// A periodic fluid block under compression (summation density).
-const FLUID: &str = r#"
+pub const FLUID: &str = r#"
 kernel = "wendland-c2"
 [lattice]
 name = "square"
@@ -33,7 +33,7 @@ snapshot_every = 100
 /// Two free elastic boxes colliding (continuity density, the deviatoric stress, artificial
 /// viscosity and stress, XSPH): every integrated field, and particles that move far enough to
 /// rebuild the Verlet list.
-const SOLID: &str = r#"
+pub const SOLID: &str = r#"
 kernel = "cubic-spline"
 [lattice]
 name = "square"
@@ -67,7 +67,7 @@ diagnostics_every = 10
 snapshot_every = 200
 "#;
 
-fn scratch(name: &str) -> PathBuf {
+pub fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("sphstab-ckpt-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
@@ -75,13 +75,14 @@ fn scratch(name: &str) -> PathBuf {
 }
 
 /// Every file of `a` but summary.json has the same bytes in `b` and neither has others (but
-/// their checkpoints); the summaries agree but for the wall time and the checkpoint's path.
-fn same_run(a: &Path, b: &Path) {
+/// their checkpoints and run manifests, which a run without a source does not write); the
+/// summaries agree but for the wall time and the checkpoint's path.
+pub fn same_run(a: &Path, b: &Path) {
     let names = |d: &Path| {
         let mut v: Vec<String> = std::fs::read_dir(d)
             .unwrap()
             .map(|e| e.unwrap().file_name().into_string().unwrap())
-            .filter(|n| n != "checkpoint.json")
+            .filter(|n| n != "checkpoint.json" && n != "run.json")
             .collect();
         v.sort();
         v
@@ -112,7 +113,7 @@ fn same_run(a: &Path, b: &Path) {
     }
 }
 
-fn scene_file(dir: &Path, text: &str) -> PathBuf {
+pub fn scene_file(dir: &Path, text: &str) -> PathBuf {
     let p = dir.join("scene.toml");
     std::fs::write(&p, text).unwrap();
     p
@@ -249,7 +250,7 @@ fn a_checkpoint_keeps_every_bit_of_the_state() {
 }
 
 /// `sphstab simulate --resume DIR`: the exit code and stderr.
-fn resume_cli(dir: &Path) -> (Option<i32>, String) {
+pub fn resume_cli(dir: &Path) -> (Option<i32>, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_sphstab"))
         .args(["simulate", "--resume"])
         .arg(dir)
@@ -304,13 +305,13 @@ fn resume_refuses_a_checkpoint_inconsistent_with_its_particles() {
     let edited = |edit: &dyn Fn(&mut Checkpoint)| {
         let mut c = Checkpoint::load(&run).unwrap();
         edit(&mut c);
-        serde_json::to_string(&c).unwrap()
+        c.encode()
     };
     let cases: Vec<(&str, String, String)> = vec![
         (
             "truncated",
             text[..text.len() / 2].to_string(),
-            "not a sphstab checkpoint".into(),
+            "truncated checkpoint".into(),
         ),
         (
             "index past the particles",

@@ -7,6 +7,7 @@ mod cli_docs;
 mod common;
 mod cost;
 mod cost_kernels;
+mod durability;
 mod hard_analysis;
 mod hard_cases;
 mod hostile_input;
