@@ -30,6 +30,8 @@
 //! - [`plot`]: plotters figures, one function per kind of figure;
 //! - [`bench_cases`]: the reference problems of `sphstab bench` and the criterion benches;
 //! - [`io`]: atomic file output;
+//! - [`lock`]: one writer per output directory or file (an exclusive lock, taken over from a
+//!   dead holder);
 //! - [`vtu`]: ParaView `.vtu` files of particles and their point data;
 //! - `oracle`, `verify` (feature `scipy`): the cross-checks against scipy and numpy;
 //! - [`cli`]: the `sphstab` command line (argument parsing and output; no numerics).
@@ -51,6 +53,7 @@ pub mod kernel_report;
 pub mod lattice;
 pub mod limits;
 pub mod linalg;
+pub mod lock;
 #[cfg(feature = "scipy")]
 pub mod oracle;
 pub mod paper;

@@ -26,7 +26,8 @@ use crate::studies::{Artifacts, StudyOptions};
 ///   and the kernel-choice table (smallest neighbour number reaching 1e-2 and 1e-3).
 ///
 /// Timings are medians of repeated runs on this machine. --quick runs smaller sizes (a few
-/// seconds).
+/// seconds). DIR is locked while the command runs (DIR/.sphstab.lock): a second `sphstab`
+/// writing into it stops with exit code 2.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Output directory for the figures, cost.md and data/.
@@ -39,6 +40,7 @@ pub struct Args {
 
 /// Runs `sphstab cost`.
 pub fn run(a: &Args) -> Result<(), CliError> {
+    let _lock = super::lock_dir(&a.out)?;
     let study = cost(&StudyOptions::new(a.quick))?;
     ensure_dir(&a.out)?;
     ensure_dir(&a.out.join("data"))?;

@@ -15,8 +15,9 @@ use crate::lattice::LatticeName;
 use crate::plot::{map::MapFigure, save};
 use crate::stability::eigen::Branch;
 use crate::stability::map::{MapCell, MapError, MapSpec, growth_map};
+use crate::stability::merge::{Existing, existing_shard};
 pub use crate::stability::shard::csv;
-use crate::stability::shard::{MapSweep, Shard, ShardError, compute_shard};
+use crate::stability::shard::{MapSweep, Shard, ShardError, ShardLine, compute_shard};
 
 /// Growth-rate map: kernel(s) × spacing × stress on one lattice.
 ///
@@ -28,7 +29,11 @@ use crate::stability::shard::{MapSweep, Shard, ShardError, compute_shard};
 /// (log colour scale) with the onset contour and the paper's criterion W''(Δx)σ > 0.
 /// With --shard I/N only the I-th of N contiguous, balanced slices of the CSV rows is computed
 /// and written as a shard file (a comment line with the spec, then the header and the rows);
-/// `sphstab merge` joins the shards into the unsharded CSV, byte for byte.
+/// `sphstab merge` joins the shards into the unsharded CSV, byte for byte. A shard run locks its
+/// output file (through the hidden sibling .FILE.csv.lock; a second `sphstab` writing the same
+/// shard stops with exit code 2) and keeps an existing file that is already this shard of this
+/// spec, complete (every row, well-formed), so that a sweep rerun after an interruption
+/// computes only the shards it lacks; any other file there is recomputed and replaced.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Kernel names, comma-separated.
@@ -134,6 +139,32 @@ pub fn run(a: &Args) -> Result<(), CliError> {
                  plot when merging, with `sphstab merge PARTS... --out FILE.csv --plot FILE.png`",
                 shard.index, shard.count
             )));
+        }
+        let line = ShardLine::new(&sweep, shard).map_err(|e| map_error(e.into()))?;
+        let _lock = super::lock_file(&a.out)?;
+        let (out, what) = (
+            a.out.display(),
+            format!(
+                "shard {}/{} of spec {:016x}",
+                shard.index, shard.count, line.fingerprint
+            ),
+        );
+        match existing_shard(&a.out, &line) {
+            Existing::Absent => {}
+            Existing::Complete => {
+                eprintln!("{out}: {what} already complete; skipped");
+                return Ok(());
+            }
+            Existing::Incomplete(problem) => {
+                eprintln!("{out}: {what} is incomplete ({problem}); recomputing");
+            }
+            Existing::Other(l) => eprintln!(
+                "{out}: holds shard {}/{} of spec {:016x}, not {what}; recomputing",
+                l.shard.index, l.shard.count, l.fingerprint
+            ),
+            Existing::NotAShard(problem) => {
+                eprintln!("{out}: not a complete shard file ({problem}); recomputing {what}");
+            }
         }
         let file = compute_shard(&sweep, shard, &Bar::new("map", "rows")).map_err(map_error)?;
         write_atomic(&a.out, file.text().as_bytes())?;

@@ -102,6 +102,41 @@ impl From<crate::studies::StudyError> for CliError {
     }
 }
 
+impl From<crate::lock::LockError> for CliError {
+    fn from(e: crate::lock::LockError) -> Self {
+        use crate::lock::LockError;
+        match e {
+            LockError::Held { .. } => CliError::BadInput(e.to_string()),
+            LockError::Io { lock, source } => {
+                CliError::Output(crate::io::OutputError { path: lock, source })
+            }
+        }
+    }
+}
+
+/// Locks the output directory `dir` (creating it) for this process
+/// ([`crate::lock::DirLock::acquire`]), saying on stderr when the lock of a dead process was
+/// taken over; a lock held by another process is bad input (exit code 2).
+pub fn lock_dir(dir: &std::path::Path) -> Result<crate::lock::DirLock, CliError> {
+    took_over(crate::lock::DirLock::acquire(dir)?)
+}
+
+/// Locks the output file `file` through its sibling `.NAME.lock`
+/// ([`crate::lock::DirLock::acquire_file`]), as [`lock_dir`] does a directory.
+pub fn lock_file(file: &std::path::Path) -> Result<crate::lock::DirLock, CliError> {
+    took_over(crate::lock::DirLock::acquire_file(file)?)
+}
+
+fn took_over(a: crate::lock::Acquired) -> Result<crate::lock::DirLock, CliError> {
+    if let Some(pid) = a.took_over {
+        eprintln!(
+            "took over {} from sphstab process {pid}, which ended without releasing it",
+            a.lock.path().display()
+        );
+    }
+    Ok(a.lock)
+}
+
 impl From<crate::kernel::KernelError> for CliError {
     fn from(e: crate::kernel::KernelError) -> Self {
         CliError::BadInput(e.to_string())

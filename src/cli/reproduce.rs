@@ -5,7 +5,8 @@ use std::path::PathBuf;
 
 use super::CliError;
 use crate::progress::Silent;
-use crate::studies::{StudyOptions, StudyRecord, reproduce};
+use crate::studies::manifest::MANIFEST;
+use crate::studies::{Manifest, StudyOptions, StudyRecord, reproduce};
 
 /// Regenerate every figure and report of the toolkit (the main job).
 ///
@@ -25,6 +26,9 @@ use crate::studies::{StudyOptions, StudyRecord, reproduce};
 /// modes and the bulk rate); the work-precision studies of `sphstab cost` (cost.md, cost_*.png,
 /// data/cost_*.csv). Then the verification table, the time per study and the machine go to
 /// --report; the exit code is non-zero if any row fails. Every file is written atomically.
+/// DIR is locked while the command runs (DIR/.sphstab.lock): a second `sphstab` writing into
+/// it stops with exit code 2. After each study, DIR/.reproduce.json records its files
+/// (sizes, checksums) and its rows, for --resume DIR.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Output directory for figures and reports.
@@ -37,18 +41,47 @@ pub struct Args {
     /// only until the plain rings have clumped): the same checks in about a minute.
     #[arg(long)]
     pub quick: bool,
+    /// Continue the run whose output directory is DIR (instead of --out): skip the studies
+    /// that it finished (with the same --quick and sphstab version) and whose files are
+    /// unchanged since (DIR/.reproduce.json records them); the report has the same rows as a
+    /// run of every study.
+    #[arg(long, value_name = "DIR", conflicts_with = "out")]
+    pub resume: Option<PathBuf>,
 }
 
 /// Runs `sphstab reproduce`: every study, then the report; fails if any check fails.
 pub fn run(a: &Args) -> Result<(), CliError> {
+    let out = a.resume.as_ref().unwrap_or(&a.out);
+    let _lock = super::lock_dir(out)?;
+    let opts = StudyOptions::new(a.quick);
+    let previous = a
+        .resume
+        .as_ref()
+        .and_then(|dir| match Manifest::load(dir, &opts) {
+            Ok(m) => Some(m),
+            Err(e) => {
+                eprintln!("{}: {e}; running every study", dir.join(MANIFEST).display());
+                None
+            }
+        });
     let mut print = |s: &StudyRecord| {
         let failed = s.checks.iter().filter(|c| !c.pass).count();
+        let time = if s.skipped {
+            "skipped (complete)".to_string()
+        } else {
+            format!(
+                "{:.2} s{}",
+                s.seconds,
+                s.cpu_seconds
+                    .map_or(String::new(), |c| format!(" ({c:.2} s CPU)"))
+            )
+        };
         eprintln!(
-            "{}: {:.2} s{}, {} checks{}",
+            "{}: {time}{}, {} checks{}",
             s.name,
-            s.seconds,
-            s.cpu_seconds
-                .map_or(String::new(), |c| format!(" ({c:.2} s CPU)")),
+            s.rerun
+                .as_ref()
+                .map_or(String::new(), |r| format!(" (ran again: {r})")),
             s.checks.len(),
             if failed > 0 {
                 format!(", {failed} FAILED")
@@ -56,14 +89,17 @@ pub fn run(a: &Args) -> Result<(), CliError> {
                 String::new()
             }
         );
-        for p in &s.written {
-            eprintln!("  wrote {}", p.display());
+        if !s.skipped {
+            for p in &s.written {
+                eprintln!("  wrote {}", p.display());
+            }
         }
     };
     let report = reproduce(
-        &a.out,
+        out,
         &a.report,
-        &StudyOptions::new(a.quick),
+        &opts,
+        previous.as_ref(),
         &Silent,
         &mut print,
     )?;

@@ -5,6 +5,9 @@
 //! its rows (count, and the kernel, lattice, spacing and stress of each); then it writes the
 //! rows in shard order under the CSV header, atomically: the file the unsharded map gives, byte
 //! for byte. On any problem nothing is written.
+//!
+//! [`existing_shard`] applies the same checks to one file, to tell whether a shard already
+//! written (by an earlier, interrupted sweep) is complete and can be kept.
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -70,6 +73,12 @@ pub enum PartError {
     /// A row with a field that is not a number.
     #[error("line {line} has a field that is not a number")]
     NotANumber {
+        /// 1-based line number.
+        line: u64,
+    },
+    /// The last line has no newline: the file was cut short.
+    #[error("line {line}, its last, ends without a newline (the file was cut short)")]
+    NoNewline {
         /// 1-based line number.
         line: u64,
     },
@@ -181,7 +190,8 @@ fn bad(path: &Path, problem: PartError) -> MergeError {
     }
 }
 
-/// Reads one line (without its `\n`); `None` at the end of the file.
+/// Reads one line (without its `\n`); `None` at the end of the file. A line without its
+/// `\n` (the last line of a file cut short) is refused.
 fn next_line(
     path: &Path,
     reader: &mut impl BufRead,
@@ -192,8 +202,8 @@ fn next_line(
     match reader.read_line(buf) {
         Ok(0) => Ok(None),
         Ok(n) => {
-            if buf.ends_with('\n') {
-                buf.pop();
+            if buf.pop() != Some('\n') {
+                return Err(bad(path, PartError::NoNewline { line }));
             }
             Ok(Some(n))
         }
@@ -265,13 +275,15 @@ fn cell(spec: &MapSpec, g: u64, fields: &[&str]) -> Option<MapCell> {
 }
 
 /// Copies the rows of one part to `out` (the temporary file `tmp`), checking their count and
-/// prefixes (and keeping the cells when `cells` is given).
+/// prefixes, and with `numbers` or `cells` that every field after the prefix is a number
+/// (keeping the cells when `cells` is given).
 fn copy_rows(
     path: &Path,
     line: &ShardLine,
     spec: &MapSpec,
     out: &mut impl Write,
     tmp: &Path,
+    numbers: bool,
     mut cells: Option<&mut Vec<MapCell>>,
 ) -> Result<(), MergeError> {
     let mut r = open(path)?;
@@ -305,11 +317,12 @@ fn copy_rows(
                 },
             ));
         }
-        if let Some(c) = cells.as_deref_mut() {
-            c.push(
-                cell(spec, g, &parts)
-                    .ok_or_else(|| bad(path, PartError::NotANumber { line: n }))?,
-            );
+        if numbers || cells.is_some() {
+            let c = cell(spec, g, &parts)
+                .ok_or_else(|| bad(path, PartError::NotANumber { line: n }))?;
+            if let Some(cells) = cells.as_deref_mut() {
+                cells.push(c);
+            }
         }
         out.write_all(buf.as_bytes()).map_err(write_err)?;
         out.write_all(b"\n").map_err(write_err)?;
@@ -404,7 +417,7 @@ pub fn merge(parts: &[PathBuf], out: &Path, keep_cells: bool) -> Result<Merged, 
         w.write_all(csv_header(spec.lattice).as_bytes())
             .map_err(to_output)?;
         for (path, line) in by_index.values() {
-            copy_rows(path, line, &spec, &mut w, tmp, cells.as_mut())?;
+            copy_rows(path, line, &spec, &mut w, tmp, false, cells.as_mut())?;
         }
         w.into_inner()
             .map_err(|e| to_output(e.into_error()))?
@@ -418,4 +431,48 @@ pub fn merge(parts: &[PathBuf], out: &Path, keep_cells: bool) -> Result<Merged, 
         spec,
         cells,
     })
+}
+
+/// What the file at a shard's output path holds.
+#[derive(Debug)]
+pub enum Existing {
+    /// No file.
+    Absent,
+    /// The shard, complete: its first line is the expected one, line 2 the CSV header, then
+    /// exactly its rows, each the map's row at its place with numbers in every field, and a
+    /// newline at the end.
+    Complete,
+    /// The expected first line, but the rest is not the complete shard.
+    Incomplete(PartError),
+    /// A shard file of another shard or another map.
+    Other(ShardLine),
+    /// Not a shard file (or one that cannot be read, or whose first lines are damaged).
+    NotAShard(PartError),
+}
+
+/// Checks the file at `path` against the shard `expected` (its first line, e.g.
+/// [`ShardLine::new`]): whether it is that shard, complete ([`Existing::Complete`]), with the
+/// checks of [`merge`] and every field a number.
+pub fn existing_shard(path: &Path, expected: &ShardLine) -> Existing {
+    let problem = |e: MergeError| match e {
+        MergeError::Part { problem, .. } => problem,
+        e => PartError::Read(std::io::Error::other(e.to_string())),
+    };
+    match std::fs::symlink_metadata(path) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Existing::Absent,
+        Err(e) => return Existing::NotAShard(PartError::Read(e)),
+        Ok(_) => {}
+    }
+    let (line, spec) = match head(path) {
+        Ok(h) => h,
+        Err(e) => return Existing::NotAShard(problem(e)),
+    };
+    if line != *expected {
+        return Existing::Other(line);
+    }
+    let sink = &mut std::io::sink();
+    match copy_rows(path, &line, &spec, sink, path, true, None) {
+        Ok(()) => Existing::Complete,
+        Err(e) => Existing::Incomplete(problem(e)),
+    }
 }

@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// What a study produced: the files it wrote and its rows of the verification table.
 #[derive(Debug, Default)]
@@ -16,7 +16,7 @@ pub struct Outcome {
 }
 
 /// One row of the verification table.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Check {
     /// The claim, in words.
     pub claim: String,

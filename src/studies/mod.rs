@@ -15,7 +15,8 @@
 //!   the paper's sections 3 to 5, with their parameters in `analysis/paper.toml` ([`config`]);
 //! - [`free_body`]: modes of free bodies in tension;
 //! - [`cost`]: the work-precision studies of `sphstab cost`;
-//! - [`check`]: the verification rows; [`report`]: the REPORT.md document.
+//! - [`check`]: the verification rows; [`report`]: the REPORT.md document; [`manifest`]: the
+//!   record of a run's finished studies that `reproduce --resume` skips.
 //!
 //! Quick mode ([`StudyOptions::quick`]) runs smaller sizes with the same checks; each study's
 //! doc comment says what it changes.
@@ -30,6 +31,7 @@ pub mod free_body;
 pub mod kernels;
 pub mod leapfrog;
 pub mod lj_chain;
+pub mod manifest;
 pub mod maps;
 pub mod momentum;
 pub mod onset;
@@ -43,6 +45,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 pub use check::{Check, Outcome};
+pub use manifest::{Manifest, Rerun};
 
 use crate::io::{OutputError, ensure_dir, write_atomic};
 use crate::progress::Progress;
@@ -267,6 +270,11 @@ pub struct StudyRecord {
     pub written: Vec<PathBuf>,
     /// Its verification rows.
     pub checks: Vec<Check>,
+    /// Whether it was skipped, its files complete from an earlier run (`--resume`): its times,
+    /// files and rows are that run's ([`manifest::Entry`]).
+    pub skipped: bool,
+    /// Why it ran again when resuming a run.
+    pub rerun: Option<Rerun>,
 }
 
 /// What [`reproduce`] did: every study, the report's path and the total time.
@@ -301,10 +309,18 @@ impl Report {
 /// advances once per study (of 17), with the next study's name as its note; `finished` is
 /// called with each study's record as it ends. A failing row does not stop the run: the
 /// report lists it ([`Report::failed`]).
+///
+/// After each study the run records it in the manifest `out/.reproduce.json`
+/// ([`manifest`]), which starts empty. With `resume`, the manifest of an earlier run with the
+/// same options ([`Manifest::load`]), a study whose entry is there and whose files are intact
+/// ([`manifest::Entry::verify`]) is skipped: its record is the entry's (files, rows and times,
+/// with [`StudyRecord::skipped`]), so that the report has the same rows as a run of every
+/// study; the others run ([`StudyRecord::rerun`] says why).
 pub fn reproduce(
     out: &Path,
     report: &Path,
     opts: &StudyOptions,
+    resume: Option<&Manifest>,
     progress: &dyn Progress,
     finished: &mut dyn FnMut(&StudyRecord),
 ) -> Result<Report, StudyError> {
@@ -312,19 +328,55 @@ pub fn reproduce(
     ensure_dir(&out.join("data"))?;
     let start = Instant::now();
     let total = StudyName::ALL.len() as u64;
+    let mut manifest = Manifest::new(opts);
+    manifest.write(out)?;
     let mut studies = Vec::new();
     for (i, name) in StudyName::ALL.into_iter().enumerate() {
         progress.note(name.title());
         progress.advance(i as u64, Some(total));
-        let (t, cpu) = (Instant::now(), cpu_seconds());
-        let outcome = run(name, opts, &crate::progress::Silent, out)?;
-        let record = StudyRecord {
-            name,
-            seconds: t.elapsed().as_secs_f64(),
-            cpu_seconds: cpu.zip(cpu_seconds()).map(|(a, b)| b - a),
-            written: outcome.written,
-            checks: outcome.checks,
+        let previous = resume.map(|m| {
+            m.entry(name)
+                .ok_or(Rerun::NotRecorded)
+                .and_then(|e| e.verify(out).map(|()| e))
+        });
+        let (record, entry) = match previous {
+            Some(Ok(e)) => (
+                StudyRecord {
+                    name,
+                    seconds: e.seconds,
+                    cpu_seconds: e.cpu_seconds,
+                    written: e.paths(out),
+                    checks: e.checks.clone(),
+                    skipped: true,
+                    rerun: None,
+                },
+                e.clone(),
+            ),
+            previous => {
+                let (t, cpu) = (Instant::now(), cpu_seconds());
+                let outcome = run(name, opts, &crate::progress::Silent, out)?;
+                let record = StudyRecord {
+                    name,
+                    seconds: t.elapsed().as_secs_f64(),
+                    cpu_seconds: cpu.zip(cpu_seconds()).map(|(a, b)| b - a),
+                    written: outcome.written,
+                    checks: outcome.checks,
+                    skipped: false,
+                    rerun: previous.and_then(Result::err),
+                };
+                let entry = manifest::Entry::record(
+                    name,
+                    out,
+                    &record.written,
+                    &record.checks,
+                    record.seconds,
+                    record.cpu_seconds,
+                )?;
+                (record, entry)
+            }
         };
+        manifest.studies.push(entry);
+        manifest.write(out)?;
         finished(&record);
         studies.push(record);
     }

@@ -14,6 +14,7 @@ mod invariants;
 mod inverse_iteration;
 mod kernels;
 mod linearised;
+mod lock;
 mod modes;
 #[cfg(feature = "scipy")]
 mod oracle;

@@ -244,3 +244,129 @@ fn bad_shards_are_refused_in_one_line_naming_the_flag() {
     );
     assert!(!out.exists() && !png.exists());
 }
+
+/// 64-bit FNV-1a (offset basis 0xcbf29ce484222325, prime 0x100000001b3), written here again
+/// from its definition.
+fn fnv1a(text: &str) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// The canonical spec text of [`spec`] on the chain with `k` k-samples.
+fn chain_spec_text(k: &str) -> String {
+    format!(
+        "--kernel cubic-spline,wendland-c2 --lattice chain --spacing 0.5:1.5:7 --stress \
+         -0.2:0.2:5 --k-samples {k} --branch all"
+    )
+}
+
+#[test]
+fn a_complete_shard_is_kept_and_a_cut_or_foreign_one_is_recomputed() {
+    let d = dir("resume");
+    let spec_a = spec("chain", "4");
+    let a = shards(&d, "a", &spec_a, 3);
+    let b = shards(&d, "b", &spec("chain", "5"), 3);
+    let (fp_a, fp_b) = (fnv1a(&chain_spec_text("4")), fnv1a(&chain_spec_text("5")));
+    let original = std::fs::read_to_string(&a[1]).unwrap();
+    assert!(
+        original.starts_with(&format!(
+            "# sphstab map shard 2/3 rows 24..46 of 70, spec {fp_a}: {}\n",
+            chain_spec_text("4")
+        )),
+        "{original}"
+    );
+    let rerun = || {
+        let o = map(&spec_a, &["--shard", "2/3", "--out", s(&a[1])]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        stderr(&o)
+    };
+
+    // Complete: kept as it is. The edit of one growth rate (still a number) shows that the
+    // file was not recomputed.
+    let row = original.lines().nth(2).unwrap();
+    let fields: Vec<&str> = row.split(',').collect();
+    let with_rate = |rate: &str| {
+        let edited = [&fields[..4], &[rate], &fields[5..]].concat().join(",");
+        original.replacen(&format!("\n{row}\n"), &format!("\n{edited}\n"), 1)
+    };
+    let kept = with_rate("12345");
+    assert_ne!(kept, original);
+    std::fs::write(&a[1], &kept).unwrap();
+    let err = rerun();
+    let skipped = format!(
+        "{}: shard 2/3 of spec {fp_a} already complete; skipped",
+        a[1].display()
+    );
+    assert_eq!(err.trim_end(), skipped);
+    assert_eq!(std::fs::read_to_string(&a[1]).unwrap(), kept);
+
+    // Cut short: a row missing, or the last row's newline missing.
+    for (cut, says) in [
+        (
+            original.lines().take(20).collect::<Vec<_>>().join("\n") + "\n",
+            "has 18 rows, its first line announces 23",
+        ),
+        (original[..original.len() - 1].to_string(), "cut short"),
+        (with_rate("x"), "not a number"),
+    ] {
+        std::fs::write(&a[1], &cut).unwrap();
+        let err = rerun();
+        assert!(
+            err.contains(&format!("shard 2/3 of spec {fp_a} is incomplete"))
+                && err.contains(says)
+                && err.contains("recomputing"),
+            "'{err}' should say {says}"
+        );
+        assert_eq!(std::fs::read_to_string(&a[1]).unwrap(), original);
+    }
+
+    // Another map's shard, another shard of this map, and a file that is no shard.
+    std::fs::copy(&b[1], &a[1]).unwrap();
+    let err = rerun();
+    assert!(
+        err.contains(&format!(
+            "holds shard 2/3 of spec {fp_b}, not shard 2/3 of spec {fp_a}; recomputing"
+        )),
+        "{err}"
+    );
+    assert_eq!(std::fs::read_to_string(&a[1]).unwrap(), original);
+    std::fs::copy(&a[0], &a[1]).unwrap();
+    let err = rerun();
+    assert!(err.contains("holds shard 1/3"), "{err}");
+    assert_eq!(std::fs::read_to_string(&a[1]).unwrap(), original);
+    std::fs::write(&a[1], "x,y\n1,2\n").unwrap();
+    let err = rerun();
+    assert!(err.contains("not a complete shard file"), "{err}");
+    assert_eq!(std::fs::read_to_string(&a[1]).unwrap(), original);
+}
+
+#[test]
+fn merge_of_shards_of_two_maps_names_both_files_and_both_fingerprints() {
+    let d = dir("two_maps");
+    let a = shards(&d, "a", &spec("chain", "4"), 2);
+    let b = shards(&d, "b", &spec("chain", "5"), 2);
+    let out = d.join("merged.csv");
+    let (fp_a, fp_b) = (fnv1a(&chain_spec_text("4")), fnv1a(&chain_spec_text("5")));
+    for (parts, first, second) in [
+        ([&a[0], &b[1]], (&a[0], &fp_a), (&b[1], &fp_b)),
+        ([&b[0], &a[1]], (&b[0], &fp_b), (&a[1], &fp_a)),
+    ] {
+        let o = merge(&parts.map(PathBuf::as_path), &out);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        for (file, fp) in [first, second] {
+            assert!(
+                err.contains(s(file)),
+                "'{err}' should name {}",
+                file.display()
+            );
+            assert!(err.contains(fp.as_str()), "'{err}' should name {fp}");
+        }
+        assert!(!out.exists());
+    }
+}
