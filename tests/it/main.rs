@@ -15,6 +15,7 @@ mod invariants;
 mod inverse_iteration;
 mod kernels;
 mod linearised;
+mod lock;
 mod modes;
 #[cfg(feature = "scipy")]
 mod oracle;
