@@ -78,6 +78,8 @@ pub fn run(a: &Args) -> Result<(), CliError> {
                     dir.display()
                 )));
             }
+            // One writer per run directory; a missing directory has no checkpoint to resume.
+            let _lock = dir.is_dir().then(|| super::lock_dir(dir)).transpose()?;
             let summary = resume(dir, control(None)).map_err(|e| cli_error(e, dir))?;
             (dir.clone(), summary)
         }
@@ -85,6 +87,7 @@ pub fn run(a: &Args) -> Result<(), CliError> {
             let out = a.out.clone().expect("clap requires --out without --resume");
             let (source, scene) = SceneSource::read(path, a.coarse)
                 .map_err(|e| CliError::BadInput(source_error(&e)))?;
+            let _lock = super::lock_dir(&out)?;
             let summary = run_controlled(&scene, &source.file, &out, control(Some(&source)))
                 .map_err(|e| cli_error(e, &out))?;
             (out, summary)

@@ -33,8 +33,14 @@ pub fn document(
     );
     md += "\n## Studies\n\n| study | time [s] | checks | files |\n|---|---|---|---|\n";
     for s in studies {
+        // A study skipped by `--resume` keeps the time of the run that computed it.
+        let skipped = if s.skipped {
+            " (earlier run; skipped)"
+        } else {
+            ""
+        };
         md += &format!(
-            "| {} | {:.2} | {} | {} |\n",
+            "| {} | {:.2}{skipped} | {} | {} |\n",
             s.name,
             s.seconds,
             s.checks.len(),

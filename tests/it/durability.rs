@@ -10,7 +10,7 @@
 //!   one line with exit code 2, and nothing is changed.
 
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command};
+use std::process::{Child, Command, Stdio};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
@@ -138,24 +138,93 @@ fn sigkill_at_random_steps_then_resume_is_the_uninterrupted_run_bit_for_bit() {
     let mut rng = Rng::new(26);
     let mut child = simulate(&every, Some(&file), &cut).spawn().unwrap();
     let mut beyond = 0;
+    let mut killed: Option<u32> = None;
     for kill in 0..4 {
         // Kill k lands in rows 300k + [50, 300).
         let target = 300 * kill + 50 + rng.below(250) as usize;
         wait_for_rows(&mut child, &csv, target);
         child.kill().unwrap();
         child.wait().unwrap();
+        took_over(&mut child, killed);
         let ckpt = Checkpoint::load(&cut).unwrap();
         let seen = rows(&csv);
         assert!(ckpt.sim.step as usize <= seen, "kill {kill}");
         beyond += seen - 1 - ckpt.sim.step as usize;
-        child = simulate(&every, None, &cut).spawn().unwrap();
+        killed = Some(child.id());
+        child = simulate(&every, None, &cut)
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
     }
     assert!(
         beyond > 0,
         "no kill left a row after its checkpoint: the cut was not tested"
     );
     assert_eq!(child.wait().unwrap().code(), Some(0));
+    took_over(&mut child, killed);
     same_run(&whole, &cut);
+    std::fs::remove_dir_all(&root).ok();
+}
+
+/// A resumed run (stderr piped) said it took over the lock of the killed process `killed`.
+fn took_over(child: &mut Child, killed: Option<u32>) {
+    use std::io::Read;
+    if let Some(pid) = killed {
+        let mut err = String::new();
+        child
+            .stderr
+            .take()
+            .unwrap()
+            .read_to_string(&mut err)
+            .unwrap();
+        assert!(
+            err.contains(&format!(
+                "from sphstab process {pid}, which ended without releasing it"
+            )),
+            "{err}"
+        );
+    }
+}
+
+/// A run directory held by another process (here the test itself, through the library's
+/// lock) is refused to a new run and to a resume with exit code 2, in one line naming the
+/// holder's process id, and nothing in it is touched.
+#[test]
+fn a_second_simulate_on_a_held_directory_is_refused_naming_the_holder() {
+    use sphstab::lock::DirLock;
+    let root = scratch("held");
+    let file = scene_file(&root, FLUID);
+    let dir = root.join("run");
+    let (source, scene) = SceneSource::read(&file, false).unwrap();
+    let control = RunControl {
+        max_steps: Some(23),
+        source: Some(&source),
+        ..RunControl::default()
+    };
+    run_controlled(&scene, &source.file, &dir, control).unwrap();
+    let before = std::fs::read(Checkpoint::path(&dir)).unwrap();
+    let held = DirLock::acquire(&dir).unwrap();
+    let pid = std::process::id();
+    for args in [
+        vec![file.as_os_str(), "--out".as_ref(), dir.as_os_str()],
+        vec!["--resume".as_ref(), dir.as_os_str()],
+    ] {
+        let out = Command::new(BIN)
+            .arg("simulate")
+            .args(&args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains(&format!("in use by sphstab process {pid}")) && err.lines().count() == 1,
+            "{args:?}: {err}"
+        );
+        assert_eq!(std::fs::read(Checkpoint::path(&dir)).unwrap(), before);
+    }
+    drop(held);
+    let (code, err) = resume_cli(&dir);
+    assert_eq!(code, Some(0), "{err}");
     std::fs::remove_dir_all(&root).ok();
 }
 

@@ -505,8 +505,16 @@ fn assert_refused(o: &Output, what: &str, fragments: &[&str]) {
     assert!(o.stdout.is_empty(), "{what} printed to stdout");
 }
 
+/// The files in `dir` but lock files (`map --shard` leaves its empty `.NAME.lock`).
 fn entries(dir: &Path) -> usize {
-    std::fs::read_dir(dir).map_or(0, |d| d.count())
+    std::fs::read_dir(dir).map_or(0, |d| {
+        d.filter(|e| {
+            e.as_ref().map_or(true, |e| {
+                !e.file_name().to_string_lossy().ends_with(".lock")
+            })
+        })
+        .count()
+    })
 }
 
 #[test]
