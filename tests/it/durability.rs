@@ -278,7 +278,7 @@ fn a_full_disk_stops_the_run_naming_the_file_and_resume_continues_once_there_is_
     assert!(size(cut.join("diagnostics.csv")) <= limit);
     let ckpt = Checkpoint::load(&cut).unwrap();
     assert!(
-        ckpt.sim.step > 0 && ckpt.sim.step % 100 == 0 && ckpt.sim.step < 1500,
+        ckpt.sim.step > 0 && ckpt.sim.step.is_multiple_of(100) && ckpt.sim.step < 1500,
         "{}",
         ckpt.sim.step
     );
