@@ -12,7 +12,8 @@
 use crate::poly::{Piecewise, Poly, Rational, to_f64};
 use crate::real::Real;
 
-/// Largest number of coefficients of one piece (degree 15); the kernels need at most 12.
+/// Largest number of coefficients of one piece (degree 15); the named kernels need at most 15
+/// (wendland-c8 in 2D/3D is of degree 14), and `wendland:L,K` is limited to it.
 pub const MAX_COEFFS: usize = 16;
 
 /// Taylor coefficients `c₀ … c_{n−1}` of a polynomial about `x0`, in f64.

@@ -13,7 +13,18 @@
 //! | wendland-c2 | 2 | (1−q/2)₊³(1 + 3q/2) | (1−q/2)₊⁴(1 + 2q) |
 //! | wendland-c4 | 2 | (1−q/2)₊⁵(1 + 5q/2 + 2q²) | (1−q/2)₊⁶(1 + 3q + 35q²/12) |
 //! | wendland-c6 | 2 | (1−q/2)₊⁷(1 + 7q/2 + 19q²/4 + 21q³/8) | (1−q/2)₊⁸(1 + 4q + 25q²/4 + 4q³) |
+//! | wendland-c8 | 2 | ψ_{5,4}(q/2) / ψ_{5,4}(0) | ψ_{6,4}(q/2) / ψ_{6,4}(0) |
+//! | wendland:L,K | 2 | ψ_{L,K}(q/2) / ψ_{L,K}(0) | same |
 //! | gaussian | 3 (truncated) | exp(−q²) | same |
+//!
+//! The Wendland functions (Wendland 1995, Adv. Comput. Math. 4, 389) are
+//! `ψ_{ℓ,0}(r) = (1−r)₊^ℓ` and `ψ_{ℓ,k+1}(r) = ∫_r^1 t ψ_{ℓ,k}(t) dt`, computed here exactly by
+//! that recursion ([`wendland_psi`]): `ψ_{ℓ,k}` is `C^{2k}`, a polynomial of degree `ℓ + 2k` on
+//! `[0, 1]`, and positive definite on `ℝ^d` when `ℓ ≥ ⌊d/2⌋ + k + 1`. The named kernels
+//! wendland-c2, -c4, -c6, -c8 are `k = 1, 2, 3, 4` with that smallest `ℓ`, so they differ
+//! between 1D and 2D/3D; `wendland:L,K` is `ψ_{L,K}` in every dimension, positive definite or not
+//! (which is what a study of the pairing instability may want), for `L, K ≥ 1` and degree
+//! `L + 2K ≤ 15`.
 //!
 //! The Gaussian is normalised as the untruncated Gaussian, `σ_d = π^{−d/2}`, so its truncated
 //! integral falls short of one by `erfc(3) ≈ 2.2·10⁻⁵` in 1D, `e⁻⁹ ≈ 1.2·10⁻⁴` in 2D and
@@ -49,8 +60,35 @@ pub enum KernelName {
     WendlandC4,
     /// Wendland C6, support 2h.
     WendlandC6,
+    /// Wendland C8, support 2h.
+    WendlandC8,
+    /// The Wendland function `ψ_{l,k}` (support 2h, `C^{2k}`), `wendland:L,K`.
+    Wendland {
+        /// `ℓ`, the exponent of `(1 − r)₊^ℓ` the recursion starts from.
+        l: u8,
+        /// `k`, the number of integrations.
+        k: u8,
+    },
     /// Gaussian truncated at 3h.
     Gaussian,
+}
+
+/// The largest degree `ℓ + 2k` of `wendland:L,K`: the f64 path evaluates pieces up to this
+/// degree ([`crate::fastpoly::MAX_COEFFS`]). `k ≥ 1` and `ℓ ≥ 1` too (`ψ_{ℓ,0}` has a cusp at 0).
+pub const WENDLAND_MAX_DEGREE: u8 = crate::fastpoly::MAX_COEFFS as u8 - 1;
+
+/// The name `wendland:L,K` as a `&'static str`: each distinct pair is formatted once and kept
+/// for the process (fewer than 64 pairs are valid).
+fn wendland_name(l: u8, k: u8) -> &'static str {
+    use std::sync::Mutex;
+    static NAMES: Mutex<Vec<((u8, u8), &'static str)>> = Mutex::new(Vec::new());
+    let mut names = NAMES.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, n)) = names.iter().find(|(lk, _)| *lk == (l, k)) {
+        return n;
+    }
+    let name: &'static str = Box::leak(format!("wendland:{l},{k}").into_boxed_str());
+    names.push(((l, k), name));
+    name
 }
 
 impl KernelName {
@@ -74,6 +112,8 @@ impl KernelName {
             KernelName::WendlandC2 => "wendland-c2",
             KernelName::WendlandC4 => "wendland-c4",
             KernelName::WendlandC6 => "wendland-c6",
+            KernelName::WendlandC8 => "wendland-c8",
+            KernelName::Wendland { l, k } => wendland_name(l, k),
             KernelName::Gaussian => "gaussian",
         }
     }
@@ -83,7 +123,12 @@ impl KernelName {
         match self {
             KernelName::QuarticSpline => rat(5, 2),
             KernelName::QuinticSpline | KernelName::Gaussian => int(3),
-            _ => int(2),
+            KernelName::CubicSpline
+            | KernelName::WendlandC2
+            | KernelName::WendlandC4
+            | KernelName::WendlandC6
+            | KernelName::WendlandC8
+            | KernelName::Wendland { .. } => int(2),
         }
     }
 
@@ -95,14 +140,22 @@ impl KernelName {
             KernelName::QuarticSpline => 3,
             KernelName::QuinticSpline | KernelName::WendlandC4 => 4,
             KernelName::WendlandC6 => 6,
+            KernelName::WendlandC8 => 8,
+            KernelName::Wendland { k, .. } => 2 * usize::from(k),
             KernelName::Gaussian => 0,
         }
     }
 
-    /// The shape `f(q)` in the notation of docs/conventions.md, for display.
-    pub fn shape_formula(self, dim: usize) -> &'static str {
+    /// The shape `f(q)` in the notation of docs/conventions.md, for display (the recursively
+    /// computed Wendland kernels as their expanded polynomial on `[0, 2)`).
+    pub fn shape_formula(self, dim: usize) -> String {
         let one_d = dim == 1;
-        match self {
+        let expanded = || {
+            let f = shape(self, dim);
+            let text = f.pieces().next().map(|p| p.poly.to_text("q"));
+            format!("{} (q<2)", text.unwrap_or_default())
+        };
+        let text = match self {
             KernelName::CubicSpline => "1 - 3/2 q^2 + 3/4 q^3 (q<1); 1/4 (2-q)^3 (q<2)",
             KernelName::QuarticSpline => "(5/2-q)+^4 - 5 (3/2-q)+^4 + 10 (1/2-q)+^4",
             KernelName::QuinticSpline => "(3-q)+^5 - 6 (2-q)+^5 + 15 (1-q)+^5",
@@ -112,17 +165,20 @@ impl KernelName {
             KernelName::WendlandC4 => "(1-q/2)+^6 (1 + 3q + 35/12 q^2)",
             KernelName::WendlandC6 if one_d => "(1-q/2)+^7 (1 + 7q/2 + 19/4 q^2 + 21/8 q^3)",
             KernelName::WendlandC6 => "(1-q/2)+^8 (1 + 4q + 25/4 q^2 + 4q^3)",
+            KernelName::WendlandC8 | KernelName::Wendland { .. } => return expanded(),
             KernelName::Gaussian => "exp(-q^2) (q<3)",
-        }
+        };
+        text.to_string()
     }
 
     /// Comma-separated list of every name (for error messages).
     pub fn valid_names() -> String {
-        KernelName::ALL
-            .iter()
-            .map(|k| k.as_str())
-            .collect::<Vec<_>>()
-            .join(", ")
+        let named: Vec<&str> = KernelName::ALL.iter().map(|k| k.as_str()).collect();
+        format!(
+            "{}, wendland-c8, wendland:L,K with integers L >= 1, K >= 1, L + 2K <= \
+             {WENDLAND_MAX_DEGREE}",
+            named.join(", "),
+        )
     }
 }
 
@@ -134,20 +190,39 @@ impl fmt::Display for KernelName {
 
 impl FromStr for KernelName {
     type Err = KernelError;
+    /// A name of [`KernelName::ALL`], `wendland-c8`, or `wendland:L,K`.
     fn from_str(s: &str) -> Result<Self, KernelError> {
+        let unknown = || KernelError::UnknownKernel {
+            name: s.to_string(),
+        };
+        if s == "wendland-c8" {
+            return Ok(KernelName::WendlandC8);
+        }
+        if let Some(lk) = s.strip_prefix("wendland:") {
+            let (l, k) = lk.split_once(',').ok_or_else(unknown)?;
+            let (l, k) = (l.trim().parse::<u8>(), k.trim().parse::<u8>());
+            return match (l, k) {
+                (Ok(l), Ok(k))
+                    if l >= 1
+                        && k >= 1
+                        && u32::from(l) + 2 * u32::from(k) <= u32::from(WENDLAND_MAX_DEGREE) =>
+                {
+                    Ok(KernelName::Wendland { l, k })
+                }
+                _ => Err(unknown()),
+            };
+        }
         KernelName::ALL
             .into_iter()
             .find(|k| k.as_str() == s)
-            .ok_or_else(|| KernelError::UnknownKernel {
-                name: s.to_string(),
-            })
+            .ok_or_else(unknown)
     }
 }
 
 /// Errors of kernel construction.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum KernelError {
-    /// A name that is not one of [`KernelName::ALL`].
+    /// A name that is not one of [`KernelName::ALL`], `wendland-c8` or `wendland:L,K` in range.
     #[error("unknown kernel '{name}' (valid: {})", KernelName::valid_names())]
     UnknownKernel { name: String },
     /// A dimension other than 1, 2 or 3.
@@ -503,8 +578,34 @@ fn shape(name: KernelName, dim: usize) -> Piecewise {
         KernelName::WendlandC4 => wendland(6, &[(1, 1), (3, 1), (35, 12)]),
         KernelName::WendlandC6 if one_d => wendland(7, &[(1, 1), (7, 2), (19, 4), (21, 8)]),
         KernelName::WendlandC6 => wendland(8, &[(1, 1), (4, 1), (25, 4), (4, 1)]),
+        KernelName::WendlandC8 => wendland_shape(dim as u32 / 2 + 5, 4),
+        KernelName::Wendland { l, k } => wendland_shape(u32::from(l), u32::from(k)),
         KernelName::Gaussian => {
             Piecewise::on_interval(Poly::constant(Rational::one()), zero(), int(3))
         }
     }
+}
+
+/// The Wendland function `ψ_{ℓ,k}` on `[0, 1]` by its recursion `ψ_{ℓ,0}(r) = (1−r)^ℓ`,
+/// `ψ_{ℓ,j+1}(r) = ∫_r^1 t ψ_{ℓ,j}(t) dt = F(1) − F(r)` with `F' = t ψ_{ℓ,j}` (Wendland 1995),
+/// exactly in rationals.
+pub fn wendland_psi(l: u32, k: u32) -> Poly {
+    let t = Poly::from_ratios(&[(0, 1), (1, 1)]);
+    let mut psi = Poly::from_ratios(&[(1, 1), (-1, 1)]).pow(l);
+    for _ in 0..k {
+        let big = (&t * &psi).integral();
+        psi = &Poly::constant(big.eval(&Rational::one())) - &big;
+    }
+    psi
+}
+
+/// The shape `f(q) = ψ_{ℓ,k}(q/2) / ψ_{ℓ,k}(0)` on `[0, 2)`: support 2 and `f(0) = 1`, as the
+/// named Wendland kernels are written.
+fn wendland_shape(l: u32, k: u32) -> Piecewise {
+    let psi = wendland_psi(l, k);
+    let at0 = psi.eval(&Rational::zero());
+    let f = psi
+        .compose_affine(&rat(1, 2), &Rational::zero())
+        .scale(&at0.recip());
+    Piecewise::on_interval(f, Rational::zero(), int(2))
 }

@@ -13,7 +13,8 @@ use crate::kernel_report::{KernelPieces, KernelValues};
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Kernel name: cubic-spline, quartic-spline, quintic-spline, wendland-c2, wendland-c4,
-    /// wendland-c6, gaussian.
+    /// wendland-c6, gaussian; also wendland-c8 and wendland:L,K, the Wendland function ψ_{L,K}
+    /// (L, K >= 1, L + 2K <= 15), computed exactly by its recursion.
     #[arg(value_parser = kernel_name)]
     pub name: KernelName,
     /// Dimension (1, 2 or 3).

@@ -91,6 +91,10 @@ fn design(name: KernelName, dim: usize) -> Design {
         KernelName::WendlandC6 if one_d => wendland(7, &[(1, 1), (7, 2), (19, 4), (21, 8)]),
         KernelName::WendlandC6 => wendland(8, &[(1, 1), (4, 1), (25, 4), (4, 1)]),
         KernelName::Gaussian => unreachable!("the Gaussian is not a polynomial"),
+        // Not in KernelName::ALL: tests/it/wendland.rs checks them against these closed forms.
+        KernelName::WendlandC8 | KernelName::Wendland { .. } => {
+            unreachable!("the recursive Wendland kernels have no closed form here")
+        }
     }
 }
 

@@ -30,3 +30,4 @@ mod solid;
 mod solver;
 mod sparse_modes;
 mod stability;
+mod wendland;

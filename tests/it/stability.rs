@@ -1449,7 +1449,11 @@ fn breakpoints(name: KernelName) -> Vec<Rational> {
         KernelName::CubicSpline => vec![int(1), int(2)],
         KernelName::QuarticSpline => vec![rat(1, 2), rat(3, 2), rat(5, 2)],
         KernelName::QuinticSpline => vec![int(1), int(2), int(3)],
-        KernelName::WendlandC2 | KernelName::WendlandC4 | KernelName::WendlandC6 => vec![int(2)],
+        KernelName::WendlandC2
+        | KernelName::WendlandC4
+        | KernelName::WendlandC6
+        | KernelName::WendlandC8
+        | KernelName::Wendland { .. } => vec![int(2)],
         KernelName::Gaussian => unreachable!(),
     }
 }
