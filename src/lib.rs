@@ -8,6 +8,8 @@
 //! - [`kernel_report`]: the kernels' summaries and exact pieces as reports;
 //! - [`lattice`]: the six lattices (unit volume per particle) and their neighbour shells;
 //! - [`limits`]: the accepted range of every numeric input, and the checks across inputs;
+//! - [`integrator`]: the time integrators, each defined once as a step of an abstract system
+//!   (used by the stability analysis; below both solver and stability);
 //! - [`random`]: the one reproducible pseudo-random generator (SplitMix64);
 //! - [`progress`]: the one observer of long work;
 //! - [`linalg`]: the linear algebra faer lacks (inverse iteration for a few eigenvectors, the
@@ -47,6 +49,7 @@ pub mod cli;
 pub mod confirm;
 pub mod cost;
 pub mod fastpoly;
+pub mod integrator;
 pub mod io;
 pub mod kernel;
 pub mod kernel_report;

@@ -43,6 +43,12 @@ pub fn kernel_name(s: &str) -> Result<KernelName, String> {
         .map_err(|e: crate::kernel::KernelError| e.to_string())
 }
 
+/// Parses an integrator name, listing the valid ones on failure.
+pub fn integrator_name(s: &str) -> Result<crate::integrator::IntegratorName, String> {
+    s.parse()
+        .map_err(|e: crate::integrator::UnknownIntegrator| e.to_string())
+}
+
 /// Parses a lattice name, listing the valid ones on failure.
 pub fn lattice_name(s: &str) -> Result<LatticeName, String> {
     s.parse()

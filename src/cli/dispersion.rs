@@ -1,10 +1,12 @@
-//! `sphstab dispersion`: ω² of every branch at one wavevector, and the leapfrog's amplification.
+//! `sphstab dispersion`: ω² of every branch at one wavevector, and an integrator's amplification.
 
 use super::args::{
     ArtificialStressArg, FormulaFormat, Wavevector, artificial_stress, check_dimension,
-    check_neighbours, kernel_name, lattice_name, spacing, stress, time_step, wavevector,
+    check_neighbours, integrator_name, kernel_name, lattice_name, spacing, stress, time_step,
+    wavevector,
 };
 use super::{CliError, to_json};
+use crate::integrator::IntegratorName;
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{Lattice, LatticeName};
 use crate::scheme::potential::{Potential, PotentialName};
@@ -20,8 +22,9 @@ use crate::stability::symbolic::chain_dispersion;
 /// Linearised about the lattice at spacing q = Δx/h with density ρ0 (the lattice's summation
 /// density) and background stress s = σ0/(ρ0c²) (positive in tension); k in units of 1/Δx
 /// (a chain's zone boundary is k = π). Prints the eigenvalues ω² of D(k) (ascending, units
-/// c²/h²) and the growth rate γ = √max(0, −ω²_min). With --dt, also the moduli of the leapfrog
-/// amplification matrix and the growth factor per step. With --symbolic (chain, polynomial
+/// c²/h²) and the growth rate γ = √max(0, −ω²_min). With --dt, also the moduli of the
+/// amplification matrix of one step of --integrator (kick-drift-kick, the leapfrog, by default),
+/// the growth factor per step and each mode's stable step limit. With --symbolic (chain, polynomial
 /// kernels), the closed form on the q-interval holding the spacing.
 ///
 /// --method linearised differentiates the solver's own pair forces exactly (dual numbers) and
@@ -55,9 +58,13 @@ pub struct Args {
     /// Density: summation, or continuity (same D(k) plus a neutral density mode).
     #[arg(long, value_enum, default_value_t = Density::Summation)]
     pub density: Density,
-    /// Leapfrog step Δt in (0, 1e6] (units h/c) for the amplification matrix.
+    /// Step Δt in (0, 1e6] (units h/c) for the amplification matrix.
     #[arg(long, value_parser = time_step, allow_hyphen_values = true)]
     pub dt: Option<f64>,
+    /// Integrator of the amplification (with --dt): symplectic-euler, kick-drift-kick,
+    /// drift-kick-drift, predictor-corrector, rk2, rk4, epec.
+    #[arg(long, value_parser = integrator_name, default_value = "kick-drift-kick")]
+    pub integrator: IntegratorName,
     /// Print the closed form (chain, polynomial kernels) instead of numbers (not with --k or
     /// --dt, which it does not use).
     #[arg(long, conflicts_with_all = ["k", "dt"])]
@@ -149,6 +156,7 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         form: a.form,
         density: a.density,
         dt: a.dt,
+        integrator: a.integrator,
     };
     let report =
         dispersion_report(&point, method).map_err(|e| CliError::BadInput(e.to_string()))?;
@@ -201,8 +209,12 @@ fn text(r: &DispersionReport) -> String {
         out += &format!("\nomega2 imaginary parts = [{}]", list(im));
     }
     if let (Some(dt), Some(amp), Some(g)) = (r.dt, &r.amplification, r.growth_per_step) {
+        let (name, limit) = match r.integrator {
+            None | Some(IntegratorName::KickDriftKick) => ("leapfrog".to_string(), "2/ω".into()),
+            Some(i) => (i.to_string(), format!("{i}")),
+        };
         out += &format!(
-            "\nleapfrog dt = {dt}: |λ| (descending) = [{}], growth per step = {g:.12}",
+            "\n{name} dt = {dt}: |λ| (descending) = [{}], growth per step = {g:.12}",
             list(amp)
         );
         if let Some(lim) = &r.stable_dt {
@@ -210,7 +222,10 @@ fn text(r: &DispersionReport) -> String {
                 .iter()
                 .map(|l| l.map_or("none".into(), |x| format!("{x:.6}")))
                 .collect();
-            out += &format!("\nstable dt limit per mode (2/ω) = [{}]", lims.join(", "));
+            out += &format!(
+                "\nstable dt limit per mode ({limit}) = [{}]",
+                lims.join(", ")
+            );
         }
     }
     out

@@ -21,6 +21,7 @@ pub mod onset;
 pub mod progress;
 pub mod reproduce;
 pub mod simulate;
+pub mod timestep;
 pub mod verify;
 
 use clap::{Parser, Subcommand};
@@ -46,6 +47,7 @@ pub enum Command {
     Kernels(kernels::Args),
     Kernel(kernel::Args),
     Dispersion(dispersion::Args),
+    Timestep(timestep::Args),
     Onset(onset::Args),
     Map(map::Args),
     Merge(merge::Args),
@@ -149,6 +151,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Kernels(a) => kernels::run(&a),
         Command::Kernel(a) => kernel::run(&a),
         Command::Dispersion(a) => dispersion::run(&a),
+        Command::Timestep(a) => timestep::run(&a),
         Command::Onset(a) => onset::run(&a),
         Command::Map(a) => map::run(&a),
         Command::Merge(a) => merge::run(&a),

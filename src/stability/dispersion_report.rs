@@ -1,14 +1,15 @@
 //! The dispersion relation at one wavevector, as one report: ω² of every branch (closed form
-//! or exact linearisation), the growth rate and, for the closed form, the leapfrog's
-//! amplification. Its JSON keys are a contract of `sphstab dispersion --format json`.
+//! or exact linearisation), the growth rate and, for the closed form, the amplification of one
+//! step of an integrator (the leapfrog by default). Its JSON keys are a contract of `sphstab dispersion --format json`.
 
 use serde::Serialize;
 
 use super::dispersion::{LatticeDispersion, StabilityError};
 use super::eigen::{growth_rate, omega2};
-use super::leapfrog::{amplification_moduli, stable_dt};
+use super::integrators::{amplification_moduli, stable_dt};
 use super::linearised::{LinearisedDispersion, SchemeChoice};
 use super::symbolic::ChainDispersion;
+use crate::integrator::IntegratorName;
 use crate::kernel::Kernel;
 use crate::lattice::Lattice;
 use crate::scheme::MomentumName;
@@ -78,8 +79,10 @@ pub struct DispersionPoint<'a> {
     pub form: Form,
     /// Density evaluation (reported; the same D(k)).
     pub density: Density,
-    /// Leapfrog step Δt (units h/c) for the amplification (closed form only).
+    /// Step Δt (units h/c) for the amplification (closed form only).
     pub dt: Option<f64>,
+    /// The integrator of the amplification.
+    pub integrator: IntegratorName,
 }
 
 impl Method {
@@ -136,16 +139,20 @@ pub struct DispersionReport {
     pub omega2_imag: Option<Vec<f64>>,
     /// γ = √max(0, −ω²_min) (units c/h).
     pub growth_rate: f64,
-    /// Leapfrog step.
+    /// The step of the amplification.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dt: Option<f64>,
-    /// Moduli |λ| of the leapfrog amplification matrix, descending.
+    /// The integrator of the amplification (with `dt`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub integrator: Option<IntegratorName>,
+    /// Moduli |λ| of the integrator's amplification matrix, descending.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub amplification: Option<Vec<f64>>,
     /// The largest |λ|.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub growth_per_step: Option<f64>,
-    /// Per mode, the leapfrog's stability limit 2/ω (none for ω² ≤ 0).
+    /// Per mode, the integrator's stability limit θ_c/ω (2/ω for the leapfrog; none for
+    /// ω² ≤ 0 or an integrator with no stable step).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub stable_dt: Option<Vec<Option<f64>>>,
 }
@@ -184,6 +191,7 @@ pub fn dispersion_report(
         omega2_imag: None,
         growth_rate: 0.0,
         dt: None,
+        integrator: None,
         amplification: None,
         growth_per_step: None,
         stable_dt: None,
@@ -195,7 +203,9 @@ pub fn dispersion_report(
             let w2 = omega2(&modal, p.stress)?;
             let amp = match p.dt {
                 Some(dt) => Some(amplification_moduli(
+                    p.integrator,
                     &modal.at_stress(p.stress),
+                    None,
                     p.lattice.dim(),
                     dt,
                 )?),
@@ -204,7 +214,10 @@ pub fn dispersion_report(
             Ok(DispersionReport {
                 growth_rate: growth_rate(w2[0]),
                 growth_per_step: amp.as_ref().map(|m| m[0]),
-                stable_dt: p.dt.map(|_| w2.iter().map(|&x| stable_dt(x)).collect()),
+                stable_dt: p
+                    .dt
+                    .map(|_| w2.iter().map(|&x| stable_dt(p.integrator, x)).collect()),
+                integrator: p.dt.map(|_| p.integrator),
                 omega2: w2,
                 dt: p.dt,
                 amplification: amp,

@@ -1,4 +1,5 @@
-//! The leapfrog (kick-drift-kick) integrator applied to one Bloch mode `Ü = −D U`.
+//! The leapfrog (kick-drift-kick), the default integrator, applied to one Bloch mode `Ü = −D U`:
+//! [`super::integrators`] for [`IntegratorName::KickDriftKick`], undamped.
 //!
 //! One step of size Δt maps `(U, V)` to
 //!
@@ -15,37 +16,22 @@
 use faer::Mat;
 
 use super::dispersion::StabilityError;
+use super::integrators;
+use crate::integrator::IntegratorName;
 use crate::lattice::Mat3;
 
 /// The amplification matrix of one leapfrog step for `D` (leading `dim × dim` block).
 pub fn amplification_matrix(d: &Mat3, dim: usize, dt: f64) -> Mat<f64> {
-    let n = 2 * dim;
-    let d2 = |i: usize, j: usize| -> f64 { (0..dim).map(|l| d[i][l] * d[l][j]).sum() };
-    Mat::from_fn(n, n, |r, c| {
-        let (i, j) = (r % dim, c % dim);
-        let id = if i == j { 1.0 } else { 0.0 };
-        let a = id - 0.5 * dt * dt * d[i][j];
-        match (r < dim, c < dim) {
-            (true, true) | (false, false) => a,
-            (true, false) => dt * id,
-            (false, true) => -dt * (d[i][j] - 0.25 * dt * dt * d2(i, j)),
-        }
-    })
+    integrators::amplification_matrix(IntegratorName::KickDriftKick, d, None, dim, dt)
 }
 
 /// Moduli of the amplification matrix's eigenvalues (general eigen-solve by faer), descending.
 pub fn amplification_moduli(d: &Mat3, dim: usize, dt: f64) -> Result<Vec<f64>, StabilityError> {
-    let mut moduli: Vec<f64> = amplification_matrix(d, dim, dt)
-        .eigenvalues()?
-        .iter()
-        .map(|z| z.norm())
-        .collect();
-    moduli.sort_by(|a, b| b.total_cmp(a));
-    Ok(moduli)
+    integrators::amplification_moduli(IntegratorName::KickDriftKick, d, None, dim, dt)
 }
 
 /// The stable step limit `Δt = 2/ω` of a mode with eigenvalue `ω²`; `None` when `ω² ≤ 0` (a
 /// growing or neutral mode, unstable or marginal at every step).
 pub fn stable_dt(omega2: f64) -> Option<f64> {
-    (omega2 > 0.0).then(|| 2.0 / omega2.sqrt())
+    integrators::stable_dt(IntegratorName::KickDriftKick, omega2)
 }

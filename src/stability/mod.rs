@@ -1,5 +1,6 @@
 //! Linear (von Neumann) stability analysis of SPH on uniform lattices: the closed-form dynamical
-//! matrix, its eigen-solves, the leapfrog's amplification, k-sample sets, onset and maps; the
+//! matrix, its eigen-solves, every integrator's amplification and stable step ([`integrators`],
+//! [`timestep`]), k-sample sets, onset and maps; the
 //! linearisation of any scheme or pair potential by dual numbers ([`linearised`]) and the
 //! potential chains' onset ([`chain_potential`]).
 
@@ -8,6 +9,7 @@ pub mod configuration;
 pub mod dispersion;
 pub mod dispersion_report;
 pub mod eigen;
+pub mod integrators;
 pub mod ksamples;
 pub mod leapfrog;
 pub mod linearised;
@@ -22,3 +24,4 @@ pub mod shard;
 pub mod sparse_modes;
 pub mod sweep;
 pub mod symbolic;
+pub mod timestep;

@@ -11,6 +11,7 @@ mod durability;
 mod hard_analysis;
 mod hard_cases;
 mod hostile_input;
+mod integrators;
 mod invariants;
 mod inverse_iteration;
 mod kernels;
