@@ -17,14 +17,17 @@
 //! counted stable when it is at most `1 + `[`STABILITY_TOLERANCE`]. Undamped (`C = 0`) and `D`
 //! symmetric, `G` splits into one `2 × 2` block per eigenvalue `ω²` of `D`, which depends on Δt
 //! only through `θ = ωΔt`: each integrator has one critical `θ_c` and the mode's limit is
-//! `Δt = θ_c/ω`. [`critical_omega_dt`] finds `θ_c` by bisection on the `2 × 2` map. The closed
-//! forms it is checked against (tests/it/integrators.rs), from the scalar maps:
-//! - symplectic Euler, kick-drift-kick, drift-kick-drift and Monaghan's predictor–corrector
-//!   (drift-kick-drift for a velocity-independent force): `det G = 1`, `tr G = 2 − θ²`, so
+//! `Δt = θ_c/ω`. [`bisected_omega_dt`] finds `θ_c` by bisection on the `2 × 2` map for every
+//! integrator; [`closed_form_omega_dt`] holds the closed forms derived from the scalar maps
+//! (tests/it/integrators.rs checks the bisection against them), and [`critical_omega_dt`] takes
+//! the closed form where there is one:
+//! - symplectic Euler, kick-drift-kick and drift-kick-drift: `det G = 1`, `tr G = 2 − θ²`, so
 //!   `|λ| = 1` while `|tr G| ≤ 2`: `θ_c = 2`;
-//! - rk2 and epec (the midpoint rule): `G = (1 − θ²/2) I + Δt A`, `|λ|² = 1 + θ⁴/4 > 1` for
-//!   every `θ > 0`: no stable step (`None`);
-//! - rk4: `|λ|² = 1 − θ⁶/72 + θ⁸/576`, at most 1 while `θ² ≤ 8`: `θ_c = 2√2`.
+//! - rk2 (the midpoint rule): `G = (1 − θ²/2) I + Δt A`, `|λ|² = 1 + θ⁴/4 > 1` for every
+//!   `θ > 0`: no stable step (`None`);
+//! - rk4: `|λ|² = 1 − θ⁶/72 + θ⁸/576`, at most 1 while `θ² ≤ 8`: `θ_c = 2√2`;
+//! - predictor-corrector and epec by bisection only. (Their scalar maps are drift-kick-drift's,
+//!   since the force does not depend on `v`, and rk2's: the bisection gives 2 and none.)
 //!
 //! Modes with `ω² ≤ 0` grow (or drift linearly, `ω² = 0`) at every step: `None`.
 
@@ -167,11 +170,25 @@ fn first_crossing(mut stable: impl FnMut(f64) -> bool) -> Option<f64> {
     Some(lo)
 }
 
-/// The critical `θ_c = ωΔt` of `name` for an undamped mode (module docs: 2, 2, 2, 2, none,
-/// 2√2, none), by bisection on [`scalar_growth`] at `ω = 1` to a relative 1e-15 (the crossing
-/// itself is resolved to ~1e-11 by the tolerance: `|λ| − 1` grows like `√(θ − θ_c)` for the
-/// symplectic ones and like `5 (θ − θ_c)` for rk4). Computed once per integrator.
-pub fn critical_omega_dt(name: IntegratorName) -> Option<f64> {
+/// The critical `θ_c = ωΔt` of an undamped mode in closed form, where derived (module docs):
+/// `Some(Some(θ_c))`, or `Some(None)` for no stable step; `None` for the integrators whose limit
+/// only [`bisected_omega_dt`] gives (predictor-corrector, epec).
+pub fn closed_form_omega_dt(name: IntegratorName) -> Option<Option<f64>> {
+    match name {
+        IntegratorName::SymplecticEuler
+        | IntegratorName::KickDriftKick
+        | IntegratorName::DriftKickDrift => Some(Some(2.0)),
+        IntegratorName::Rk2 => Some(None),
+        IntegratorName::Rk4 => Some(Some(2.0 * std::f64::consts::SQRT_2)),
+        IntegratorName::PredictorCorrector | IntegratorName::Epec => None,
+    }
+}
+
+/// The critical `θ_c = ωΔt` of `name` for an undamped mode by bisection on [`scalar_growth`]
+/// at `ω = 1` to a relative 1e-15 (the crossing itself is resolved to ~1e-11 by the tolerance:
+/// `|λ| − 1` grows like `2√(θ − θ_c)` for the symplectic ones and like `2.5 (θ − θ_c)` for
+/// rk4), the last stable value. Computed once per integrator.
+pub fn bisected_omega_dt(name: IntegratorName) -> Option<f64> {
     static CACHE: [OnceLock<Option<f64>>; IntegratorName::ALL.len()] =
         [const { OnceLock::new() }; IntegratorName::ALL.len()];
     let i = IntegratorName::ALL
@@ -181,6 +198,13 @@ pub fn critical_omega_dt(name: IntegratorName) -> Option<f64> {
     *CACHE[i].get_or_init(|| {
         first_crossing(|theta| scalar_growth(name, 1.0, theta) <= 1.0 + STABILITY_TOLERANCE)
     })
+}
+
+/// The critical `θ_c = ωΔt` of `name`: the closed form where derived
+/// ([`closed_form_omega_dt`]), else the bisection ([`bisected_omega_dt`]); tests/it check
+/// that both agree wherever both exist.
+pub fn critical_omega_dt(name: IntegratorName) -> Option<f64> {
+    closed_form_omega_dt(name).unwrap_or_else(|| bisected_omega_dt(name))
 }
 
 /// The stable step limit `Δt = θ_c/ω` of an undamped mode with eigenvalue `ω²` under `name`;
@@ -194,7 +218,7 @@ pub fn stable_dt(name: IntegratorName, omega2: f64) -> Option<f64> {
 }
 
 /// The largest stable step of the full (possibly damped) mode `Ü = −D U − C U̇`, by the scan
-/// and bisection of [`critical_omega_dt`] on the spectral radius of `G(Δt)`, in units of the
+/// and bisection of [`bisected_omega_dt`] on the spectral radius of `G(Δt)`, in units of the
 /// scale `τ = 1/(√‖D‖_F + ‖C‖_F)`. `None` when unstable at the smallest step tried
 /// (`THETA_MIN τ`).
 pub fn stable_dt_damped(

@@ -13,7 +13,8 @@ use faer::Mat;
 use sphstab::integrator::{IntegratorName, State, System, step};
 use sphstab::lattice::Mat3;
 use sphstab::stability::integrators::{
-    amplification_matrix, amplification_moduli, critical_omega_dt, stable_dt, stable_dt_damped,
+    amplification_matrix, amplification_moduli, bisected_omega_dt, closed_form_omega_dt,
+    critical_omega_dt, stable_dt, stable_dt_damped,
 };
 
 use crate::common::binary::sphstab;
@@ -94,17 +95,23 @@ fn stable_limits_are_the_closed_forms_two_two_root_two_and_none() {
         (Name::Epec, None, 0.0),
     ];
     for (name, expected, tol) in cases {
-        let got = critical_omega_dt(name);
+        // The bisection on the one definition, against the closed form derived by hand.
+        let got = bisected_omega_dt(name);
         match (got, expected) {
             (Some(g), Some(e)) => assert!((g - e).abs() <= tol * e, "{name}: {g} vs {e}"),
             (None, None) => {}
             _ => panic!("{name}: {got:?} vs {expected:?}"),
         }
+        // The library's closed forms, where it has one, are these exactly.
+        if let Some(closed) = closed_form_omega_dt(name) {
+            assert_eq!(closed, expected, "{name}");
+        }
+        assert_eq!(critical_omega_dt(name).is_some(), expected.is_some());
         // Per mode the limit is θ_c/ω (ω = 3 here), and nothing for ω² ≤ 0.
         let dt = stable_dt(name, 9.0);
         assert_eq!(dt.is_some(), expected.is_some(), "{name}");
         if let (Some(d), Some(e)) = (dt, expected) {
-            assert!((d - e / 3.0).abs() <= tol * e, "{name}: {d}");
+            assert!((d - e / 3.0).abs() <= tol.max(1e-15) * e, "{name}: {d}");
         }
         assert_eq!(stable_dt(name, -1.0), None);
         assert_eq!(stable_dt(name, 0.0), None);
