@@ -13,7 +13,7 @@
 //! [`System`] gives `a` ([`System::acceleration`]) and `b` ([`System::rates`]); [`step`] advances
 //! a [`State`] by one step of size Δt of the named integrator. The stability analysis applies
 //! it to the linear system `a = −D x − C v` of one Bloch mode (`stability::integrators`); the
-//! particle solver can apply it to its particles. Units are the system's (docs/conventions.md:
+//! particle solver applies it to its particles (`solver::stepper`). Units are the system's (docs/conventions.md:
 //! time in h/c).
 //!
 //! # The integrators (h = Δt)
@@ -166,9 +166,9 @@ impl Field for f64 {
     }
 }
 
-impl<const N: usize> Field for [f64; N] {
+impl<T: Field, const N: usize> Field for [T; N] {
     fn plus(&self, c: f64, d: &Self) -> Self {
-        std::array::from_fn(|i| self[i] + c * d[i])
+        std::array::from_fn(|i| self[i].plus(c, &d[i]))
     }
 }
 

@@ -5,11 +5,13 @@ use serde::Serialize;
 use super::args::{
     ArtificialStressArg, Sweep, Wavevector, artificial_stress, check_cells, check_dimension,
     check_neighbours, kernel_name, lattice_name, spacing, stress, stress_sweep, time_step,
-    wavevector,
+    integrator_name, wavevector,
 };
 use super::dispersion::{Density, Form};
 use super::{CliError, to_json};
 use crate::confirm::{ConfirmError, ConfirmResult, ConfirmSpec, confirm, sweep_stress};
+use crate::confirm::step_limit::{StepLimitSpec, confirm_step_limit};
+use crate::integrator::IntegratorName;
 use crate::kernel::KernelName;
 use crate::lattice::LatticeName;
 use crate::scheme::shape::ShapeScheme;
@@ -65,6 +67,17 @@ pub struct Args {
     /// Monaghan's artificial stress EPS[:N] (chain only).
     #[arg(long, value_parser = artificial_stress)]
     pub artificial_stress: Option<ArtificialStressArg>,
+    /// Time integrator of the solver: symplectic-euler, kick-drift-kick, drift-kick-drift,
+    /// predictor-corrector, rk2, rk4, epec.
+    #[arg(long, value_parser = integrator_name, default_value = "kick-drift-kick")]
+    pub integrator: IntegratorName,
+    /// Confirm the integrator's stable step instead of a growth rate: seed the stiffest
+    /// commensurate mode at rest and run at 0.99 and 1.01 of the analysis' limit θ_c/ω*
+    /// (once at ω*Δt = 0.25 for rk2 and epec, which have none), and compare the growth per
+    /// step fitted to the run with the analysis'. Needs a --stress at which no mode grows
+    /// (on the chain, a compression such as --stress -0.1; on square and sc, 0).
+    #[arg(long, conflicts_with_all = ["sweep_stress", "mode", "dt", "scheme", "artificial_stress"])]
+    pub step_limit: bool,
     /// Scan the stress A:B:N across the predicted onset (-100 <= A <= B <= 100, N runs of
     /// the solver, 1..=1000).
     #[arg(long, value_parser = stress_sweep, allow_hyphen_values = true)]
@@ -107,6 +120,10 @@ fn bad(e: ConfirmError) -> CliError {
         ConfirmError::SchemeNeedsChain(scheme) => format!(
             "--scheme {scheme} and --artificial-stress are confirmed on the chain lattice only \
              (use --lattice chain)"
+        ),
+        ConfirmError::NotStable { stress } => format!(
+            "--step-limit needs a --stress at which no mode grows, and a mode grows at --stress \
+             {stress} (`sphstab timestep` shows where no mode grows: on the chain, compression)"
         ),
         ConfirmError::BlockTooSmall {
             cells,
@@ -173,8 +190,33 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         bar: a.material == ConfirmMaterial::Bar,
         scheme: a.scheme,
         artificial_stress: a.artificial_stress.map(|s| (s.epsilon, s.n)),
+        integrator: a.integrator,
     };
     let json = a.format == super::args::TableFormat::Json;
+    if a.step_limit {
+        if a.material == ConfirmMaterial::Bar || spec.density == DensityForm::Continuity {
+            return Err(CliError::BadInput(
+                "--step-limit runs the fluid with summation density (drop --material bar and \
+                 --density continuity)"
+                    .into(),
+            ));
+        }
+        let r = confirm_step_limit(&StepLimitSpec {
+            kernel: a.kernel,
+            lattice: a.lattice,
+            spacing: a.spacing,
+            stress: a.stress,
+            cells: a.cells as usize,
+            integrator: a.integrator,
+        })
+        .map_err(bad)?;
+        if json {
+            println!("{}", to_json(&r));
+        } else {
+            print_step_limit(&r);
+        }
+        return Ok(());
+    }
     let Some(sweep) = a.sweep_stress else {
         let r = confirm(&spec, a.stress).map_err(bad)?;
         if json {
@@ -231,4 +273,32 @@ fn row(r: &ConfirmResult) -> String {
         r.dt,
         r.steps
     )
+}
+
+fn print_step_limit(r: &crate::confirm::step_limit::StepLimitResult) {
+    let limit = match (r.critical_omega_dt, r.stable_dt) {
+        (Some(t), Some(dt)) => format!("θ_c = {t:.12}, stable Δt* = θ_c/ω* = {dt:.10}"),
+        _ => "no stable step for an undamped mode".to_string(),
+    };
+    println!(
+        "{}: stiffest commensurate mode k = {:?}, ω*² = {:.10}; {limit}",
+        r.integrator, r.k, r.omega2
+    );
+    println!(
+        "| Δt/Δt* | Δt | ω*Δt | predicted |λ| | measured |λ| | stable | steps | max |A|/A0 |\n\
+         |---|---|---|---|---|---|---|---|"
+    );
+    for run in &r.runs {
+        println!(
+            "| {} | {:.8} | {:.6} | {:.10} | {:.10} | {} | {} | {:.3} |",
+            run.fraction.map_or("-".into(), |f| f.to_string()),
+            run.dt,
+            run.omega_dt,
+            run.predicted_growth_per_step,
+            run.measured_growth_per_step,
+            if run.stable { "yes" } else { "no" },
+            run.steps,
+            run.max_amplitude
+        );
+    }
 }

@@ -6,6 +6,7 @@
 //! ([`LatticeDispersion`]), and with `grow` its velocity is that of the growing eigenmode:
 //! the one place where a simulation starts from the analysis.
 
+use crate::integrator::IntegratorName;
 use super::geometry::Geometry;
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{Lattice, LatticeName, Vec3};
@@ -88,6 +89,8 @@ pub struct Scene {
     pub xsph: Option<f64>,
     /// Body force per unit mass, if named.
     pub body_force: Option<[f64; 3]>,
+    /// The time integrator.
+    pub integrator: IntegratorName,
     /// The step.
     pub step: Step,
     /// End time.
@@ -164,6 +167,7 @@ impl Scene {
             body_force: self.body_force,
             scheme: self.scheme,
             potential: None,
+            integrator: self.integrator,
         };
         let c = model.sound_speed();
         model.eos.sigma0 = self.stress * rho0 * c * c;

@@ -10,8 +10,9 @@ use toml::Spanned;
 use super::build::{Material, Scene, Step};
 use super::error::{SceneError, toml_error, utf8_error};
 use super::geometry::Geometry;
-use super::schema::{InitialSection, MaterialSection, SceneFile, TimeSection};
+use super::schema::{EffectsSection, InitialSection, MaterialSection, SceneFile, TimeSection};
 use super::{MAX_BODIES, MAX_SCENE_BYTES, MAX_STEPS};
+use crate::integrator::{IntegratorName, UnknownIntegrator};
 use crate::kernel::KernelName;
 use crate::lattice::{LatticeName, Vec3};
 use crate::scheme::Elastic;
@@ -205,6 +206,7 @@ impl Validator<'_> {
         )?;
         let init = self.initial(&raw.initial, dim, &geometry)?;
         let (step, end) = self.time(&raw.time)?;
+        let integrator = self.integrator(&raw.time, &raw.effects)?;
         let (diagnostics_every, snapshot_every, checkpoint_every) = self.output(raw)?;
         let fx = self.effects(&raw.effects, dim, &material)?;
         let scene = Scene {
@@ -229,6 +231,7 @@ impl Validator<'_> {
             artificial_stress: fx.artificial_stress,
             xsph: fx.xsph,
             body_force: fx.body_force,
+            integrator,
             step,
             end,
             diagnostics_every,
@@ -390,6 +393,33 @@ impl Validator<'_> {
             seed: init.seed.as_ref().map_or(1, |s| *s.get_ref()),
             velocity,
         })
+    }
+
+    /// `time.integrator` (kick-drift-kick when absent); XSPH needs kick-drift-kick.
+    fn integrator(
+        &self,
+        t: &TimeSection,
+        effects: &EffectsSection,
+    ) -> Result<IntegratorName, SceneError> {
+        let Some(name) = &t.integrator else {
+            return Ok(IntegratorName::default());
+        };
+        let integrator: IntegratorName = name
+            .get_ref()
+            .parse()
+            .map_err(|e: UnknownIntegrator| self.at(name.span(), format!("time.integrator: {e}")))?;
+        if integrator != IntegratorName::KickDriftKick && effects.xsph.is_some()
+        {
+            return Err(self.at(
+                name.span(),
+                format!(
+                    "time.integrator = \"{integrator}\" with effects.xsph: XSPH drifts with a \
+                     corrected velocity, which only kick-drift-kick implements (valid with \
+                     xsph: kick-drift-kick)"
+                ),
+            ));
+        }
+        Ok(integrator)
     }
 
     fn time(&self, t: &TimeSection) -> Result<(Step, f64), SceneError> {

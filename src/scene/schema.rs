@@ -118,10 +118,11 @@ pub struct ArtificialStressSection {
     pub n: Option<Spanned<i64>>,
 }
 
-/// `[time]`: a fixed step `dt` or a Courant number `cfl`, and the end time.
+/// `[time]`: a fixed step `dt` or a Courant number `cfl`, the end time, and the integrator.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TimeSection {
+    pub integrator: Option<Spanned<String>>,
     pub dt: Option<Spanned<f64>>,
     pub cfl: Option<Spanned<f64>>,
     pub end: Spanned<f64>,

@@ -119,6 +119,17 @@ impl Mode {
         num / den
     }
 
+    /// The mode's velocity amplitude: the projection `Σ_j φ_j e·v_j / Σ_j φ_j²`.
+    pub fn velocity_amplitude(&self, particles: &Particles, sites: &[Vec3]) -> f64 {
+        let (mut num, mut den) = (0.0, 0.0);
+        for (v, s) in particles.v.iter().zip(sites) {
+            let phi = self.shape(s);
+            num += phi * dot(&self.e, v);
+            den += phi * phi;
+        }
+        num / den
+    }
+
     /// True if the mode is periodic on the block (`k·L ∈ 2πℤ` on every axis, to 1e-9).
     pub fn fits(&self, domain: &Domain) -> bool {
         (0..domain.dim).all(|a| {

@@ -8,6 +8,7 @@
 //! - [`pair_sum`]: sums over pairs, each pair evaluated once, deterministic in parallel;
 //! - [`rhs`]: the density, velocity-gradient and acceleration passes;
 //! - [`simulation`]: the kick-drift-kick step and the conserved quantities;
+//! - [`stepper`]: the step of any other integrator of [`crate::integrator`];
 //! - [`lattice_block`]: periodic blocks of the six lattices with a seeded mode;
 //! - [`growth`]: measuring a mode's exponential growth rate;
 //! - [`output`]: diagnostics CSV, VTK snapshots and their ParaView series;
@@ -27,3 +28,4 @@ pub mod particles;
 pub mod rhs;
 pub mod simulation;
 pub mod snapshot;
+pub mod stepper;

@@ -1,6 +1,7 @@
 //! What a simulation computes: the kernel, the material (fluid, or elastic solid) and the
 //! effects a scene names. Anything not named here is not computed at all.
 
+use crate::integrator::IntegratorName;
 use crate::kernel::Kernel;
 use crate::lattice::Vec3;
 use crate::scheme::forces::{Continuum, Interaction};
@@ -39,6 +40,8 @@ pub struct Model {
     /// A pair potential instead of a continuum stress, if named (the kernel then only sets
     /// the neighbour radius `κh`, which must cover the cut-off).
     pub potential: Option<Potential>,
+    /// The time integrator ([`crate::integrator`]; kick-drift-kick by default).
+    pub integrator: IntegratorName,
 }
 
 impl Model {
@@ -58,6 +61,7 @@ impl Model {
             body_force: None,
             scheme: ShapeScheme::Sph,
             potential: None,
+            integrator: IntegratorName::KickDriftKick,
         }
     }
 
@@ -83,9 +87,17 @@ impl Model {
         }
     }
 
-    /// Refuses the combinations the generic pair forces do not implement: a solid, artificial
+    /// Refuses XSPH with an integrator other than kick-drift-kick, and the combinations the
+    /// generic pair forces do not implement: a solid, artificial
     /// viscosity, or a potential whose cut-off the neighbour radius does not cover.
     pub fn check_scheme(&self) -> Result<(), ShapeError> {
+        if self.xsph.is_some() && self.integrator != IntegratorName::KickDriftKick {
+            return Err(ShapeError::Unsupported(format!(
+                "XSPH drifts with a corrected velocity, which only the kick-drift-kick step \
+                 implements (got integrator {})",
+                self.integrator
+            )));
+        }
         if !self.generic_forces() {
             return Ok(());
         }

@@ -18,6 +18,7 @@ use super::rhs::{
     ScalarArtificialStress, SolidAcceleration, SummationDensity, TensorArtificialStress, Viscous,
     summation_density, volumes,
 };
+use crate::integrator::IntegratorName;
 use crate::lattice::Vec3;
 use crate::scheme::forces::Link;
 use crate::scheme::shape::ShapeError;
@@ -209,10 +210,10 @@ fn solid_with<const D: usize>(
 }
 
 /// Rates of the integrated fields, and the XSPH correction of the drift.
-struct Rates {
-    density: Option<Vec<f64>>,
-    deviatoric: Option<Vec<Mat3>>,
-    xsph: Option<Vec<Vec3>>,
+pub(super) struct Rates {
+    pub(super) density: Option<Vec<f64>>,
+    pub(super) deviatoric: Option<Vec<Mat3>>,
+    pub(super) xsph: Option<Vec<Vec3>>,
 }
 
 /// Starts the integrated fields consistent with displaced positions (a seeded mode): a
@@ -312,8 +313,8 @@ pub struct Simulation {
     pub step: u64,
     /// How often each effect ran.
     pub counts: EffectCounts,
-    accel: Vec<Vec3>,
-    verlet: VerletList,
+    pub(super) accel: Vec<Vec3>,
+    pub(super) verlet: VerletList,
 }
 
 /// The evolving state of a [`Simulation`] ([`Simulation::state`]).
@@ -444,7 +445,7 @@ impl Simulation {
         self.particles.rho = symmetric_sum(self.verlet.list(), &pass);
     }
 
-    fn update_forces(&mut self) -> Result<(), StepError> {
+    pub(super) fn update_forces(&mut self) -> Result<(), StepError> {
         let eos = self.model.eos;
         let p = &mut self.particles;
         p.sigma
@@ -467,7 +468,7 @@ impl Simulation {
     /// The rates of the integrated fields (and, with `xsph`, the XSPH correction), from one
     /// kinematics pass over the pairs that computes only what the model names. With `fused`,
     /// the pass is the neighbour search's own (each row visited as it is filtered).
-    fn rates(&mut self, xsph: bool, fused: bool) -> Rates {
+    pub(super) fn rates(&mut self, xsph: bool, fused: bool) -> Rates {
         let rho = self.model.density == DensityForm::Continuity;
         let grad = self.model.elastic.is_some();
         let eps = self.model.xsph.filter(|_| xsph);
@@ -519,8 +520,20 @@ impl Simulation {
         &self.accel
     }
 
-    /// One kick-drift-kick step of size `dt`.
+    /// One step of size `dt` of the model's integrator: kick-drift-kick by the fused passes
+    /// below (the module docs), any other by [`crate::integrator::step`]
+    /// ([`super::stepper`]).
     pub fn step(&mut self, dt: f64) -> Result<(), StepError> {
+        match self.model.integrator {
+            IntegratorName::KickDriftKick => self.kick_drift_kick(dt),
+            other => super::stepper::step(self, other, dt),
+        }
+    }
+
+    /// One kick-drift-kick step of size `dt`, fusing the density and the rates with the
+    /// neighbour search. [`super::stepper`] with kick-drift-kick takes the same step by the
+    /// generic definition (equal to round-off, tests/it/solver_integrators.rs).
+    pub fn kick_drift_kick(&mut self, dt: f64) -> Result<(), StepError> {
         let half = 0.5 * dt;
         kick(&mut self.particles.v, &self.accel, half);
         let start = self.rates(true, false);
@@ -614,7 +627,7 @@ impl Simulation {
     }
 
     /// The first particle (lowest index) with a non-finite or non-positive-density state.
-    fn check(&self) -> Result<(), NonFinite> {
+    pub(super) fn check(&self) -> Result<(), NonFinite> {
         let p = &self.particles;
         let finite = |v: &[f64]| v.iter().all(|c| c.is_finite());
         let first = (0..p.len()).into_par_iter().find_map_first(|i| {

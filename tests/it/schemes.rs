@@ -394,6 +394,7 @@ fn the_solver_confirms_the_schemes_linearised_growth() {
         bar: false,
         scheme,
         artificial_stress: None,
+        integrator: sphstab::integrator::IntegratorName::KickDriftKick,
     };
     let mls = confirm(&spec(ShapeScheme::Mls), 0.3).unwrap();
     assert_eq!(mls.predicted_growth_rate, 0.0);

@@ -7,11 +7,16 @@
 //! summation density, σ0 = s ρ0 c²) with the leapfrog at a step Δt, and the growth rate is
 //! fitted to the mode's amplitude ([`crate::solver::growth`]) while `4 A0 ≤ A ≤ 1e-4 Δx`.
 //! The leapfrog itself grows the mode at `ln λ / Δt` with `λ = x + √(x² − 1)`,
-//! `x = 1 + γ²Δt²/2`, which differs from γ by `−γ³Δt²/24`: both are reported.
+//! `x = 1 + γ²Δt²/2`, which differs from γ by `−γ³Δt²/24`: both are reported, and the rate
+//! `ln|λ|/Δt` of the integrator the spec names ([`crate::integrator`]; the leapfrog's by
+//! default). [`step_limit`] confirms an integrator's stable step.
+
+pub mod step_limit;
 
 use rayon::prelude::*;
 use serde::Serialize;
 
+use crate::integrator::IntegratorName;
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::Mat3;
 use crate::lattice::{Lattice, LatticeName, Vec3};
@@ -23,6 +28,7 @@ use crate::solver::model::{Model, StepError};
 use crate::solver::simulation::{Simulation, seed_integrated_fields};
 use crate::stability::dispersion::{LatticeDispersion, StabilityError};
 use crate::stability::eigen::{eigenvalues_small, eigenvector_2x2, growth_rate};
+use crate::stability::integrators::scalar_growth;
 use crate::stability::linearised::{LinearisedDispersion, SchemeChoice};
 
 /// What to confirm.
@@ -53,6 +59,8 @@ pub struct ConfirmSpec {
     pub scheme: ShapeScheme,
     /// Artificial stress `(ε, n)` with `Δp = Δx` (predicted by the linearised analysis).
     pub artificial_stress: Option<(f64, i32)>,
+    /// The solver's time integrator.
+    pub integrator: IntegratorName,
 }
 
 impl ConfirmSpec {
@@ -71,6 +79,7 @@ impl ConfirmSpec {
             bar: false,
             scheme: ShapeScheme::Sph,
             artificial_stress: None,
+            integrator: IntegratorName::KickDriftKick,
         }
     }
 }
@@ -98,6 +107,12 @@ pub enum ConfirmError {
     /// A scheme other than sph, or artificial stress, off the chain.
     #[error("the scheme {0} and artificial stress are confirmed on the chain lattice only")]
     SchemeNeedsChain(ShapeScheme),
+    /// A step-limit confirmation at a stress where a mode grows.
+    #[error(
+        "the stable step is confirmed where every mode is stable, and a mode grows at stress \
+         {stress}: choose a stress at which no mode grows"
+    )]
+    NotStable { stress: f64 },
     /// The block is too small for the kernel.
     #[error(
         "a block of {cells} cells at spacing {spacing} is shorter than twice the kernel support \
@@ -119,8 +134,13 @@ pub struct ConfirmResult {
     pub stress: f64,
     /// The semi-discrete growth rate of the analysis (units c/h).
     pub predicted_growth_rate: f64,
-    /// The growth rate of the leapfrog at this Δt, `ln λ/Δt`.
+    /// The growth rate of the leapfrog (kick-drift-kick) at this Δt, `ln λ/Δt`.
     pub predicted_leapfrog_rate: f64,
+    /// The integrator run.
+    pub integrator: IntegratorName,
+    /// The growth rate of that integrator at this Δt, `ln |λ|/Δt` with `|λ|` the growth per
+    /// step of its scalar map ([`crate::stability::integrators::scalar_growth`]).
+    pub predicted_discrete_rate: f64,
     /// Fitted in the simulation (0 if the mode did not grow).
     pub measured_growth_rate: f64,
     /// `|measured − predicted| / predicted` (null for a stable mode).
@@ -149,6 +169,13 @@ fn commensurate(dim: usize, n: usize) -> Vec<Vec3> {
             k
         })
         .collect()
+}
+
+/// Largest eigenvalue of D and its unit polarisation: the smallest of −D.
+fn stiffest(d: &Mat3, dim: usize) -> (f64, Vec3) {
+    let minus: Mat3 = std::array::from_fn(|i| std::array::from_fn(|j| -d[i][j]));
+    let (w2, e) = softest(&minus, dim);
+    (-w2, e)
 }
 
 /// Smallest eigenvalue of D and its unit polarisation.
@@ -267,6 +294,19 @@ impl BlockAnalysis {
             .expect("a block has modes")
     }
 
+    /// The commensurate mode with the largest ω² at stress s: `(k, ω², e)`.
+    pub fn stiffest(&self, s: f64) -> (Vec3, f64, Vec3) {
+        self.ks
+            .iter()
+            .zip(self.matrices(s, &self.ks))
+            .map(|(k, d)| {
+                let (w2, e) = stiffest(&d, self.dim);
+                (*k, w2, e)
+            })
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .expect("a block has modes")
+    }
+
     /// The largest ω over the commensurate modes at stress s (for the step size).
     pub fn omega_max(&self, s: f64) -> f64 {
         self.matrices(s, &self.ks)
@@ -346,6 +386,7 @@ pub fn confirm(spec: &ConfirmSpec, s: f64) -> Result<ConfirmResult, ConfirmError
             n,
             spacing: q,
         }),
+        integrator: spec.integrator,
         ..Model::fluid(kernel, 1.0, eos, spec.density)
     };
     seed_integrated_fields(&mut block.particles, &block.domain, &model);
@@ -370,11 +411,14 @@ pub fn confirm(spec: &ConfirmSpec, s: f64) -> Result<ConfirmResult, ConfirmError
     let measured = fit.map_or(0.0, |f| f.rate.max(0.0));
     let x = 1.0 + 0.5 * gamma * gamma * dt * dt;
     let leapfrog = (x + (x * x - 1.0).sqrt()).ln() / dt;
+    let discrete = scalar_growth(spec.integrator, w2, dt).ln() / dt;
     Ok(ConfirmResult {
         k: k[..dim].to_vec(),
         stress: s,
         predicted_growth_rate: gamma,
         predicted_leapfrog_rate: leapfrog,
+        integrator: spec.integrator,
+        predicted_discrete_rate: discrete,
         measured_growth_rate: measured,
         relative_error: (gamma > 0.0).then(|| (measured - gamma).abs() / gamma),
         dt,
