@@ -16,6 +16,7 @@
 //! | wendland-c8 | 2 | ψ_{5,4}(q/2) / ψ_{5,4}(0) | ψ_{6,4}(q/2) / ψ_{6,4}(0) |
 //! | wendland:L,K | 2 | ψ_{L,K}(q/2) / ψ_{L,K}(0) | same |
 //! | gaussian | 3 (truncated) | exp(−q²) | same |
+//! | a kernel file's name | the file's | the file's pieces | same |
 //!
 //! The Wendland functions (Wendland 1995, Adv. Comput. Math. 4, 389) are
 //! `ψ_{ℓ,0}(r) = (1−r)₊^ℓ` and `ψ_{ℓ,k+1}(r) = ∫_r^1 t ψ_{ℓ,k}(t) dt`, computed here exactly by
@@ -25,6 +26,11 @@
 //! between 1D and 2D/3D; `wendland:L,K` is `ψ_{L,K}` in every dimension, positive definite or not
 //! (which is what a study of the pairing instability may want), for `L, K ≥ 1` and degree
 //! `L + 2K ≤ 15`.
+//!
+//! A kernel file ([`file`], docs/guide.md "Your own kernels") gives `f` as pieces with exact
+//! rational coefficients; it is registered for the process as [`KernelName::File`] and
+//! normalised exactly as the polynomial kernels are. Its continuity at each breakpoint and its
+//! sign, as every kernel's, are [`Kernel::continuity`] and [`Kernel::sign`] ([`analysis`]).
 //!
 //! The Gaussian is normalised as the untruncated Gaussian, `σ_d = π^{−d/2}`, so its truncated
 //! integral falls short of one by `erfc(3) ≈ 2.2·10⁻⁵` in 1D, `e⁻⁹ ≈ 1.2·10⁻⁴` in 2D and
@@ -44,6 +50,9 @@ use num_traits::{One, Zero};
 use crate::fastpoly::FastPiecewise;
 use crate::poly::{Piecewise, Poly, Rational, RealPoint, int, rat, to_f64};
 use crate::real::Real;
+
+pub mod analysis;
+pub mod file;
 
 /// The kernel families of docs/conventions.md, by their CLI names.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -71,6 +80,8 @@ pub enum KernelName {
     },
     /// Gaussian truncated at 3h.
     Gaussian,
+    /// The kernel of a kernel file, by its index in the process's registry ([`file::load`]).
+    File(u16),
 }
 
 /// The largest degree `ℓ + 2k` of `wendland:L,K`: the f64 path evaluates pieces up to this
@@ -115,6 +126,7 @@ impl KernelName {
             KernelName::WendlandC8 => "wendland-c8",
             KernelName::Wendland { l, k } => wendland_name(l, k),
             KernelName::Gaussian => "gaussian",
+            KernelName::File(i) => file::get(i).name,
         }
     }
 
@@ -129,11 +141,13 @@ impl KernelName {
             | KernelName::WendlandC6
             | KernelName::WendlandC8
             | KernelName::Wendland { .. } => int(2),
+            KernelName::File(i) => file::get(i).definition.support.clone(),
         }
     }
 
     /// Number of continuous derivatives of W as a function of r that the family promises
-    /// everywhere (splines, at their knots) or at the support radius (Wendland C2k: 2k).
+    /// everywhere (splines, at their knots) or at the support radius (Wendland C2k: 2k); for a
+    /// kernel file, the least over its breakpoints and the support (0 where f jumps).
     pub fn smoothness(self) -> usize {
         match self {
             KernelName::CubicSpline | KernelName::WendlandC2 => 2,
@@ -143,6 +157,25 @@ impl KernelName {
             KernelName::WendlandC8 => 8,
             KernelName::Wendland { k, .. } => 2 * usize::from(k),
             KernelName::Gaussian => 0,
+            KernelName::File(i) => {
+                let def = &file::get(i).definition;
+                let mut ends: Vec<(&Poly, Poly, &Rational)> = def
+                    .pieces
+                    .windows(2)
+                    .map(|w| (&w[0].poly, w[1].poly.clone(), &w[1].from))
+                    .collect();
+                if let Some(last) = def.pieces.last() {
+                    ends.push((&last.poly, Poly::zero(), &def.support));
+                }
+                ends.iter()
+                    .map(|(l, r, b)| match analysis::continuity_at(l, r, b) {
+                        analysis::Continuity::Discontinuous => 0,
+                        analysis::Continuity::C(m) => m,
+                        analysis::Continuity::Smooth => usize::MAX,
+                    })
+                    .min()
+                    .unwrap_or(0)
+            }
         }
     }
 
@@ -154,6 +187,14 @@ impl KernelName {
             let f = shape(self, dim);
             let text = f.pieces().next().map(|p| p.poly.to_text("q"));
             format!("{} (q<2)", text.unwrap_or_default())
+        };
+        let pieces = || {
+            let f = shape(self, dim);
+            let rows: Vec<String> = f
+                .pieces()
+                .map(|p| format!("{} ({} <= q < {})", p.poly.to_text("q"), p.lo, p.hi))
+                .collect();
+            rows.join("; ")
         };
         let text = match self {
             KernelName::CubicSpline => "1 - 3/2 q^2 + 3/4 q^3 (q<1); 1/4 (2-q)^3 (q<2)",
@@ -167,18 +208,49 @@ impl KernelName {
             KernelName::WendlandC6 => "(1-q/2)+^8 (1 + 4q + 25/4 q^2 + 4q^3)",
             KernelName::WendlandC8 | KernelName::Wendland { .. } => return expanded(),
             KernelName::Gaussian => "exp(-q^2) (q<3)",
+            KernelName::File(_) => return pieces(),
         };
         text.to_string()
     }
 
-    /// Comma-separated list of every name (for error messages).
+    /// Comma-separated list of every name (for error messages), the registered kernel files'
+    /// last.
     pub fn valid_names() -> String {
         let named: Vec<&str> = KernelName::ALL.iter().map(|k| k.as_str()).collect();
+        let files: Vec<&str> = file::registered().iter().map(|k| k.as_str()).collect();
+        let files = if files.is_empty() {
+            String::new()
+        } else {
+            format!(", and the kernel files' {}", files.join(", "))
+        };
         format!(
             "{}, wendland-c8, wendland:L,K with integers L >= 1, K >= 1, L + 2K <= \
-             {WENDLAND_MAX_DEGREE}",
+             {WENDLAND_MAX_DEGREE}{files}",
             named.join(", "),
         )
+    }
+
+    /// The built-in kernel called `s` ([`KernelName::ALL`], `wendland-c8`, `wendland:L,K` in
+    /// range), if any; kernel files' names are not looked at.
+    pub fn builtin(s: &str) -> Option<KernelName> {
+        if s == "wendland-c8" {
+            return Some(KernelName::WendlandC8);
+        }
+        if let Some(lk) = s.strip_prefix("wendland:") {
+            let (l, k) = lk.split_once(',')?;
+            let (l, k) = (l.trim().parse::<u8>(), k.trim().parse::<u8>());
+            return match (l, k) {
+                (Ok(l), Ok(k))
+                    if l >= 1
+                        && k >= 1
+                        && u32::from(l) + 2 * u32::from(k) <= u32::from(WENDLAND_MAX_DEGREE) =>
+                {
+                    Some(KernelName::Wendland { l, k })
+                }
+                _ => None,
+            };
+        }
+        KernelName::ALL.into_iter().find(|k| k.as_str() == s)
     }
 }
 
@@ -190,39 +262,22 @@ impl fmt::Display for KernelName {
 
 impl FromStr for KernelName {
     type Err = KernelError;
-    /// A name of [`KernelName::ALL`], `wendland-c8`, or `wendland:L,K`.
+    /// A name of [`KernelName::ALL`], `wendland-c8`, `wendland:L,K`, or of a kernel file
+    /// registered in this process ([`file::load`]).
     fn from_str(s: &str) -> Result<Self, KernelError> {
-        let unknown = || KernelError::UnknownKernel {
-            name: s.to_string(),
-        };
-        if s == "wendland-c8" {
-            return Ok(KernelName::WendlandC8);
-        }
-        if let Some(lk) = s.strip_prefix("wendland:") {
-            let (l, k) = lk.split_once(',').ok_or_else(unknown)?;
-            let (l, k) = (l.trim().parse::<u8>(), k.trim().parse::<u8>());
-            return match (l, k) {
-                (Ok(l), Ok(k))
-                    if l >= 1
-                        && k >= 1
-                        && u32::from(l) + 2 * u32::from(k) <= u32::from(WENDLAND_MAX_DEGREE) =>
-                {
-                    Ok(KernelName::Wendland { l, k })
-                }
-                _ => Err(unknown()),
-            };
-        }
-        KernelName::ALL
-            .into_iter()
-            .find(|k| k.as_str() == s)
-            .ok_or_else(unknown)
+        KernelName::builtin(s)
+            .or_else(|| file::find(s))
+            .ok_or_else(|| KernelError::UnknownKernel {
+                name: s.to_string(),
+            })
     }
 }
 
 /// Errors of kernel construction.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum KernelError {
-    /// A name that is not one of [`KernelName::ALL`], `wendland-c8` or `wendland:L,K` in range.
+    /// A name that is not one of [`KernelName::ALL`], `wendland-c8`, `wendland:L,K` in range or
+    /// a registered kernel file's.
     #[error("unknown kernel '{name}' (valid: {})", KernelName::valid_names())]
     UnknownKernel { name: String },
     /// A dimension other than 1, 2 or 3.
@@ -583,6 +638,7 @@ fn shape(name: KernelName, dim: usize) -> Piecewise {
         KernelName::Gaussian => {
             Piecewise::on_interval(Poly::constant(Rational::one()), zero(), int(3))
         }
+        KernelName::File(i) => file::get(i).shape.clone(),
     }
 }
 

@@ -4,6 +4,7 @@
 
 use serde::Serialize;
 
+use crate::kernel::analysis::BreakRow;
 use crate::kernel::{Kernel, KernelName};
 use crate::poly::RealPoint;
 
@@ -128,6 +129,16 @@ pub struct KernelPieces {
     pub envelope: Option<&'static str>,
     /// The pieces of W, W', W''.
     pub pieces: PiecesByOrder,
+    /// The kernel file it was read from (null for a built-in kernel).
+    pub file: Option<String>,
+    /// The continuity of f at the origin (as W(|x|)), each breakpoint and the support.
+    pub continuity: Vec<BreakRow>,
+    /// True when f >= 0 on [0, support].
+    pub nonnegative: bool,
+    /// Open q-intervals where f < 0, as [lo, hi] pairs.
+    pub negative_on: Vec<[f64; 2]>,
+    /// The same with exact ends where rational, e.g. "(3/2, 2)".
+    pub negative_on_exact: Vec<String>,
 }
 
 /// The pieces of each derivative order.
@@ -169,6 +180,19 @@ impl KernelPieces {
                 })
                 .collect()
         };
+        let sign = k.sign();
+        let file = match k.name() {
+            KernelName::File(i) => Some(crate::kernel::file::get(i).definition.file.clone()),
+            KernelName::CubicSpline
+            | KernelName::QuarticSpline
+            | KernelName::QuinticSpline
+            | KernelName::WendlandC2
+            | KernelName::WendlandC4
+            | KernelName::WendlandC6
+            | KernelName::WendlandC8
+            | KernelName::Wendland { .. }
+            | KernelName::Gaussian => None,
+        };
         KernelPieces {
             name: k.name().to_string(),
             dim: k.dim(),
@@ -182,6 +206,15 @@ impl KernelPieces {
                 dw: order(1),
                 d2w: order(2),
             },
+            file,
+            continuity: k.continuity().iter().map(BreakRow::of).collect(),
+            nonnegative: sign.nonnegative,
+            negative_on: sign
+                .negative
+                .iter()
+                .map(|(a, b)| [a.value(), b.value()])
+                .collect(),
+            negative_on_exact: sign.negative.iter().map(|(a, b)| interval(a, b)).collect(),
         }
     }
 }

@@ -43,6 +43,12 @@ pub fn kernel_name(s: &str) -> Result<KernelName, String> {
         .map_err(|e: crate::kernel::KernelError| e.to_string())
 }
 
+/// Reads, validates and registers a kernel file (docs/guide.md, "Your own kernels"): its
+/// kernel, by then also known by its name; an error is `FILE:LINE: message`.
+pub fn kernel_file(s: &str) -> Result<KernelName, String> {
+    crate::kernel::file::load(std::path::Path::new(s)).map_err(|e| e.to_string())
+}
+
 /// Parses an integrator name, listing the valid ones on failure.
 pub fn integrator_name(s: &str) -> Result<crate::integrator::IntegratorName, String> {
     s.parse()

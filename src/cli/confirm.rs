@@ -4,8 +4,8 @@ use serde::Serialize;
 
 use super::args::{
     ArtificialStressArg, Sweep, Wavevector, artificial_stress, check_cells, check_dimension,
-    check_neighbours, kernel_name, lattice_name, spacing, stress, stress_sweep, time_step,
-    wavevector,
+    check_neighbours, kernel_file, kernel_name, lattice_name, spacing, stress, stress_sweep,
+    time_step, wavevector,
 };
 use super::dispersion::{Density, Form};
 use super::{CliError, to_json};
@@ -26,8 +26,12 @@ use crate::scheme::{DensityForm, MomentumName};
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Kernel name.
-    #[arg(long, value_parser = kernel_name)]
-    pub kernel: KernelName,
+    #[arg(long, value_parser = kernel_name, required_unless_present = "kernel_file")]
+    pub kernel: Option<KernelName>,
+    /// A kernel file FILE.toml instead of --kernel (docs/guide.md, "Your own kernels"): f(q) as
+    /// pieces with exact rational coefficients, normalised exactly; its `name` then names it.
+    #[arg(long, value_name = "FILE.toml", value_parser = kernel_file, conflicts_with = "kernel")]
+    pub kernel_file: Option<KernelName>,
     /// Lattice: chain, square or sc.
     #[arg(long, value_parser = lattice_name, default_value = "chain")]
     pub lattice: LatticeName,
@@ -96,6 +100,15 @@ struct SweepReport {
 }
 
 /// The library's error as the command's one line, naming the flags where an input is at fault.
+impl Args {
+    /// The kernel, by --kernel or --kernel-file.
+    fn kernel(&self) -> KernelName {
+        self.kernel
+            .or(self.kernel_file)
+            .expect("clap requires --kernel or --kernel-file")
+    }
+}
+
 fn bad(e: ConfirmError) -> CliError {
     CliError::BadInput(match e {
         ConfirmError::Lattice(l) => {
@@ -139,8 +152,8 @@ pub fn run(a: &Args) -> Result<(), CliError> {
     check_neighbours(
         "--spacing",
         a.spacing,
-        crate::poly::to_f64(&a.kernel.support()),
-        &format!("the {} support", a.kernel),
+        crate::poly::to_f64(&a.kernel().support()),
+        &format!("the {} support", a.kernel()),
         a.lattice,
     )?;
     if let Some(s) = a.sweep_stress
@@ -153,7 +166,7 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         )));
     }
     let spec = ConfirmSpec {
-        kernel: a.kernel,
+        kernel: a.kernel(),
         lattice: a.lattice,
         spacing: a.spacing,
         cells: a.cells as usize,
@@ -187,7 +200,7 @@ pub fn run(a: &Args) -> Result<(), CliError> {
     };
     let sw = sweep_stress(&spec, &sweep.values()).map_err(bad)?;
     let report = SweepReport {
-        kernel: a.kernel.to_string(),
+        kernel: a.kernel().to_string(),
         lattice: a.lattice.to_string(),
         spacing: a.spacing,
         k: sw.k[..dim].to_vec(),

@@ -2,8 +2,8 @@
 
 use super::args::{
     ArtificialStressArg, FormulaFormat, Wavevector, artificial_stress, check_dimension,
-    check_neighbours, integrator_name, kernel_name, lattice_name, spacing, stress, time_step,
-    wavevector,
+    check_neighbours, integrator_name, kernel_file, kernel_name, lattice_name, spacing, stress,
+    time_step, wavevector,
 };
 use super::{CliError, to_json};
 use crate::integrator::IntegratorName;
@@ -35,8 +35,12 @@ use crate::stability::symbolic::chain_dispersion;
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Kernel name (not with --potential).
-    #[arg(long, value_parser = kernel_name, required_unless_present = "potential", conflicts_with = "potential")]
+    #[arg(long, value_parser = kernel_name, required_unless_present_any = ["potential", "kernel_file"], conflicts_with = "potential")]
     pub kernel: Option<KernelName>,
+    /// A kernel file FILE.toml instead of --kernel (docs/guide.md, "Your own kernels"): f(q) as
+    /// pieces with exact rational coefficients, normalised exactly; its `name` then names it.
+    #[arg(long, value_name = "FILE.toml", value_parser = kernel_file, conflicts_with_all = ["kernel", "potential"])]
+    pub kernel_file: Option<KernelName>,
     /// Lattice: chain, square, hexagonal, sc, bcc, fcc.
     #[arg(long, value_parser = lattice_name, default_value = "chain")]
     pub lattice: LatticeName,
@@ -92,7 +96,7 @@ pub struct Args {
 pub fn run(a: &Args) -> Result<(), CliError> {
     let lattice = Lattice::new(a.lattice);
     let dim = lattice.dim();
-    let kernel = match a.kernel {
+    let kernel = match a.kernel.or(a.kernel_file) {
         Some(name) => Some(Kernel::new(name, dim)?),
         None => None,
     };

@@ -1,7 +1,8 @@
 //! `sphstab kernel NAME`: the exact pieces of W, W', W'' of one kernel, or their values at one q.
 
-use super::args::{FormulaFormat, kernel_name, non_negative};
+use super::args::{FormulaFormat, kernel_file, kernel_name, non_negative};
 use super::{CliError, to_json};
+use crate::kernel::analysis::BreakKind;
 use crate::kernel::{Kernel, KernelName};
 use crate::kernel_report::{KernelPieces, KernelValues};
 
@@ -9,14 +10,23 @@ use crate::kernel_report::{KernelPieces, KernelValues};
 ///
 /// W(q) = σ_d f(q) with h = 1; each piece is printed as an exact polynomial in q on [a, b), and W
 /// is zero past the support. For the Gaussian the pieces are the polynomial prefactors of
-/// exp(-q²). With --at Q the f64 values W(Q), W'(Q), W''(Q) are printed instead.
+/// exp(-q²). With --at Q the f64 values W(Q), W'(Q), W''(Q) are printed instead. Also reported,
+/// exactly: the continuity C^m of f at the origin (of W(|x|), so odd derivatives must vanish),
+/// at each breakpoint and at the support (the largest m with derivatives 0..m equal on both
+/// sides; JSON `continuity`), and its sign (JSON `nonnegative`, `negative_on`: the open
+/// intervals where f < 0, ends exact roots where rational). With --kernel-file FILE.toml instead
+/// of NAME, the same for a kernel of one's own (docs/guide.md, "Your own kernels").
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Kernel name: cubic-spline, quartic-spline, quintic-spline, wendland-c2, wendland-c4,
     /// wendland-c6, gaussian; also wendland-c8 and wendland:L,K, the Wendland function ψ_{L,K}
-    /// (L, K >= 1, L + 2K <= 15), computed exactly by its recursion.
-    #[arg(value_parser = kernel_name)]
-    pub name: KernelName,
+    /// (L, K >= 1, L + 2K <= 15), computed exactly by its recursion; or a --kernel-file's name.
+    #[arg(value_parser = kernel_name, required_unless_present = "kernel_file")]
+    pub name: Option<KernelName>,
+    /// A kernel file FILE.toml instead of --kernel (docs/guide.md, "Your own kernels"): f(q) as
+    /// pieces with exact rational coefficients, normalised exactly; its `name` then names it.
+    #[arg(long, value_name = "FILE.toml", value_parser = kernel_file, conflicts_with = "name")]
+    pub kernel_file: Option<KernelName>,
     /// Dimension (1, 2 or 3).
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..=3))]
     pub dim: u8,
@@ -32,7 +42,11 @@ const LABELS: [&str; 3] = ["W", "W'", "W''"];
 
 /// Runs `sphstab kernel`.
 pub fn run(a: &Args) -> Result<(), CliError> {
-    let k = Kernel::new(a.name, usize::from(a.dim))?;
+    let name = a
+        .name
+        .or(a.kernel_file)
+        .expect("clap requires NAME or --kernel-file");
+    let k = Kernel::new(name, usize::from(a.dim))?;
     let out = match a.at {
         Some(q) => values(&k, q, a.format),
         None => pieces(&k, a.format),
@@ -71,6 +85,7 @@ fn pieces(k: &Kernel, format: FormulaFormat) -> String {
                 k.normalisation_f64(),
                 k.support()
             );
+            out += &properties(k);
             for (d, label) in LABELS.iter().enumerate() {
                 out += &format!(
                     "\n{label}(q) = {} ×{env}\n{}\n",
@@ -96,4 +111,37 @@ fn pieces(k: &Kernel, format: FormulaFormat) -> String {
                 .join("\n")
         }
     }
+}
+
+/// The continuity and sign lines of the text report.
+fn properties(k: &Kernel) -> String {
+    let breaks: Vec<String> = k
+        .continuity()
+        .iter()
+        .map(|b| {
+            let kind = match b.kind {
+                BreakKind::Origin => " (origin, W(|x|))",
+                BreakKind::Interior => "",
+                BreakKind::Support => " (support)",
+            };
+            format!("q = {}{kind}: {}", b.q, b.continuity.label())
+        })
+        .collect();
+    let sign = k.sign();
+    let support = k.name().support();
+    let sign = if sign.nonnegative {
+        format!("f >= 0 on [0, {support}]")
+    } else {
+        let on: Vec<String> = KernelPieces::of(k).negative_on_exact;
+        format!(
+            "f < 0 on {} (f >= 0 elsewhere in [0, {support}])",
+            on.join(" ∪ ")
+        )
+    };
+    format!(
+        "continuity: {}
+sign: {sign}
+",
+        breaks.join("; ")
+    )
 }

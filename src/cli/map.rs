@@ -6,11 +6,12 @@ use std::path::PathBuf;
 
 use super::CliError;
 use super::args::{
-    KernelList, Sweep, check_k_samples, check_neighbours, kernel_list, lattice_name, spacing_sweep,
-    stress_sweep,
+    KernelList, Sweep, check_k_samples, check_neighbours, kernel_file, kernel_list, lattice_name,
+    spacing_sweep, stress_sweep,
 };
 use super::progress::Bar;
 use crate::io::write_atomic;
+use crate::kernel::KernelName;
 use crate::lattice::LatticeName;
 use crate::plot::{map::MapFigure, save};
 use crate::stability::eigen::Branch;
@@ -36,9 +37,14 @@ use crate::stability::shard::{MapSweep, Shard, ShardError, ShardLine, compute_sh
 /// computes only the shards it lacks; any other file there is recomputed and replaced.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Kernel names, comma-separated.
-    #[arg(long, value_parser = kernel_list)]
-    pub kernel: KernelList,
+    /// Kernel names, comma-separated (a --kernel-file's name among them, or the files' kernels
+    /// alone without --kernel).
+    #[arg(long, value_parser = kernel_list, required_unless_present = "kernel_file")]
+    pub kernel: Option<KernelList>,
+    /// Kernel files FILE.toml (repeatable; docs/guide.md, "Your own kernels"), mapped after the
+    /// --kernel list's kernels (once each).
+    #[arg(long, value_name = "FILE.toml", value_parser = kernel_file)]
+    pub kernel_file: Vec<KernelName>,
     /// Lattice: chain, square, hexagonal, sc, bcc, fcc.
     #[arg(long, value_parser = lattice_name)]
     pub lattice: LatticeName,
@@ -72,7 +78,7 @@ impl Args {
     /// The checks across flags: no kernel twice, the k-sample set within
     /// [`super::args::MAX_K_POINTS`], the smallest spacing within every kernel's neighbour limit.
     fn check(&self) -> Result<(), CliError> {
-        let kernels = &self.kernel.0;
+        let kernels = self.kernel.as_ref().map_or(&[][..], |l| &l.0[..]);
         if let Some((i, k)) = kernels
             .iter()
             .enumerate()
@@ -85,7 +91,7 @@ impl Args {
             )));
         }
         check_k_samples("--k-samples", self.k_samples, self.lattice)?;
-        for k in kernels {
+        for k in &self.kernels() {
             check_neighbours(
                 "--spacing",
                 self.spacing.from,
@@ -97,10 +103,21 @@ impl Args {
         Ok(())
     }
 
+    /// The --kernel list, then the --kernel-file kernels it does not name.
+    pub fn kernels(&self) -> Vec<KernelName> {
+        let mut out = self.kernel.as_ref().map_or_else(Vec::new, |l| l.0.clone());
+        for k in &self.kernel_file {
+            if !out.contains(k) {
+                out.push(*k);
+            }
+        }
+        out
+    }
+
     /// The sweep the arguments describe.
     pub fn sweep(&self) -> MapSweep {
         MapSweep {
-            kernels: self.kernel.0.clone(),
+            kernels: self.kernels(),
             lattice: self.lattice,
             spacing: self.spacing,
             stress: self.stress,

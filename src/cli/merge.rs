@@ -29,6 +29,10 @@ pub struct Args {
     /// 5e7 rows).
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
+    /// Kernel files FILE.toml of the map's own kernels (repeatable; the shards name them, as
+    /// `map --kernel-file` registered them).
+    #[arg(long, value_name = "FILE.toml", value_parser = super::args::kernel_file)]
+    pub kernel_file: Vec<crate::kernel::KernelName>,
 }
 
 /// Runs `sphstab merge`.

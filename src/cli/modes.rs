@@ -6,7 +6,8 @@ use std::time::Instant;
 use serde::Serialize;
 
 use super::args::{
-    check_cells, check_neighbours, kernel_name, lattice_name, length, sound_speed, spacing, stress,
+    check_cells, check_neighbours, kernel_file, kernel_name, lattice_name, length, sound_speed,
+    spacing, stress,
 };
 use super::progress::Bar;
 use super::{CliError, to_json};
@@ -62,11 +63,15 @@ pub struct Args {
     pub input: Option<PathBuf>,
     /// Build a periodic block of this lattice instead (with --kernel, --spacing, --stress,
     /// --cells).
-    #[arg(long, value_parser = lattice_name, requires_all = ["kernel", "spacing"])]
+    #[arg(long, value_parser = lattice_name, requires_all = ["kernel_choice", "spacing"])]
     pub from_lattice: Option<LatticeName>,
     /// Kernel of the lattice block, snapshot or CSV (a scene file names its own).
-    #[arg(long, value_parser = kernel_name)]
+    #[arg(long, value_parser = kernel_name, group = "kernel_choice")]
     pub kernel: Option<KernelName>,
+    /// A kernel file FILE.toml instead of --kernel (docs/guide.md, "Your own kernels"): f(q) as
+    /// pieces with exact rational coefficients, normalised exactly.
+    #[arg(long, value_name = "FILE.toml", value_parser = kernel_file, group = "kernel_choice")]
+    pub kernel_file: Option<KernelName>,
     /// Smoothing length in (0, 1e9] of a snapshot or CSV (a CSV may give it in a column `h`).
     #[arg(long, value_parser = length, conflicts_with = "from_lattice")]
     pub h: Option<f64>,
@@ -200,7 +205,7 @@ fn configuration(a: &Args) -> Result<Configuration, CliError> {
     let top = a.top as usize;
     if let Some(lat) = a.from_lattice {
         let (name, q) = (
-            a.kernel.expect("clap requires"),
+            a.kernel.or(a.kernel_file).expect("clap requires"),
             a.spacing.expect("clap requires"),
         );
         let lattice = Lattice::new(lat);
@@ -245,7 +250,7 @@ fn configuration(a: &Args) -> Result<Configuration, CliError> {
         .expect("clap requires INPUT or --from-lattice");
     if path.extension().and_then(|e| e.to_str()) != Some("toml") {
         let material = FileMaterial {
-            kernel: a.kernel,
+            kernel: a.kernel.or(a.kernel_file),
             h: a.h,
             sound_speed: a.sound_speed,
             scheme: a.scheme,
@@ -254,6 +259,7 @@ fn configuration(a: &Args) -> Result<Configuration, CliError> {
     }
     let ignored = [
         ("--kernel", a.kernel.is_some()),
+        ("--kernel-file", a.kernel_file.is_some()),
         ("--h", a.h.is_some()),
         ("--sound-speed", a.sound_speed.is_some()),
     ];

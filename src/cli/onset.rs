@@ -1,7 +1,7 @@
 //! `sphstab onset`: exact spacing intervals unstable under infinitesimal tension/compression,
 //! and the critical stress curves s_t(q), s_c(q).
 
-use super::args::{Sweep, TableFormat, kernel_name, lattice_name, spacing_sweep};
+use super::args::{Sweep, TableFormat, kernel_file, kernel_name, lattice_name, spacing_sweep};
 use super::{CliError, to_json};
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::LatticeName;
@@ -27,8 +27,12 @@ use crate::stability::onset::{OnsetError, onset_report};
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Kernel name (a polynomial kernel: not gaussian). Not with --potential.
-    #[arg(long, value_parser = kernel_name, required_unless_present = "potential", conflicts_with = "potential")]
+    #[arg(long, value_parser = kernel_name, required_unless_present_any = ["potential", "kernel_file"], conflicts_with = "potential")]
     pub kernel: Option<KernelName>,
+    /// A kernel file FILE.toml instead of --kernel (docs/guide.md, "Your own kernels"): f(q) as
+    /// pieces with exact rational coefficients, normalised exactly; its `name` then names it.
+    #[arg(long, value_name = "FILE.toml", value_parser = kernel_file, conflicts_with_all = ["kernel", "potential"])]
+    pub kernel_file: Option<KernelName>,
     /// A pair-potential chain instead of a kernel.
     #[arg(long, value_enum)]
     pub potential: Option<PotentialName>,
@@ -54,7 +58,7 @@ pub fn run(a: &Args) -> Result<(), CliError> {
             a.lattice
         )));
     }
-    let Some(name) = a.kernel else {
+    let Some(name) = a.kernel.or(a.kernel_file) else {
         let p = a.potential.expect("clap requires --kernel or --potential");
         return potential(a, Potential::new(p));
     };

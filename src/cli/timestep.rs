@@ -2,8 +2,8 @@
 //! usual settings.
 
 use super::args::{
-    FormulaFormat, check_k_samples, check_neighbours, integrator_name, kernel_name, lattice_name,
-    spacing, stress,
+    FormulaFormat, check_k_samples, check_neighbours, integrator_name, kernel_file, kernel_name,
+    lattice_name, spacing, stress,
 };
 use super::{CliError, to_json};
 use crate::integrator::IntegratorName;
@@ -25,8 +25,12 @@ use crate::stability::timestep::{TimestepReport, TimestepSpec, timestep};
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Kernel name.
-    #[arg(long, value_parser = kernel_name)]
-    pub kernel: KernelName,
+    #[arg(long, value_parser = kernel_name, required_unless_present = "kernel_file")]
+    pub kernel: Option<KernelName>,
+    /// A kernel file FILE.toml instead of --kernel (docs/guide.md, "Your own kernels"): f(q) as
+    /// pieces with exact rational coefficients, normalised exactly; its `name` then names it.
+    #[arg(long, value_name = "FILE.toml", value_parser = kernel_file, conflicts_with = "kernel")]
+    pub kernel_file: Option<KernelName>,
     /// Lattice: chain, square, hexagonal, sc, bcc, fcc.
     #[arg(long, value_parser = lattice_name, default_value = "chain")]
     pub lattice: LatticeName,
@@ -53,7 +57,11 @@ pub struct Args {
 /// Runs `sphstab timestep`.
 pub fn run(a: &Args) -> Result<(), CliError> {
     let lattice = Lattice::new(a.lattice);
-    let kernel = Kernel::new(a.kernel, lattice.dim())?;
+    let name = a
+        .kernel
+        .or(a.kernel_file)
+        .expect("clap requires --kernel or --kernel-file");
+    let kernel = Kernel::new(name, lattice.dim())?;
     check_neighbours(
         "--spacing",
         a.spacing,

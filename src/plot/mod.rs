@@ -109,7 +109,9 @@ pub fn kernel_colour(k: KernelName) -> RGBColor {
         KernelName::WendlandC4 => RGBColor(0, 114, 178),
         KernelName::WendlandC6 => RGBColor(213, 94, 0),
         // Not among the figures' kernels (`KernelName::ALL`): grey.
-        KernelName::WendlandC8 | KernelName::Wendland { .. } => RGBColor(120, 120, 120),
+        KernelName::WendlandC8 | KernelName::Wendland { .. } | KernelName::File(_) => {
+            RGBColor(120, 120, 120)
+        }
         KernelName::Gaussian => RGBColor(204, 121, 167),
     }
 }

@@ -240,13 +240,7 @@ impl Validator<'_> {
     }
 
     fn resolution(&self, raw: &SceneFile) -> Result<Resolution, SceneError> {
-        let kernel: KernelName =
-            raw.kernel
-                .get_ref()
-                .parse()
-                .map_err(|e: crate::kernel::KernelError| {
-                    self.at(raw.kernel.span(), format!("kernel: {e}"))
-                })?;
+        let kernel = self.kernel(raw)?;
         let lat = &raw.lattice;
         let lattice: LatticeName =
             lat.name
@@ -290,6 +284,32 @@ impl Validator<'_> {
             spacing,
             dx,
         })
+    }
+
+    /// `kernel`, a name, or `kernel_file`, a kernel file's path relative to the scene file's
+    /// directory (read, validated and registered: [`crate::kernel::file::load`]).
+    fn kernel(&self, raw: &SceneFile) -> Result<KernelName, SceneError> {
+        match (&raw.kernel, &raw.kernel_file) {
+            (Some(k), None) => k
+                .get_ref()
+                .parse()
+                .map_err(|e: crate::kernel::KernelError| self.at(k.span(), format!("kernel: {e}"))),
+            (None, Some(f)) => {
+                let dir = Path::new(self.file).parent().unwrap_or(Path::new(""));
+                crate::kernel::file::load(&dir.join(f.get_ref()))
+                    .map_err(|e| self.at(f.span(), format!("kernel_file: {e}")))
+            }
+            (Some(k), Some(_)) => Err(self.at(
+                k.span(),
+                "kernel: give kernel (a name) or kernel_file (a kernel file), not both".into(),
+            )),
+            (None, None) => Err(self.at(
+                0..0,
+                "missing field `kernel`: a scene needs kernel (a kernel name) or kernel_file (a \
+                 kernel file, relative to the scene file)"
+                    .into(),
+            )),
+        }
     }
 
     fn material(&self, m: &MaterialSection) -> Result<Material, SceneError> {

@@ -8,11 +8,13 @@ use toml::Spanned;
 use crate::scheme::shape::ShapeScheme;
 use crate::scheme::{DensityForm, MomentumName};
 
-/// A scene file: `kernel`, the tables below, and `[[body]]` entries.
+/// A scene file: `kernel` (or `kernel_file`, a kernel file's path relative to the scene
+/// file), the tables below, and `[[body]]` entries.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SceneFile {
-    pub kernel: Spanned<String>,
+    pub kernel: Option<Spanned<String>>,
+    pub kernel_file: Option<Spanned<String>>,
     pub lattice: LatticeSection,
     #[serde(default)]
     pub body: Vec<Spanned<BodySection>>,

@@ -1,5 +1,5 @@
-//! The kernel table (`sphstab kernels`: every kernel's exact constants) and the check that
-//! every kernel is normalised.
+//! The kernel table (`sphstab kernels`: every kernel's exact constants), the check that
+//! every kernel is normalised, and that a kernel file of the cubic spline is the cubic spline.
 
 use std::path::{Path, PathBuf};
 
@@ -23,7 +23,10 @@ pub fn kernels(_opts: &StudyOptions) -> Result<Study<KernelsData>, StudyError> {
         data: KernelsData {
             rows: summaries(&[1, 2, 3]),
         },
-        checks: normalisation_checks(),
+        checks: normalisation_checks()
+            .into_iter()
+            .chain(kernel_file_checks())
+            .collect(),
     })
 }
 
@@ -47,6 +50,21 @@ impl Artifacts for KernelsData {
     }
 }
 
+/// `∫ W dV` by composite Simpson on `[0, R]` with 6000 intervals (see
+/// [`normalisation_checks`]).
+fn simpson_integral(k: &Kernel) -> f64 {
+    let (d, r) = (k.dim() as i32, k.support());
+    let sphere = [2.0, std::f64::consts::TAU, 2.0 * std::f64::consts::TAU][d as usize - 1];
+    let n = 6000;
+    let step = r / n as f64;
+    let f = |q: f64| k.w(q) * sphere * q.powi(d - 1);
+    let inner: f64 = (1..n)
+        .map(|i| f(i as f64 * step) * if i % 2 == 1 { 4.0 } else { 2.0 })
+        .sum();
+    // The truncated Gaussian jumps to 0 at R: its end value is the left limit.
+    (f(0.0) + inner + f(r * (1.0 - f64::EPSILON))) * step / 3.0
+}
+
 /// `∫ W dV` of every kernel in 1D/2D/3D by composite Simpson on `[0, R]` with 6000
 /// intervals, whose nodes fall on every breakpoint (multiples of h/2): exact for the cubic
 /// pieces, ~1e-14 for the quintic ones. The compact kernels integrate to 1; the Gaussian,
@@ -55,18 +73,7 @@ impl Artifacts for KernelsData {
 pub fn normalisation_checks() -> Vec<Check> {
     const ERFC_3: f64 = 2.209049699858544e-5;
     let e9 = (-9.0f64).exp();
-    let integral = |k: &Kernel| {
-        let (d, r) = (k.dim() as i32, k.support());
-        let sphere = [2.0, std::f64::consts::TAU, 2.0 * std::f64::consts::TAU][d as usize - 1];
-        let n = 6000;
-        let step = r / n as f64;
-        let f = |q: f64| k.w(q) * sphere * q.powi(d - 1);
-        let inner: f64 = (1..n)
-            .map(|i| f(i as f64 * step) * if i % 2 == 1 { 4.0 } else { 2.0 })
-            .sum();
-        // The truncated Gaussian jumps to 0 at R: its end value is the left limit.
-        (f(0.0) + inner + f(r * (1.0 - f64::EPSILON))) * step / 3.0
-    };
+    let integral = simpson_integral;
     let mut checks = Vec::new();
     for dim in 1..=3 {
         let worst = KernelName::ALL
@@ -87,5 +94,68 @@ pub fn normalisation_checks() -> Vec<Check> {
             1e-12,
         ));
     }
+    checks
+}
+
+/// The example kernel file of the cubic spline, as shipped (docs/guide.md, "Your own kernels").
+const CUBIC_FILE: &str = include_str!("../../examples/kernels/cubic.toml");
+
+/// A kernel file transcribing the cubic spline (examples/kernels/cubic.toml) against the closed
+/// forms (Monaghan & Lattanzio 1985; docs/verification.md): σ_d = 2/3, 10/(7π), 1/π exactly;
+/// ∫ W dV = 1 by the Simpson rule above (exact for cubic pieces: ≤ 1e-12 round-off); C² at
+/// q = 1 (f''' jumps from 9/2 to −3/2); the exact tension onset (2/3, 2) on the chain (W'' > 0
+/// past the inflection point 2/3).
+pub fn kernel_file_checks() -> Vec<Check> {
+    let name = match crate::kernel::file::load_text(CUBIC_FILE, "examples/kernels/cubic.toml") {
+        Ok(n) => n,
+        Err(e) => {
+            return vec![Check::holds(
+                "the cubic-spline kernel file loads",
+                "a kernel",
+                e.to_string(),
+                false,
+            )];
+        }
+    };
+    let kernel = |dim| Kernel::new(name, dim).expect("1..=3");
+    let sigmas: Vec<String> = (1..=3)
+        .map(|d| kernel(d).normalisation().to_string())
+        .collect();
+    let sigmas = sigmas.join(", ");
+    let mut checks = vec![Check::holds(
+        "a kernel file of the cubic spline has σ_d exactly (1D, 2D, 3D)",
+        "2/3, 10/(7π), 1/π",
+        sigmas.clone(),
+        sigmas == "2/3, 10/(7π), 1/π",
+    )];
+    let worst = (1..=3)
+        .map(|d| (simpson_integral(&kernel(d)) - 1.0).abs())
+        .fold(0.0, f64::max);
+    checks.push(Check::at_most(
+        "the cubic-spline kernel file integrates to 1 in 1D/2D/3D (max |∫W dV − 1|)",
+        worst,
+        1e-12,
+    ));
+    let at_one = kernel(1)
+        .continuity()
+        .iter()
+        .find(|b| b.q == crate::poly::int(1))
+        .map_or_else(|| "no breakpoint".to_string(), |b| b.continuity.label());
+    checks.push(Check::holds(
+        "the cubic-spline kernel file is C2 at its breakpoint q = 1",
+        "C2",
+        at_one.clone(),
+        at_one == "C2",
+    ));
+    let onset = crate::stability::onset::onset_report(&kernel(1), 0.25, 2.0, None)
+        .map(|r| r.tension_exact)
+        .unwrap_or_default();
+    let has = onset.iter().any(|i| i == "(2/3, 2)");
+    checks.push(Check::holds(
+        "the cubic-spline kernel file is tension-unstable on the chain for q in (2/3, 2)",
+        "(2/3, 2) among the intervals",
+        onset.join(" ∪ "),
+        has,
+    ));
     checks
 }

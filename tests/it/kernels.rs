@@ -95,6 +95,7 @@ fn design(name: KernelName, dim: usize) -> Design {
         KernelName::WendlandC8 | KernelName::Wendland { .. } => {
             unreachable!("the recursive Wendland kernels have no closed form here")
         }
+        KernelName::File(_) => unreachable!("tests/it/kernel_file.rs checks kernel files"),
     }
 }
 

@@ -14,6 +14,7 @@ mod hostile_input;
 mod integrators;
 mod invariants;
 mod inverse_iteration;
+mod kernel_file;
 mod kernels;
 mod linearised;
 mod lock;

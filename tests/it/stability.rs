@@ -1454,7 +1454,7 @@ fn breakpoints(name: KernelName) -> Vec<Rational> {
         | KernelName::WendlandC6
         | KernelName::WendlandC8
         | KernelName::Wendland { .. } => vec![int(2)],
-        KernelName::Gaussian => unreachable!(),
+        KernelName::Gaussian | KernelName::File(_) => unreachable!(),
     }
 }
 
