@@ -31,7 +31,8 @@ use clap::{Parser, Subcommand};
 /// Units: h = 1 (smoothing length), c = 1 (sound speed), reference density 1; spacing q = Δx/h;
 /// stress positive in tension. Kernels: cubic-spline, quartic-spline, quintic-spline,
 /// wendland-c2, wendland-c4, wendland-c6, gaussian, and wendland-c8 or any Wendland function
-/// wendland:L,K (ψ_{L,K}, exact by its recursion).
+/// wendland:L,K (ψ_{L,K}, exact by its recursion); or one's own, --kernel-file FILE.toml
+/// (docs/guide.md, "Your own kernels").
 #[derive(Debug, Parser)]
 #[command(name = "sphstab", version, about, long_about)]
 pub struct Cli {
