@@ -8,6 +8,7 @@
 pub mod args;
 pub mod bench;
 pub mod bench_eigen;
+pub mod choose;
 pub mod confirm;
 pub mod cost;
 pub mod dispersion;
@@ -49,6 +50,7 @@ pub enum Command {
     Kernel(kernel::Args),
     Dispersion(dispersion::Args),
     Timestep(timestep::Args),
+    Choose(choose::Args),
     Onset(onset::Args),
     Map(map::Args),
     Merge(merge::Args),
@@ -153,6 +155,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Kernel(a) => kernel::run(&a),
         Command::Dispersion(a) => dispersion::run(&a),
         Command::Timestep(a) => timestep::run(&a),
+        Command::Choose(a) => choose::run(&a),
         Command::Onset(a) => onset::run(&a),
         Command::Map(a) => map::run(&a),
         Command::Merge(a) => merge::run(&a),

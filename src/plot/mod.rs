@@ -3,6 +3,7 @@
 //! nominal size, both with the embedded DejaVu Sans font so that they are identical on every
 //! machine, and both written atomically.
 
+pub mod choose;
 pub mod confirm;
 pub mod kernels;
 pub mod lines;

@@ -5,6 +5,7 @@
 //! potential chains' onset ([`chain_potential`]).
 
 pub mod chain_potential;
+pub mod choose;
 pub mod configuration;
 pub mod dispersion;
 pub mod dispersion_report;

@@ -15,6 +15,7 @@
 //!   the paper's sections 3 to 5, with their parameters in `analysis/paper.toml` ([`config`]);
 //! - [`free_body`]: modes of free bodies in tension;
 //! - [`cost`]: the work-precision studies of `sphstab cost`;
+//! - [`choose`]: the chart to choose by of `sphstab choose`;
 //! - [`check`]: the verification rows; [`report`]: the REPORT.md document; [`manifest`]: the
 //!   record of a run's finished studies that `reproduce --resume` skips.
 //!
@@ -23,6 +24,7 @@
 
 pub mod balloon;
 pub mod check;
+pub mod choose;
 pub mod config;
 pub mod confirm;
 pub mod cost;
@@ -165,11 +167,13 @@ pub enum StudyName {
     FreeBodyModes,
     /// [`cost::cost`].
     Cost,
+    /// [`choose::choose_chart`].
+    ChooseChart,
 }
 
 impl StudyName {
     /// Every study, in the order of the report.
-    pub const ALL: [StudyName; 17] = [
+    pub const ALL: [StudyName; 18] = [
         StudyName::Kernels,
         StudyName::ChainMap,
         StudyName::SquareMap,
@@ -187,6 +191,7 @@ impl StudyName {
         StudyName::LjChain,
         StudyName::FreeBodyModes,
         StudyName::Cost,
+        StudyName::ChooseChart,
     ];
 
     /// The study's name in the report's first column.
@@ -209,6 +214,7 @@ impl StudyName {
             StudyName::LjChain => "Lennard-Jones chain",
             StudyName::FreeBodyModes => "free-body modes",
             StudyName::Cost => "cost",
+            StudyName::ChooseChart => "choice chart",
         }
     }
 }
@@ -252,6 +258,7 @@ pub fn run(
         StudyName::LjChain => done(lj_chain::lj_chain(opts)?, out),
         StudyName::FreeBodyModes => done(free_body::free_body_modes(opts)?, out),
         StudyName::Cost => done(cost::cost(opts)?, out),
+        StudyName::ChooseChart => done(choose::choose_chart(opts)?, out),
     }
 }
 
@@ -306,7 +313,7 @@ impl Report {
 
 /// Runs every study of [`StudyName::ALL`], writing their figures and reports into `out` (and
 /// `out/data`) and the verification report ([`report::document`]) to `report`. `progress`
-/// advances once per study (of 17), with the next study's name as its note; `finished` is
+/// advances once per study (of 18), with the next study's name as its note; `finished` is
 /// called with each study's record as it ends. A failing row does not stop the run: the
 /// report lists it ([`Report::failed`]).
 ///

@@ -2,6 +2,7 @@
 //! `tests/*.rs` crate would link the whole library again). `common` holds what they share.
 
 mod checkpoint;
+mod choose;
 mod cli;
 mod cli_docs;
 mod common;

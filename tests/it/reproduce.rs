@@ -9,7 +9,7 @@ use std::process::{Command, Output};
 use std::sync::OnceLock;
 
 /// Every study's name in the report's first column, in the order of the report.
-const STUDIES: [&str; 17] = [
+const STUDIES: [&str; 18] = [
     "kernels",
     "chain map",
     "square map",
@@ -27,6 +27,7 @@ const STUDIES: [&str; 17] = [
     "Lennard-Jones chain",
     "free-body modes",
     "cost",
+    "choice chart",
 ];
 
 /// `reproduce --quick` into `dir` (`--out DIR`, or `--resume DIR` when `resume`).
