@@ -9,8 +9,8 @@ use super::args::{
 };
 use super::dispersion::{Density, Form};
 use super::{CliError, to_json};
-use crate::confirm::{ConfirmError, ConfirmResult, ConfirmSpec, confirm, sweep_stress};
 use crate::confirm::step_limit::{StepLimitSpec, confirm_step_limit};
+use crate::confirm::{ConfirmError, ConfirmResult, ConfirmSpec, confirm, sweep_stress};
 use crate::integrator::IntegratorName;
 use crate::kernel::KernelName;
 use crate::lattice::LatticeName;

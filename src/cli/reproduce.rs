@@ -15,7 +15,8 @@ use crate::studies::{Manifest, StudyOptions, StudyRecord, reproduce};
 /// kernel, with the CSVs under DIR/data/); pairing.png/.svg and pairing.csv (longitudinal growth
 /// under pressure against h/Δx on sc, bcc, fcc); onset.md/.json (the exact chain onset
 /// intervals) and onset_curves.png/.svg (critical stresses); leapfrog.md (amplification and
-/// its Δt → 0 limit); confirm.md/.json/.png (growth rates and onsets, analysis against the
+/// its Δt → 0 limit); step_limits.md (every integrator's stable step confirmed in the solver,
+/// stable at 0.99 of it and growing at 1.01); confirm.md/.json/.png (growth rates and onsets, analysis against the
 /// solver, fluid and 1D elastic bar); rings.md/.png (the colliding rubber rings with and
 /// without artificial stress); the paper's sections 3–5: momentum.md/.json/.png (momentum drift
 /// and Newton's-third-law defect of the four schemes against jitter), fits.png and
@@ -24,7 +25,8 @@ use crate::studies::{Manifest, StudyOptions, StudyRecord, reproduce};
 /// the four schemes, linearised), lj_chain.json/.png (the Lennard-Jones chain's onset, analysis
 /// against the solver); modes_free_body.md/.png (the modes of free bodies in tension: boundary
 /// modes and the bulk rate); the work-precision studies of `sphstab cost` (cost.md, cost_*.png,
-/// data/cost_*.csv). Then the verification table, the time per study and the machine go to
+/// data/cost_*.csv); choose_chart.png/.svg and data/choose_chart.json (the chart of
+/// `sphstab choose`). Then the verification table, the time per study and the machine go to
 /// --report; the exit code is non-zero if any row fails. Every file is written atomically.
 /// DIR is locked while the command runs (DIR/.sphstab.lock): a second `sphstab` writing into
 /// it stops with exit code 2. After each study, DIR/.reproduce.json records its files

@@ -232,9 +232,8 @@ pub fn fitted_growth(history: &[[f64; 2]]) -> f64 {
         [m[1][1] / det_m, -m[0][1] / det_m],
         [-m[1][0] / det_m, m[0][0] / det_m],
     ];
-    let g: [[f64; 2]; 2] = std::array::from_fn(|i| {
-        std::array::from_fn(|j| p[i][0] * inv[0][j] + p[i][1] * inv[1][j])
-    });
+    let g: [[f64; 2]; 2] =
+        std::array::from_fn(|i| std::array::from_fn(|j| p[i][0] * inv[0][j] + p[i][1] * inv[1][j]));
     let t = g[0][0] + g[1][1];
     let det = g[0][0] * g[1][1] - g[0][1] * g[1][0];
     let disc = t * t - 4.0 * det;

@@ -6,8 +6,8 @@
 //! ([`LatticeDispersion`]), and with `grow` its velocity is that of the growing eigenmode:
 //! the one place where a simulation starts from the analysis.
 
-use crate::integrator::IntegratorName;
 use super::geometry::Geometry;
+use crate::integrator::IntegratorName;
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{Lattice, LatticeName, Vec3};
 use crate::random::uniform;

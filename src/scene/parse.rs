@@ -424,12 +424,11 @@ impl Validator<'_> {
         let Some(name) = &t.integrator else {
             return Ok(IntegratorName::default());
         };
-        let integrator: IntegratorName = name
-            .get_ref()
-            .parse()
-            .map_err(|e: UnknownIntegrator| self.at(name.span(), format!("time.integrator: {e}")))?;
-        if integrator != IntegratorName::KickDriftKick && effects.xsph.is_some()
-        {
+        let integrator: IntegratorName =
+            name.get_ref().parse().map_err(|e: UnknownIntegrator| {
+                self.at(name.span(), format!("time.integrator: {e}"))
+            })?;
+        if integrator != IntegratorName::KickDriftKick && effects.xsph.is_some() {
             return Err(self.at(
                 name.span(),
                 format!(

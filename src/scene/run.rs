@@ -93,6 +93,8 @@ pub struct Summary {
     pub kernel: String,
     /// Lattice.
     pub lattice: String,
+    /// The time integrator (`time.integrator`).
+    pub integrator: String,
     /// Particles.
     pub particles: usize,
     /// Steps taken.
@@ -216,6 +218,7 @@ fn drive(
             error: None,
             kernel: scene.kernel.to_string(),
             lattice: scene.lattice.to_string(),
+            integrator: scene.integrator.to_string(),
             particles: running.map_or(0, |r| r.sim.particles.len()),
             steps: running.map_or(0, |r| r.sim.step),
             time: running.map_or(0.0, |r| r.sim.time),

@@ -532,7 +532,8 @@ impl Simulation {
 
     /// One kick-drift-kick step of size `dt`, fusing the density and the rates with the
     /// neighbour search. [`super::stepper`] with kick-drift-kick takes the same step by the
-    /// generic definition (equal to round-off, tests/it/solver_integrators.rs).
+    /// generic definition (equal to round-off without artificial viscosity, whose forces
+    /// this step takes at the half-step velocities; tests/it/solver_integrators.rs).
     pub fn kick_drift_kick(&mut self, dt: f64) -> Result<(), StepError> {
         let half = 0.5 * dt;
         kick(&mut self.particles.v, &self.accel, half);

@@ -14,10 +14,15 @@
 //! Positions inside a step are not wrapped (every stage is `x_n` plus increments, which the
 //! periodic box leaves unchanged); each evaluation and the end of the step wrap them.
 //!
-//! The cost per step is [`IntegratorName::evaluations`] accelerations plus one at the end of
-//! the step (none for symplectic Euler, whose end state is the next step's start), and the
-//! rates where the model integrates fields. Kick-drift-kick has its own fused step
-//! (`Simulation::kick_drift_kick`), which this module reproduces to round-off.
+//! A step costs one acceleration at each state it visits other than its start (whose
+//! accelerations are the previous step's end), and, where the model integrates fields, the
+//! rates at each state the integrator asks them for; each such state costs a neighbour update.
+//! Kick-drift-kick has its own fused step (`Simulation::kick_drift_kick`), which this
+//! module reproduces to round-off where the forces do not depend on the velocities. With
+//! artificial viscosity they do: the fused step kicks with the forces at the half-step
+//! velocities `v^{n−½}`, `v^{n+½}` (one evaluation per step), this one at `v^n`, `v^{n+½}`
+//! (two); both are first order in the viscous force, and they differ at first order
+//! (tests/it/solver_integrators.rs).
 
 use super::model::StepError;
 use super::rhs::SummationDensity;

@@ -9,6 +9,7 @@
 //! - [`pairing`]: the pairing chart under pressure on sc, bcc, fcc;
 //! - [`onset`]: the chain's exact onset intervals;
 //! - [`leapfrog`]: the leapfrog's amplification against its closed forms;
+//! - [`step_limit`]: every integrator's stable step, confirmed in the solver;
 //! - [`confirm`]: predicted against measured growth and onset (analysis against the solver);
 //! - [`rings`]: the paper's solid case, colliding rubber rings;
 //! - [`momentum`], [`fits`], [`balloon`], [`three_particles`], [`scheme_maps`], [`lj_chain`]:
@@ -41,6 +42,7 @@ pub mod pairing;
 pub mod report;
 pub mod rings;
 pub mod scheme_maps;
+pub mod step_limit;
 pub mod three_particles;
 
 use std::path::{Path, PathBuf};
@@ -147,6 +149,8 @@ pub enum StudyName {
     Onset,
     /// [`leapfrog::leapfrog`].
     Leapfrog,
+    /// [`step_limit::step_limit`].
+    StepLimits,
     /// [`confirm::confirmation`].
     Confirmation,
     /// [`rings::rings`].
@@ -173,7 +177,7 @@ pub enum StudyName {
 
 impl StudyName {
     /// Every study, in the order of the report.
-    pub const ALL: [StudyName; 18] = [
+    pub const ALL: [StudyName; 19] = [
         StudyName::Kernels,
         StudyName::ChainMap,
         StudyName::SquareMap,
@@ -181,6 +185,7 @@ impl StudyName {
         StudyName::Pairing,
         StudyName::Onset,
         StudyName::Leapfrog,
+        StudyName::StepLimits,
         StudyName::Confirmation,
         StudyName::Rings,
         StudyName::Momentum,
@@ -204,6 +209,7 @@ impl StudyName {
             StudyName::Pairing => "pairing chart",
             StudyName::Onset => "chain onset",
             StudyName::Leapfrog => "leapfrog",
+            StudyName::StepLimits => "step limits",
             StudyName::Confirmation => "confirmation",
             StudyName::Rings => "colliding rings",
             StudyName::Momentum => "scheme momentum",
@@ -248,6 +254,7 @@ pub fn run(
         StudyName::Pairing => done(pairing::pairing(opts)?, out),
         StudyName::Onset => done(onset::onset(opts)?, out),
         StudyName::Leapfrog => done(leapfrog::leapfrog(opts)?, out),
+        StudyName::StepLimits => done(step_limit::step_limit(opts)?, out),
         StudyName::Confirmation => done(confirm::confirmation(opts, progress)?, out),
         StudyName::Rings => done(rings::rings(opts)?, out),
         StudyName::Momentum => done(momentum::momentum(opts)?, out),

@@ -31,6 +31,7 @@ mod schemes;
 mod shard;
 mod solid;
 mod solver;
+mod solver_integrators;
 mod sparse_modes;
 mod stability;
 mod wendland;

@@ -9,7 +9,7 @@ use std::process::{Command, Output};
 use std::sync::OnceLock;
 
 /// Every study's name in the report's first column, in the order of the report.
-const STUDIES: [&str; 18] = [
+const STUDIES: [&str; 19] = [
     "kernels",
     "chain map",
     "square map",
@@ -17,6 +17,7 @@ const STUDIES: [&str; 18] = [
     "pairing chart",
     "chain onset",
     "leapfrog",
+    "step limits",
     "confirmation",
     "colliding rings",
     "scheme momentum",
