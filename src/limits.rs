@@ -27,6 +27,8 @@ pub const MAX_SOUND_SPEED: f64 = 1e6;
 pub const MAX_LENGTH: f64 = 1e9;
 /// Largest artificial-stress ε (as in scene files; Monaghan uses 0.2–0.3).
 pub const MAX_EPSILON: f64 = 10.0;
+/// Largest artificial-viscosity coefficient α or β (as in scene files; codes use α ≈ 0.01–1).
+pub const MAX_VISCOSITY: f64 = 10.0;
 /// Largest number of lattice sites within the interaction radius that an analysis sums over:
 /// about 10 MB of pair terms, and a millisecond per wavevector. A spacing that puts more sites
 /// in the support (3D: q below about 0.07 for a support of 2 h) is refused before anything is
@@ -110,6 +112,15 @@ pub fn time_step(s: &str) -> Result<f64, String> {
         s,
         |x| x > 0.0 && x <= MAX_DT,
         "a finite number > 0 and <= 1e6",
+    )
+}
+
+/// Parses an artificial-viscosity coefficient α in [0, [`MAX_VISCOSITY`]].
+pub fn viscosity(s: &str) -> Result<f64, String> {
+    ranged(
+        s,
+        |x| (0.0..=MAX_VISCOSITY).contains(&x),
+        "a finite number in [0, 10]",
     )
 }
 

@@ -3,7 +3,7 @@
 use super::args::{
     ArtificialStressArg, FormulaFormat, Wavevector, artificial_stress, check_dimension,
     check_neighbours, integrator_name, kernel_file, kernel_name, lattice_name, spacing, stress,
-    time_step, wavevector,
+    time_step, viscosity, wavevector,
 };
 use super::{CliError, to_json};
 use crate::integrator::IntegratorName;
@@ -69,9 +69,15 @@ pub struct Args {
     /// drift-kick-drift, predictor-corrector, rk2, rk4, epec.
     #[arg(long, value_parser = integrator_name, default_value = "kick-drift-kick")]
     pub integrator: IntegratorName,
+    /// Monaghan's artificial viscosity α in [0, 10] (closed form only): the damping matrix C(k)
+    /// of its linear term at rest, switch left out (docs/guide.md). Reports each mode's
+    /// damping_rate and frequency from the state-space problem and, with --dt, the damped
+    /// amplification and stable_dt_damped.
+    #[arg(long, value_name = "ALPHA", value_parser = viscosity)]
+    pub viscosity: Option<f64>,
     /// Print the closed form (chain, polynomial kernels) instead of numbers (not with --k or
     /// --dt, which it does not use).
-    #[arg(long, conflicts_with_all = ["k", "dt"])]
+    #[arg(long, conflicts_with_all = ["k", "dt", "viscosity"])]
     pub symbolic: bool,
     /// Output format (latex only with --symbolic).
     #[arg(long, value_enum, default_value_t = FormulaFormat::Text)]
@@ -122,9 +128,11 @@ pub fn run(a: &Args) -> Result<(), CliError> {
                 .into(),
         ));
     }
-    if method == Method::Linearised && (a.symbolic || a.dt.is_some()) {
+    if method == Method::Linearised && (a.symbolic || a.dt.is_some() || a.viscosity.is_some()) {
         return Err(CliError::BadInput(
-            "--symbolic and --dt need --method closed-form (SPH without artificial stress)".into(),
+            "--symbolic, --dt and --viscosity need --method closed-form (SPH without artificial \
+             stress)"
+                .into(),
         ));
     }
     let (radius, what) = match (&kernel, a.potential) {
@@ -161,6 +169,7 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         density: a.density,
         dt: a.dt,
         integrator: a.integrator,
+        viscosity: a.viscosity,
     };
     let report =
         dispersion_report(&point, method).map_err(|e| CliError::BadInput(e.to_string()))?;
@@ -212,6 +221,14 @@ fn text(r: &DispersionReport) -> String {
     {
         out += &format!("\nomega2 imaginary parts = [{}]", list(im));
     }
+    if let (Some(alpha), Some(rate), Some(freq)) = (r.viscosity, &r.damping_rate, &r.frequency) {
+        out += &format!(
+            "\nviscosity alpha = {alpha}: damping rate (ascending, c/h) = [{}]\n\
+             frequency |Im λ| (c/h) = [{}]",
+            list(rate),
+            list(freq)
+        );
+    }
     if let (Some(dt), Some(amp), Some(g)) = (r.dt, &r.amplification, r.growth_per_step) {
         let (name, limit) = match r.integrator {
             None | Some(IntegratorName::KickDriftKick) => ("leapfrog".to_string(), "2/ω".into()),
@@ -230,6 +247,10 @@ fn text(r: &DispersionReport) -> String {
                 "\nstable dt limit per mode ({limit}) = [{}]",
                 lims.join(", ")
             );
+        }
+        if let Some(d) = r.stable_dt_damped {
+            let d = d.map_or("none".into(), |x| format!("{x:.6}"));
+            out += &format!("\nstable dt with the damping (all modes) = {d}");
         }
     }
     out

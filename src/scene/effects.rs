@@ -42,7 +42,7 @@ impl Validator<'_> {
         let viscosity = match &fx.viscosity {
             None => None,
             Some(v) => {
-                let ok = |x: f64| (0.0..=10.0).contains(&x);
+                let ok = |x: f64| (0.0..=crate::limits::MAX_VISCOSITY).contains(&x);
                 Some(ArtificialViscosity {
                     alpha: self.number(
                         &v.alpha,

@@ -108,6 +108,10 @@ pub struct ArtificialViscosity {
     pub beta: f64,
 }
 
+/// The ε of `μ_ij = h v_ij·x_ij/(r_ij² + ε h²)`, which keeps `μ` finite as two particles meet
+/// (Monaghan 1992, eq. 4.2).
+pub const VISCOSITY_EPSILON: f64 = 0.01;
+
 impl ArtificialViscosity {
     /// `Π_ij` for a pair with separation `dx = x_i − x_j`, `|dx|² = r2`, relative velocity
     /// `dv = v_i − v_j`, mean density `rho_bar`, sound speed `c` and smoothing length `h`.
@@ -117,7 +121,7 @@ impl ArtificialViscosity {
         if vr >= 0.0 {
             return 0.0;
         }
-        let mu = h * vr / (r2 + 0.01 * h * h);
+        let mu = h * vr / (r2 + VISCOSITY_EPSILON * h * h);
         (-self.alpha * c * mu + self.beta * mu * mu) / rho_bar
     }
 }

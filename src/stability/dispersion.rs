@@ -57,6 +57,7 @@ use accurate::traits::SumAccumulator;
 
 use crate::kernel::Kernel;
 use crate::lattice::{Lattice, Mat3, Vec3, dot, norm};
+use crate::scheme::fluid::VISCOSITY_EPSILON;
 
 /// `(sin πx, cos πx)`, exact at every multiple of 1/2 (zeros and ±1 with no rounding), and
 /// accurate elsewhere by reduction to `|f| ≤ 1/4` before the `sin_cos`.
@@ -85,6 +86,9 @@ struct PairTerm {
     grad: Vec3,
     /// `∇∇W(R)`.
     hess: Mat3,
+    /// `−W'(r) R Rᵀ / (r (r² + ε))`, the artificial viscosity's pair weight at rest (ε of
+    /// [`VISCOSITY_EPSILON`], h = 1).
+    visc: Mat3,
 }
 
 /// Reusable buffers for the phase computation of [`LatticeDispersion::modal_with`].
@@ -223,17 +227,21 @@ impl LatticeDispersion {
                 wsum += 2.0 * v.w;
                 let n = x.map(|c| c / dist);
                 let mut hess = [[0.0; 3]; 3];
+                let mut visc = [[0.0; 3]; 3];
+                let weight = -v.dw * dist / (dist * dist + VISCOSITY_EPSILON);
                 for i in 0..dim {
                     for j in 0..dim {
                         let nn = n[i] * n[j];
                         let id = if i == j { 1.0 } else { 0.0 };
                         hess[i][j] = v.d2w * nn + v.dw / dist * (id - nn);
+                        visc[i][j] = weight * nn;
                     }
                 }
                 PairTerm {
                     n: p.n,
                     grad: n.map(|c| c * v.dw),
                     hess,
+                    visc,
                 }
             })
             .collect();
@@ -330,6 +338,41 @@ impl LatticeDispersion {
             }
         }
         Modal { dim: d, m1, m2 }
+    }
+
+    /// The damping matrix `C(k)` of Monaghan's artificial viscosity linearised at rest
+    /// (`Ü = −D U − C U̇`, units c/h; h = c = 1), from its linear term with the switch left out:
+    ///
+    /// `C(k) = α (m/ρ0) Σ_R (−W'(r)) R Rᵀ / (r (r² + ε)) (1 − cos k·R)`, `ε` =
+    /// [`VISCOSITY_EPSILON`],
+    ///
+    /// from `a_i = −Σ_j m_j Π_ij ∇W_ij`, `Π_ij = −α μ_ij/ρ0`, `μ_ij = v_ij·R/(r² + ε)`
+    /// ([`crate::scheme::ArtificialViscosity`]), with `1 − cos φ = 2 sin²(φ/2)` summed
+    /// cancellation-free. The quadratic β term vanishes at rest. The viscosity acts only on
+    /// approaching pairs, so it is not differentiable at rest; its one-sided parts at `+V` and
+    /// `−V` sum to this `C`: `a(εV) − a(−εV) = −ε C V` exactly (tests/it/damping.rs checks it
+    /// against the solver's own accelerations).
+    pub fn viscous_damping(&self, k: &Vec3, alpha: f64) -> Mat3 {
+        let mut scratch = Scratch::default();
+        self.phases(k, &mut scratch);
+        let d = self.dim;
+        let mut sums = [[Sum2::<f64>::zero(); 3]; 3];
+        for (t, &(_, s2)) in self.half.iter().zip(&scratch.phases) {
+            for i in 0..d {
+                for j in 0..d {
+                    sums[i][j] += s2 * t.visc[i][j];
+                }
+            }
+        }
+        // Both of each ±R in the half shell, and 1 − cos φ = 2 sin²(φ/2).
+        let scale = 4.0 * alpha * self.mass / self.rho0;
+        let mut c = [[0.0; 3]; 3];
+        for i in 0..d {
+            for j in 0..d {
+                c[i][j] = scale * sums[i][j].sum();
+            }
+        }
+        c
     }
 
     /// `g = Σ_half sin φ ∇W` and `h = Σ_half sin²(φ/2) ∇∇W` over the leading `D` components

@@ -6,7 +6,7 @@ use serde::Serialize;
 
 use super::dispersion::{LatticeDispersion, StabilityError};
 use super::eigen::{growth_rate, omega2};
-use super::integrators::{amplification_moduli, stable_dt};
+use super::integrators::{amplification_moduli, stable_dt, stable_dt_damped, state_space_rates};
 use super::linearised::{LinearisedDispersion, SchemeChoice};
 use super::symbolic::ChainDispersion;
 use crate::integrator::IntegratorName;
@@ -83,6 +83,9 @@ pub struct DispersionPoint<'a> {
     pub dt: Option<f64>,
     /// The integrator of the amplification.
     pub integrator: IntegratorName,
+    /// Monaghan's artificial viscosity α, as the damping `C(k)` of
+    /// [`LatticeDispersion::viscous_damping`] (closed form only).
+    pub viscosity: Option<f64>,
 }
 
 impl Method {
@@ -137,8 +140,19 @@ pub struct DispersionReport {
     /// Imaginary parts of ω² (linearised).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub omega2_imag: Option<Vec<f64>>,
-    /// γ = √max(0, −ω²_min) (units c/h).
+    /// γ = √max(0, −ω²_min) (units c/h); with viscosity, the largest `Re λ` of the
+    /// state-space problem, or 0.
     pub growth_rate: f64,
+    /// The artificial viscosity's α.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub viscosity: Option<f64>,
+    /// With viscosity: each of the `2d` modes of the state-space problem
+    /// `Ẏ = [[0, I], [−D, −C]] Y`, `−Re λ` (c/h, positive when it decays), ascending.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damping_rate: Option<Vec<f64>>,
+    /// With viscosity: `|Im λ|` of the same modes (c/h).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frequency: Option<Vec<f64>>,
     /// The step of the amplification.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dt: Option<f64>,
@@ -152,13 +166,17 @@ pub struct DispersionReport {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub growth_per_step: Option<f64>,
     /// Per mode, the integrator's stability limit θ_c/ω (2/ω for the leapfrog; none for
-    /// ω² ≤ 0 or an integrator with no stable step).
+    /// ω² ≤ 0 or an integrator with no stable step). Undamped.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub stable_dt: Option<Vec<Option<f64>>>,
+    /// With viscosity and `dt`: the largest stable step of the damped Bloch mode, all its
+    /// branches together ([`stable_dt_damped`]); null when no step is stable.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stable_dt_damped: Option<Option<f64>>,
 }
 
 /// Evaluates `p` by `method`: [`Method::ClosedForm`] needs
-/// [`Method::closed_form_exists`]; [`Method::Linearised`] ignores `dt`.
+/// [`Method::closed_form_exists`]; [`Method::Linearised`] ignores `dt` and `viscosity`.
 pub fn dispersion_report(
     p: &DispersionPoint<'_>,
     method: Method,
@@ -195,24 +213,36 @@ pub fn dispersion_report(
         amplification: None,
         growth_per_step: None,
         stable_dt: None,
+        viscosity: None,
+        damping_rate: None,
+        frequency: None,
+        stable_dt_damped: None,
     };
     match (method, kernel) {
         (Method::ClosedForm, Some(kernel)) if Method::closed_form_exists(&p.subject) => {
             let disp = LatticeDispersion::new(kernel, p.lattice, p.spacing)?;
             let modal = disp.modal(&kv);
             let w2 = omega2(&modal, p.stress)?;
+            let d = modal.at_stress(p.stress);
+            let dim = p.lattice.dim();
+            let c = p.viscosity.map(|alpha| disp.viscous_damping(&kv, alpha));
             let amp = match p.dt {
-                Some(dt) => Some(amplification_moduli(
-                    p.integrator,
-                    &modal.at_stress(p.stress),
-                    None,
-                    p.lattice.dim(),
-                    dt,
-                )?),
+                Some(dt) => Some(amplification_moduli(p.integrator, &d, c.as_ref(), dim, dt)?),
                 None => None,
             };
+            let rates = match &c {
+                Some(c) => Some(state_space_rates(&d, Some(c), dim)?),
+                None => None,
+            };
+            let stable_dt_damped = match (&c, p.dt) {
+                (Some(c), Some(_)) => Some(stable_dt_damped(p.integrator, &d, Some(c), dim)?),
+                _ => None,
+            };
             Ok(DispersionReport {
-                growth_rate: growth_rate(w2[0]),
+                growth_rate: match &rates {
+                    Some(r) => (-r[0].0).max(0.0),
+                    None => growth_rate(w2[0]),
+                },
                 growth_per_step: amp.as_ref().map(|m| m[0]),
                 stable_dt: p
                     .dt
@@ -221,6 +251,10 @@ pub fn dispersion_report(
                 omega2: w2,
                 dt: p.dt,
                 amplification: amp,
+                viscosity: p.viscosity,
+                damping_rate: rates.as_ref().map(|r| r.iter().map(|x| x.0).collect()),
+                frequency: rates.as_ref().map(|r| r.iter().map(|x| x.1).collect()),
+                stable_dt_damped,
                 ..base(disp.rho0(), disp.mass(), disp.neighbours())
             })
         }

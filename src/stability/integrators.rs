@@ -253,3 +253,29 @@ pub fn stable_dt_damped(
         None => Ok(theta.map(|t| t / scale)),
     }
 }
+
+/// The rates of the first-order (state-space) problem `Ẏ = A Y`, `A = [[0, I], [−D, −C]]`
+/// (`2 dim` eigenvalues `λ` of faer's general eigen-solve, units c/h): each mode's
+/// `damping_rate = −Re λ` (positive when it decays), sorted ascending (the least damped, or
+/// fastest growing, first), and `|Im λ|`, its angular frequency. Undamped, `λ = ±√(−ω²)`: a
+/// stable mode has rate 0 and frequency ω, a growing one rates ∓γ.
+pub fn state_space_rates(
+    d: &Mat3,
+    c: Option<&Mat3>,
+    dim: usize,
+) -> Result<Vec<(f64, f64)>, StabilityError> {
+    let n = 2 * dim;
+    let a = Mat::<f64>::from_fn(n, n, |i, j| match (i < dim, j < dim) {
+        (true, true) => 0.0,
+        (true, false) => f64::from(u8::from(j - dim == i)),
+        (false, true) => -d[i - dim][j],
+        (false, false) => -c.map_or(0.0, |c| c[i - dim][j - dim]),
+    });
+    let mut rates: Vec<(f64, f64)> = a
+        .eigenvalues()?
+        .iter()
+        .map(|z| (0.0 - z.re, z.im.abs()))
+        .collect();
+    rates.sort_by(|x, y| x.0.total_cmp(&y.0));
+    Ok(rates)
+}

@@ -8,6 +8,7 @@ mod cli_docs;
 mod common;
 mod cost;
 mod cost_kernels;
+mod damping;
 mod durability;
 mod hard_analysis;
 mod hard_cases;
