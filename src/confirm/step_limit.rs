@@ -124,7 +124,7 @@ pub fn confirm_step_limit(spec: &StepLimitSpec) -> Result<StepLimitResult, Confi
     let (k, omega2, e) = an.stiffest(spec.stress);
     // Marginal modes (ω² = 0 to round-off, the transverse branches at s = 0) do not grow
     // exponentially; the criterion is the timestep report's.
-    if !(omega2 > 0.0) || an.fastest(spec.stress).1 < -GROWING_TOLERANCE * omega2 {
+    if omega2.is_nan() || omega2 <= 0.0 || an.fastest(spec.stress).1 < -GROWING_TOLERANCE * omega2 {
         return Err(ConfirmError::NotStable {
             stress: spec.stress,
         });

@@ -569,6 +569,10 @@ pub fn choose(spec: &ChartSpec) -> Result<Vec<ChooseRow>, ChooseError> {
 }
 
 /// One row.
+/// One side (tension or compression) of a row: the stresses tested, the first growing one,
+/// the largest growth rate, and whether a growing mode is longitudinal (none where not known).
+type Side = (Vec<f64>, Option<f64>, f64, Option<bool>);
+
 fn row(
     spec: &ChartSpec,
     scheme: ChartScheme,
@@ -588,7 +592,7 @@ fn row(
         scheme,
     };
     let (max_courant, omega2_max) = subject.at_rest()?;
-    let side = |top: f64| -> Result<(Vec<f64>, Option<f64>, f64, Option<bool>), StabilityError> {
+    let side = |top: f64| -> Result<Side, StabilityError> {
         let tested: Vec<f64> = STRESS_DIVISORS.iter().map(|d| top / d).collect();
         let probes = subject.probes(&tested)?;
         let onset = tested

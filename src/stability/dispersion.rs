@@ -358,21 +358,16 @@ impl LatticeDispersion {
         let d = self.dim;
         let mut sums = [[Sum2::<f64>::zero(); 3]; 3];
         for (t, &(_, s2)) in self.half.iter().zip(&scratch.phases) {
-            for i in 0..d {
-                for j in 0..d {
-                    sums[i][j] += s2 * t.visc[i][j];
+            for (row, visc) in sums.iter_mut().zip(&t.visc).take(d) {
+                for (sum, v) in row.iter_mut().zip(visc).take(d) {
+                    *sum += s2 * v;
                 }
             }
         }
-        // Both of each ±R in the half shell, and 1 − cos φ = 2 sin²(φ/2).
+        // Both of each ±R in the half shell, and 1 − cos φ = 2 sin²(φ/2); zero outside the
+        // leading d × d block.
         let scale = 4.0 * alpha * self.mass / self.rho0;
-        let mut c = [[0.0; 3]; 3];
-        for i in 0..d {
-            for j in 0..d {
-                c[i][j] = scale * sums[i][j].sum();
-            }
-        }
-        c
+        sums.map(|row| row.map(|sum| scale * sum.sum()))
     }
 
     /// `g = Σ_half sin φ ∇W` and `h = Σ_half sin²(φ/2) ∇∇W` over the leading `D` components

@@ -7,8 +7,10 @@ use super::{Artifacts, Check, Study, StudyError, StudyOptions};
 use crate::confirm::step_limit::{StepLimitResult, StepLimitSpec, confirm_step_limit};
 use crate::integrator::IntegratorName;
 use crate::io::write_atomic;
-use crate::kernel::KernelName;
-use crate::lattice::LatticeName;
+use crate::kernel::{Kernel, KernelName};
+use crate::lattice::{Lattice, LatticeName};
+use crate::stability::dispersion::LatticeDispersion;
+use crate::stability::integrators::stable_dt_damped;
 
 /// The blocks: the cubic-spline chain (q = 0.8: no neighbour on a knot; s = −0.1: no mode
 /// grows) for every integrator, and a square and an sc block at s = 0 for kick-drift-kick and
@@ -44,11 +46,16 @@ pub fn cases() -> Vec<StepLimitSpec> {
     v
 }
 
-/// The study's data: each case and its confirmation.
+/// The study's data: each case and its confirmation, and the damped chain.
 #[derive(Clone, Debug)]
 pub struct StepLimitData {
     /// (case, result), one per [`cases`].
     pub runs: Vec<(StepLimitSpec, StepLimitResult)>,
+    /// The artificial viscosity's `C(π)` on the cubic-spline chain at q = 1, α = 1.
+    pub damping: f64,
+    /// Symplectic Euler's largest stable step there, at s = 0 (ω² = 0), from the damped
+    /// amplification.
+    pub damped_stable_dt: Option<f64>,
 }
 
 /// Tolerance of the measured growth per step against the analysis' (relative): the fit
@@ -63,7 +70,20 @@ pub fn step_limit(_opts: &StudyOptions) -> Result<Study<StepLimitData>, StudyErr
         .into_iter()
         .map(|c| Ok((c, confirm_step_limit(&c).map_err(&bad)?)))
         .collect::<Result<Vec<_>, StudyError>>()?;
-    let data = StepLimitData { runs };
+    let bad_analysis = StudyError::failed("step limits");
+    let kernel = Kernel::new(KernelName::CubicSpline, 1).expect("1D");
+    let disp = LatticeDispersion::new(&kernel, &Lattice::new(LatticeName::Chain), 1.0)
+        .map_err(&bad_analysis)?;
+    let k = [std::f64::consts::PI, 0.0, 0.0];
+    let c = disp.viscous_damping(&k, 1.0);
+    let d = disp.modal(&k).at_stress(0.0);
+    let damped_stable_dt = stable_dt_damped(IntegratorName::SymplecticEuler, &d, Some(&c), 1)
+        .map_err(&bad_analysis)?;
+    let data = StepLimitData {
+        runs,
+        damping: c[0][0],
+        damped_stable_dt,
+    };
     Ok(Study {
         checks: checks(&data),
         data,
@@ -78,9 +98,26 @@ fn case_name(c: &StepLimitSpec) -> String {
 }
 
 /// One row per run: the solver's growth per step against the analysis' within
-/// [`GROWTH_TOLERANCE`], and stable exactly where the analysis says (below the limit).
+/// [`GROWTH_TOLERANCE`], and stable exactly where the analysis says (below the limit). Two rows
+/// of the damping: `C(π) = 2α/1.01` on the cubic chain at q = 1 (its one neighbour each side at
+/// r = h, `W'(h) = −½`, `ρ0 = m`; docs/verification.md), and symplectic Euler's damped limit
+/// `Δt = 2/C` there (ω = 0, its eigenvalues 1 and `1 − CΔt`), to the bisection's 1e-9.
 pub fn checks(d: &StepLimitData) -> Vec<Check> {
-    let mut v = Vec::new();
+    let c = 2.0 / 1.01;
+    let mut v = vec![
+        Check::relative(
+            "artificial viscosity α = 1, cubic-spline chain, q = 1, k = π: damping C = 2α/1.01",
+            c,
+            d.damping,
+            1e-14,
+        ),
+        Check::relative(
+            "symplectic Euler with that damping at s = 0 (ω = 0): largest stable step 2/C",
+            2.0 / c,
+            d.damped_stable_dt.unwrap_or(f64::NAN),
+            1e-9,
+        ),
+    ];
     for (c, r) in &d.runs {
         for run in &r.runs {
             let expect_stable = run.fraction.is_some_and(|f| f < 1.0);
@@ -155,13 +192,20 @@ mod tests {
         let r = confirm_step_limit(&spec).unwrap();
         let d = StepLimitData {
             runs: vec![(spec, r)],
+            damping: 2.0 / 1.01,
+            damped_stable_dt: Some(1.01),
         };
+        // Rows 0 and 1 are the damping's; 2 and 3 the runs at 0.99 and 1.01.
         assert!(checks(&d).iter().all(|c| c.pass), "{:?}", checks(&d));
         let mut e = d.clone();
         e.runs[0].1.runs[1].measured_growth_per_step *= 1.0 + 1e-4;
-        assert!(!checks(&e)[1].pass);
+        assert!(!checks(&e)[3].pass);
         let mut e = d.clone();
         e.runs[0].1.runs[1].stable = true;
-        assert!(!checks(&e)[1].pass && checks(&e)[0].pass);
+        assert!(!checks(&e)[3].pass && checks(&e)[2].pass);
+        let mut e = d.clone();
+        e.damping *= 1.0 + 1e-12;
+        e.damped_stable_dt = None;
+        assert!(!checks(&e)[0].pass && !checks(&e)[1].pass);
     }
 }
