@@ -1,11 +1,12 @@
 //! `sphstab choose`: the chart to choose a scheme, kernel and h/Δx by.
 
 use super::args::{
-    KernelList, TableFormat, check_k_samples, check_neighbours, integrator_name, kernel_list,
-    lattice_name,
+    KernelList, TableFormat, check_k_samples, check_neighbours, integrator_name, kernel_file,
+    kernel_list, lattice_name,
 };
 use super::{CliError, to_json};
 use crate::integrator::IntegratorName;
+use crate::kernel::KernelName;
 use crate::lattice::LatticeName;
 use crate::stability::choose::{
     ChartScheme, ChartSpec, ChooseRow, DEFAULT_COMPRESSION, DEFAULT_H_OVER_DX, DEFAULT_TENSION,
@@ -34,6 +35,11 @@ pub struct Args {
     /// Kernel names, comma-separated (default: the seven of the figures).
     #[arg(long, value_parser = kernel_list)]
     pub kernels: Option<KernelList>,
+    /// A kernel file FILE.toml (docs/guide.md, "Your own kernels"), repeatable: its rows come
+    /// after those of --kernels, which may also name it once loaded (without --kernels, only
+    /// the files' rows).
+    #[arg(long, value_name = "FILE.toml", value_parser = kernel_file)]
+    pub kernel_file: Vec<KernelName>,
     /// Schemes, comma-separated: sph, corrected, mls, symmetrised-mls, artificial-stress
     /// (default: all).
     #[arg(long, value_parser = scheme_list)]
@@ -137,7 +143,14 @@ pub fn run(a: &Args) -> Result<(), CliError> {
     let defaults = ChartSpec::default();
     let spec = ChartSpec {
         schemes: a.schemes.clone().map_or(defaults.schemes, |s| s.0),
-        kernels: a.kernels.clone().map_or(defaults.kernels, |k| k.0),
+        kernels: match (&a.kernels, a.kernel_file.is_empty()) {
+            (Some(k), _) => {
+                let extra = a.kernel_file.iter().filter(|f| !k.0.contains(f));
+                k.0.iter().chain(extra).copied().collect()
+            }
+            (None, true) => defaults.kernels,
+            (None, false) => a.kernel_file.clone(),
+        },
         lattices: a.lattice.0.clone(),
         h_over_dx: a
             .h_over_dx

@@ -26,6 +26,7 @@ pub fn kernels(_opts: &StudyOptions) -> Result<Study<KernelsData>, StudyError> {
         checks: normalisation_checks()
             .into_iter()
             .chain(kernel_file_checks())
+            .chain(wendland_checks())
             .collect(),
     })
 }
@@ -95,6 +96,56 @@ pub fn normalisation_checks() -> Vec<Check> {
         ));
     }
     checks
+}
+
+/// Wendland's functions by their recursion ([`KernelName::Wendland`]): ψ_{⌊d/2⌋+k+1, k} has the
+/// same exact pieces (hence the same exact σ_d) as the published wendland-c2, -c4, -c6 for
+/// k = 1, 2, 3 in every dimension (Wendland 1995; Dehnen & Aly 2012, table 1), and wendland-c8
+/// integrates to one in 1D/2D/3D by the Simpson rule above (its single piece of degree ≤ 14:
+/// ≤ 1e-12 with 6000 intervals).
+pub fn wendland_checks() -> Vec<Check> {
+    let mut mismatches = Vec::new();
+    for dim in 1..=3 {
+        let named = [
+            (1, KernelName::WendlandC2),
+            (2, KernelName::WendlandC4),
+            (3, KernelName::WendlandC6),
+        ];
+        for (k, name) in named {
+            let l = (dim / 2) as u8 + k + 1;
+            let psi = Kernel::new(KernelName::Wendland { l, k }, dim).expect("1..=3");
+            let closed = Kernel::new(name, dim).expect("1..=3");
+            let same = (0..3).all(|d| psi.exact(d) == closed.exact(d))
+                && psi.normalisation() == closed.normalisation();
+            if !same {
+                mismatches.push(format!("{name} {dim}D"));
+            }
+        }
+    }
+    let worst = (1..=3)
+        .map(|dim| {
+            let k = Kernel::new(KernelName::WendlandC8, dim).expect("1..=3");
+            (simpson_integral(&k) - 1.0).abs()
+        })
+        .fold(0.0, f64::max);
+    vec![
+        Check::holds(
+            "Wendland's recursion: ψ_{⌊d/2⌋+k+1,k} has the exact pieces and σ_d of wendland-c2, \
+             -c4, -c6 (k = 1, 2, 3; 1D, 2D, 3D)",
+            "identical exact polynomials",
+            if mismatches.is_empty() {
+                "identical in all 9".to_string()
+            } else {
+                format!("differ: {}", mismatches.join(", "))
+            },
+            mismatches.is_empty(),
+        ),
+        Check::at_most(
+            "wendland-c8 (ψ by the recursion) integrates to 1 in 1D, 2D, 3D (max |∫W dV − 1|)",
+            worst,
+            1e-12,
+        ),
+    ]
 }
 
 /// The example kernel file of the cubic spline, as shipped (docs/guide.md, "Your own kernels").

@@ -566,6 +566,36 @@ fn every_command_takes_the_file_and_its_name_works_in_kernel_lists() {
     let rate = v["modes"][0]["growth_rate"].as_f64().unwrap();
     // The chain at q = 1 in tension 0.1: γ = √0.8 (analysis/scenes/chain_tension.toml).
     assert!((rate - 0.8f64.sqrt()).abs() <= 1e-12, "{rate}");
+    // choose: the file's rows equal the built-in's but for the kernel's name.
+    let rows = json(&[
+        "choose",
+        "--kernel-file",
+        cubic,
+        "--kernels",
+        "cubic-spline",
+        "--schemes",
+        "sph",
+        "--h-over-dx",
+        "1,1.5",
+        "--format",
+        "json",
+    ]);
+    let rows = rows.as_array().unwrap();
+    assert_eq!(rows.len(), 4, "{rows:?}");
+    for (b, f) in rows[..2].iter().zip(&rows[2..]) {
+        assert_eq!(
+            (b["kernel"].as_str(), f["kernel"].as_str()),
+            (Some("cubic-spline"), Some("my-cubic"))
+        );
+        for key in [
+            "h_over_dx",
+            "stable_tension",
+            "stable_compression",
+            "max_courant",
+        ] {
+            assert_eq!(b[key], f[key], "{key}");
+        }
+    }
 }
 
 #[test]
