@@ -114,6 +114,22 @@ impl KernelName {
         KernelName::Gaussian,
     ];
 
+    /// The definition of a kernel file ([`file`]), none for a built-in kernel.
+    pub fn file_definition(self) -> Option<&'static file::KernelDefinition> {
+        match self {
+            KernelName::File(i) => Some(&file::get(i).definition),
+            KernelName::CubicSpline
+            | KernelName::QuarticSpline
+            | KernelName::QuinticSpline
+            | KernelName::WendlandC2
+            | KernelName::WendlandC4
+            | KernelName::WendlandC6
+            | KernelName::WendlandC8
+            | KernelName::Wendland { .. }
+            | KernelName::Gaussian => None,
+        }
+    }
+
     /// The CLI name, e.g. `cubic-spline`.
     pub fn as_str(self) -> &'static str {
         match self {

@@ -181,18 +181,7 @@ impl KernelPieces {
                 .collect()
         };
         let sign = k.sign();
-        let file = match k.name() {
-            KernelName::File(i) => Some(crate::kernel::file::get(i).definition.file.clone()),
-            KernelName::CubicSpline
-            | KernelName::QuarticSpline
-            | KernelName::QuinticSpline
-            | KernelName::WendlandC2
-            | KernelName::WendlandC4
-            | KernelName::WendlandC6
-            | KernelName::WendlandC8
-            | KernelName::Wendland { .. }
-            | KernelName::Gaussian => None,
-        };
+        let file = k.name().file_definition().map(|def| def.file.clone());
         KernelPieces {
             name: k.name().to_string(),
             dim: k.dim(),

@@ -15,7 +15,7 @@
 use num_traits::{One, Zero};
 use serde::Serialize;
 
-use super::{Kernel, KernelName};
+use super::Kernel;
 use crate::fastpoly::MAX_COEFFS;
 use crate::poly::{Poly, Rational, RealPoint, to_f64};
 
@@ -104,22 +104,13 @@ pub struct SignReport {
 
 /// The pieces of `f` as `(from, to, poly)`: a kernel file's as written, else the exact shape's.
 fn pieces(k: &Kernel) -> Vec<(Rational, Rational, Poly)> {
-    match k.name() {
-        KernelName::File(i) => super::file::get(i)
-            .definition
+    match k.name().file_definition() {
+        Some(def) => def
             .pieces
             .iter()
             .map(|p| (p.from.clone(), p.to.clone(), p.poly.clone()))
             .collect(),
-        KernelName::CubicSpline
-        | KernelName::QuarticSpline
-        | KernelName::QuinticSpline
-        | KernelName::WendlandC2
-        | KernelName::WendlandC4
-        | KernelName::WendlandC6
-        | KernelName::WendlandC8
-        | KernelName::Wendland { .. }
-        | KernelName::Gaussian => k
+        None => k
             .exact(0)
             .pieces()
             .map(|p| (p.lo.clone(), p.hi.clone(), p.poly.clone()))
