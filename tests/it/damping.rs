@@ -244,3 +244,71 @@ fn dispersion_viscosity_reports_damping_and_refuses_bad_input() {
         assert!(err.contains(needle), "{err}");
     }
 }
+
+/// The switched viscosity is exactly linear on the chain's k = π mode: particle i moves
+/// against each odd neighbour (even shells move with it and do not contribute), and of the two
+/// neighbours ±n of an odd shell exactly one approaches, whatever the amplitude. So each
+/// particle feels half the unswitched force, `ü = −ω²u − (C/2)u̇`, and the solver's growth
+/// per step is the analysis' damped amplification with C/2. Cubic-spline chain, q = 0.8,
+/// s = −0.1, 16 cells, α = 0.2, β = 0 (the β term is O(A) relative, 1e-6 at A = 1e-6 Δx),
+/// ωΔt = 0.3; symplectic Euler and rk4 through the generic stepper, which take the force at
+/// the stage's velocity as the analysis does. Tolerance 1e-7: the fit resolves |λ| to ~1e-9;
+/// the full C (unswitched) would be 1e-2 off.
+#[test]
+fn the_solvers_switched_viscosity_damps_the_chains_zone_boundary_mode_with_half_of_c() {
+    use sphstab::confirm::step_limit::fitted_growth;
+    use sphstab::solver::lattice_block::Mode;
+    let (q, cells, s, alpha) = (0.8, 16usize, -0.1, 0.2);
+    let disp = dispersion(KernelName::CubicSpline, LatticeName::Chain, q);
+    let k = [PI, 0.0, 0.0];
+    let dm = disp.modal(&k).at_stress(s);
+    let c = disp.viscous_damping(&k, alpha);
+    let half = [[0.5 * c[0][0], 0.0, 0.0], [0.0; 3], [0.0; 3]];
+    let omega = dm[0][0].sqrt();
+    let dt = 0.3 / omega;
+    for name in [IntegratorName::SymplecticEuler, IntegratorName::Rk4] {
+        let mut block = periodic_block(LatticeName::Chain, [cells; 3], q);
+        let mode = Mode {
+            k,
+            e: [1.0, 0.0, 0.0],
+            dx: q,
+        };
+        let a0 = 1e-6 * q;
+        mode.seed(&mut block, a0, 0.0);
+        let model = Model {
+            viscosity: Some(ArtificialViscosity { alpha, beta: 0.0 }),
+            integrator: name,
+            ..Model::fluid(
+                Kernel::new(KernelName::CubicSpline, 1).unwrap(),
+                1.0,
+                LinearEos {
+                    c: 1.0,
+                    rho0: disp.rho0(),
+                    sigma0: s * disp.rho0(),
+                },
+                DensityForm::Summation,
+            )
+        };
+        let sites = block.sites.clone();
+        let mut sim = Simulation::new(block.particles, block.domain, model).unwrap();
+        let mut history = Vec::new();
+        for _ in 0..60 {
+            let a = mode.amplitude(&sim.particles, &sim.domain, &sites);
+            let b = mode.velocity_amplitude(&sim.particles, &sites);
+            history.push([a, b / omega]);
+            sim.step(dt).unwrap();
+        }
+        let measured = fitted_growth(&history);
+        let switched = amplification_moduli(name, &dm, Some(&half), 1, dt).unwrap()[0];
+        let full = amplification_moduli(name, &dm, Some(&c), 1, dt).unwrap()[0];
+        eprintln!("{name}: measured {measured}, with C/2 {switched}, with C {full}");
+        assert!(
+            (measured - switched).abs() < 1e-7,
+            "{name}: measured {measured}, analysis with C/2 {switched}, with C {full}"
+        );
+        assert!(
+            (measured - full).abs() > 1e-3,
+            "{name}: {measured} vs {full}"
+        );
+    }
+}
