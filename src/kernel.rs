@@ -27,7 +27,7 @@
 //! (which is what a study of the pairing instability may want), for `L, K ≥ 1` and degree
 //! `L + 2K ≤ 15`.
 //!
-//! A kernel file ([`file`], docs/guide.md "Your own kernels") gives `f` as pieces with exact
+//! A kernel file ([`mod@file`], docs/guide.md "Your own kernels") gives `f` as pieces with exact
 //! rational coefficients; it is registered for the process as [`KernelName::File`] and
 //! normalised exactly as the polynomial kernels are. Its continuity at each breakpoint and its
 //! sign, as every kernel's, are [`Kernel::continuity`] and [`Kernel::sign`] ([`analysis`]).
@@ -114,7 +114,7 @@ impl KernelName {
         KernelName::Gaussian,
     ];
 
-    /// The definition of a kernel file ([`file`]), none for a built-in kernel.
+    /// The definition of a kernel file ([`mod@file`]), none for a built-in kernel.
     pub fn file_definition(self) -> Option<&'static file::KernelDefinition> {
         match self {
             KernelName::File(i) => Some(&file::get(i).definition),

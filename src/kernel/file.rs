@@ -123,7 +123,7 @@ fn registry() -> std::sync::MutexGuard<'static, Vec<&'static FileKernel>> {
     REGISTRY.lock().unwrap_or_else(|e| e.into_inner())
 }
 
-/// The registered kernel `File(index)`. Every `File` index is made by [`register`], so a
+/// The registered kernel `File(index)`. Every `File` index is made by `register` (at load), so a
 /// missing one is a programming error.
 pub fn get(index: u16) -> &'static FileKernel {
     registry()
