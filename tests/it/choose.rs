@@ -14,17 +14,7 @@ use sphstab::stability::choose::{ChartScheme, ChartSpec, choose};
 use sphstab::stability::ksamples::k_samples;
 use sphstab::stability::linearised::{LinearisedDispersion, SchemeChoice};
 
-use crate::common::binary::sphstab;
-
-fn json(args: &[&str]) -> Value {
-    let out = sphstab(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("valid JSON")
-}
+use crate::common::binary::{sphstab, sphstab_json as json};
 
 fn rows(args: &[&str]) -> Vec<Value> {
     let mut all = vec!["choose", "--format", "json"];

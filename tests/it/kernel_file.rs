@@ -9,7 +9,6 @@
 //! σ₂ = 7/(4π) and σ₃ = 21/(16π).
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use serde_json::Value;
 use sphstab::kernel::file::{self, load};
@@ -19,27 +18,12 @@ use sphstab::poly::{int, rat};
 use sphstab::stability::dispersion::LatticeDispersion;
 use sphstab::stability::onset::onset_report;
 
+use crate::common::binary::{sphstab, sphstab_json as json};
+
 fn example(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("examples/kernels")
         .join(name)
-}
-
-fn sphstab(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_sphstab"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn json(args: &[&str]) -> Value {
-    let out = sphstab(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("JSON")
 }
 
 /// Writes `text` as `name` in a fresh directory, kept for the test's life.

@@ -182,16 +182,6 @@ fn closed_form_critical(name: IntegratorName) -> Option<f64> {
     }
 }
 
-const ALL: [IntegratorName; 7] = [
-    IntegratorName::SymplecticEuler,
-    IntegratorName::KickDriftKick,
-    IntegratorName::DriftKickDrift,
-    IntegratorName::PredictorCorrector,
-    IntegratorName::Rk2,
-    IntegratorName::Rk4,
-    IntegratorName::Epec,
-];
-
 /// Every integrator on the cubic-spline chain (q = 0.8, s = −0.1: no neighbour on a knot, no
 /// mode growing): the solver's growth per step against the closed form at the measured θ.
 /// Tolerance 1e-5: the fit resolves |λ| to about 1e-9 (round-off of positions over the seed
@@ -199,7 +189,7 @@ const ALL: [IntegratorName; 7] = [
 /// weight changes |λ| at 1.01 of the limit by more than 1e-2.
 #[test]
 fn every_integrator_is_stable_below_its_limit_and_grows_above_it_as_the_closed_form() {
-    for name in ALL {
+    for name in IntegratorName::ALL {
         let r = confirm_step_limit(&StepLimitSpec {
             kernel: KernelName::CubicSpline,
             lattice: LatticeName::Chain,

@@ -12,6 +12,18 @@ pub fn sphstab(args: &[&str]) -> Output {
         .expect("the binary runs")
 }
 
+/// Runs the binary with `args`, asserts that it succeeded, and parses its standard output as
+/// JSON.
+pub fn sphstab_json(args: &[&str]) -> serde_json::Value {
+    let out = sphstab(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("valid JSON")
+}
+
 /// A fresh, empty directory `group/name` under the target's temporary directory.
 pub fn fresh(group: &str, name: &str) -> PathBuf {
     let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
