@@ -2,7 +2,7 @@
 //! reference: very many neighbours (h/Δx = 8 in 3D, tens of thousands of lattice terms) against
 //! double-double sums; spacings exactly on the kernels' breakpoints and at the edge of the
 //! support, and stresses from 0 to |s| = 10, against exact rational arithmetic.
-//! (k → 0 and the leapfrog at ωΔt = 2 are in tests/stability.rs.)
+//! (k → 0 and the leapfrog at ωΔt = 2 are in tests/it/stability/ (long_waves, leapfrog_steps).)
 
 use num_rational::BigRational;
 use num_traits::ToPrimitive;

@@ -1,6 +1,6 @@
 //! Numerically hard cases of the solver and the schemes: coincident and nearly coincident
 //! particles, nearly collinear MLS neighbourhoods.
-//! (The analysis' hard cases, k → 0 and the leapfrog at ωΔt = 2, are in tests/stability.rs.)
+//! (The analysis' hard cases, k → 0 and the leapfrog at ωΔt = 2, are in tests/it/stability/ (long_waves, leapfrog_steps).)
 
 use nalgebra::{Matrix3, Vector3};
 use sphstab::kernel::{Kernel, KernelName};

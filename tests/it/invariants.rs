@@ -363,7 +363,7 @@ proptest! {
     /// ([`Balance::round_off`]) on a jittered particle set (every lattice, jitter up to
     /// ±0.2 Δx, random velocities for the viscosity), periodic or open. Measured: ≤ 1/30 of
     /// the bound (≤ 1e-16 of the scale). Fails for any pair factor that is not symmetric in i
-    /// and j (`2σ_i/ρ_i²` leaves ≳ 1e-4 of the scale, tests/solver.rs) or an area vector that
+    /// and j (`2σ_i/ρ_i²` leaves ≳ 1e-4 of the scale, tests/it/solver/) or an area vector that
     /// is not antisymmetrised (next property).
     #[test]
     fn symmetric_schemes_conserve_linear_momentum_to_round_off_on_jittered_particle_sets(
