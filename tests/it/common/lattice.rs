@@ -1,5 +1,5 @@
 //! The tests' own description of docs/conventions.md's lattices, independent of `sphstab::lattice`,
-//! and small helpers on 3 × 3 blocks (shared by tests/it/stability/ and tests/it/invariants.rs).
+//! and small helpers on 3 × 3 blocks (shared by tests/it/stability/ and tests/it/invariants/).
 
 use std::f64::consts::TAU;
 
