@@ -1,15 +1,14 @@
 //! `sphstab dispersion`: ω² of every branch at one wavevector, and an integrator's amplification.
 
 use super::args::{
-    ArtificialStressArg, FormulaFormat, Wavevector, artificial_stress, check_dimension,
-    check_neighbours, integrator_name, kernel_file, kernel_name, lattice_name, spacing, stress,
-    time_step, viscosity, wavevector,
+    ArtificialStressArg, FormulaFormat, Wavevector, artificial_stress, integrator_name,
+    kernel_file, kernel_name, lattice_name, spacing, stress, time_step, viscosity, wavevector,
 };
 use super::{CliError, to_json};
 use crate::integrator::IntegratorName;
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{Lattice, LatticeName};
-use crate::scheme::potential::{Potential, PotentialName};
+use crate::scheme::potential::PotentialName;
 use crate::scheme::shape::ShapeScheme;
 pub use crate::stability::dispersion_report::{Density, Form, Method};
 use crate::stability::dispersion_report::{
@@ -115,62 +114,33 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         (None, Some(p)) => Subject::Potential(p),
         (None, None) => unreachable!("clap requires --kernel unless --potential"),
     };
-    let closed_form_exists = Method::closed_form_exists(&subject);
-    let method = a.method.unwrap_or(if closed_form_exists {
-        Method::ClosedForm
-    } else {
-        Method::Linearised
-    });
-    if method == Method::ClosedForm && !closed_form_exists {
-        return Err(CliError::BadInput(
-            "--method closed-form exists for --scheme sph without --artificial-stress or \
-             --potential only (use --method linearised)"
-                .into(),
-        ));
-    }
-    if method == Method::Linearised && (a.symbolic || a.dt.is_some() || a.viscosity.is_some()) {
-        return Err(CliError::BadInput(
-            "--symbolic, --dt and --viscosity need --method closed-form (SPH without artificial \
-             stress)"
-                .into(),
-        ));
-    }
-    let (radius, what) = match (&kernel, a.potential) {
-        (Some(k), _) => (k.support(), format!("the {} support", k.name())),
-        (None, Some(p)) => (
-            Potential::new(p).cutoff,
-            format!("the {} cut-off", p.as_str()),
-        ),
-        (None, None) => unreachable!("clap requires --kernel unless --potential"),
-    };
-    check_neighbours("--spacing", a.spacing, radius, &what, a.lattice)?;
-    if let (Some(kernel), true) = (&kernel, a.symbolic) {
-        return symbolic(a, kernel);
-    }
-    if a.format == FormulaFormat::Latex {
+    if !a.symbolic && a.format == FormulaFormat::Latex {
         return Err(CliError::BadInput(
             "--format latex needs --symbolic (valid without it: text, json)".into(),
         ));
     }
-    let k = a.k.clone().map(|w| w.0).ok_or_else(|| {
-        CliError::BadInput(format!(
+    if !a.symbolic && a.k.is_none() {
+        return Err(CliError::BadInput(format!(
             "--k is required: {dim} comma-separated components for the {} lattice",
             a.lattice
-        ))
-    })?;
-    check_dimension("--k", &Wavevector(k.clone()), a.lattice)?;
+        )));
+    }
     let point = DispersionPoint {
         subject,
         lattice: &lattice,
         spacing: a.spacing,
         stress: a.stress,
-        k,
+        k: a.k.clone().map(|w| w.0).unwrap_or_default(),
         form: a.form,
         density: a.density,
         dt: a.dt,
         integrator: a.integrator,
         viscosity: a.viscosity,
     };
+    let method = point.checked_method(a.method, a.symbolic)?;
+    if let (Some(kernel), true) = (&kernel, a.symbolic) {
+        return symbolic(a, kernel);
+    }
     let report =
         dispersion_report(&point, method).map_err(|e| CliError::BadInput(e.to_string()))?;
     match a.format {

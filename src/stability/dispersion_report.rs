@@ -88,6 +88,74 @@ pub struct DispersionPoint<'a> {
     pub viscosity: Option<f64>,
 }
 
+impl Subject<'_> {
+    /// The interaction radius (a kernel's support or a potential's cut-off, units of h) and
+    /// its name in messages ("the cubic-spline support").
+    pub fn radius(&self) -> (f64, String) {
+        match self {
+            Subject::Kernel { kernel, .. } => {
+                (kernel.support(), format!("the {} support", kernel.name()))
+            }
+            Subject::Potential(p) => (
+                crate::scheme::potential::Potential::new(*p).cutoff,
+                format!("the {} cut-off", p.as_str()),
+            ),
+        }
+    }
+}
+
+impl DispersionPoint<'_> {
+    /// The checks across inputs, as one line naming the CLI's flags: the spacing within the
+    /// neighbour limit ([`crate::limits::check_neighbours`]), one k component per dimension,
+    /// and `requested` (default: the closed form where it exists) with the inputs only the
+    /// closed form takes (`dt`, `viscosity`, and `symbolic` when asked for). Returns the method.
+    pub fn checked_method(
+        &self,
+        requested: Option<Method>,
+        symbolic: bool,
+    ) -> Result<Method, crate::limits::LimitError> {
+        use crate::limits::{LimitError, check_dimension, check_neighbours};
+        let exists = Method::closed_form_exists(&self.subject);
+        let method = requested.unwrap_or(if exists {
+            Method::ClosedForm
+        } else {
+            Method::Linearised
+        });
+        if method == Method::ClosedForm && !exists {
+            return Err(LimitError(
+                "--method closed-form exists for --scheme sph without --artificial-stress or \
+                 --potential only (use --method linearised)"
+                    .into(),
+            ));
+        }
+        if method == Method::Linearised
+            && (symbolic || self.dt.is_some() || self.viscosity.is_some())
+        {
+            return Err(LimitError(
+                "--symbolic, --dt and --viscosity need --method closed-form (SPH without \
+                 artificial stress)"
+                    .into(),
+            ));
+        }
+        let (radius, what) = self.subject.radius();
+        check_neighbours(
+            "--spacing",
+            self.spacing,
+            radius,
+            &what,
+            self.lattice.name(),
+        )?;
+        if !symbolic {
+            check_dimension(
+                "--k",
+                &crate::limits::Wavevector(self.k.clone()),
+                self.lattice.name(),
+            )?;
+        }
+        Ok(method)
+    }
+}
+
 impl Method {
     /// Whether the closed form exists for `subject`: SPH without artificial stress.
     pub fn closed_form_exists(subject: &Subject<'_>) -> bool {

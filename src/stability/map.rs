@@ -32,6 +32,9 @@ pub enum MapError {
     /// The lattice sums of a (kernel, spacing) row failed.
     #[error(transparent)]
     Stability(#[from] StabilityError),
+    /// The caller asked the work to stop ([`Progress::should_stop`]) before every row was done.
+    #[error("stopped at the caller's request before the map was complete")]
+    Stopped,
 }
 
 /// What to sweep.
@@ -187,7 +190,8 @@ pub fn lower_envelope(lines: &[(f64, f64)], stresses: &[f64]) -> Vec<(f64, usize
 
 /// Computes the map, kernel-major, then spacing, then stress (a deterministic order whatever
 /// the number of threads), refusing more than [`MAX_CELLS`] cells. `progress` is told of each
-/// finished (kernel, spacing) row, of kernels × spacings.
+/// finished (kernel, spacing) row, of kernels × spacings, and asked before each row whether to
+/// stop ([`MapError::Stopped`]).
 pub fn growth_map(spec: &MapSpec, progress: &dyn Progress) -> Result<Vec<MapCell>, MapError> {
     let cells = spec
         .kernels
@@ -200,14 +204,28 @@ pub fn growth_map(spec: &MapSpec, progress: &dyn Progress) -> Result<Vec<MapCell
     let rows = (spec.kernels.len() * spec.spacings.len()) as u64;
     let done = AtomicU64::new(0);
     let tick = || progress.advance(done.fetch_add(1, Ordering::Relaxed) + 1, Some(rows));
-    Ok(growth_map_rows(spec, &tick)?)
+    let stopped = std::sync::atomic::AtomicBool::new(false);
+    let go_on = || {
+        let stop = stopped.load(Ordering::Relaxed) || progress.should_stop();
+        if stop {
+            stopped.store(true, Ordering::Relaxed);
+        }
+        !stop
+    };
+    let cells = growth_map_rows(spec, &tick, &go_on)?;
+    if stopped.load(Ordering::Relaxed) {
+        return Err(MapError::Stopped);
+    }
+    Ok(cells)
 }
 
 /// [`growth_map`] without the size check, calling `tick` once per finished (kernel, spacing)
-/// row (shards share one count over their pieces).
+/// row (shards share one count over their pieces); a row for which `go_on` is false is left out
+/// (the caller, which asked to stop, discards the map).
 pub(crate) fn growth_map_rows(
     spec: &MapSpec,
     tick: &(dyn Fn() + Sync),
+    go_on: &(dyn Fn() -> bool + Sync),
 ) -> Result<Vec<MapCell>, StabilityError> {
     let lattice = Lattice::new(spec.lattice);
     let ks = k_samples(&lattice, spec.k_samples);
@@ -223,6 +241,9 @@ pub(crate) fn growth_map_rows(
     let rows: Vec<Vec<MapCell>> = jobs
         .par_iter()
         .map(|&(k, q)| {
+            if !go_on() {
+                return Ok(Vec::new());
+            }
             let r = row(k, &lattice, q, &ks, spec);
             tick();
             r

@@ -520,7 +520,7 @@ pub fn compute_cells(
     let parts: Vec<Vec<MapCell>> = pieces
         .par_iter()
         .map(|p| {
-            growth_map_rows(&p.spec, &tick)
+            growth_map_rows(&p.spec, &tick, &|| true)
                 .map(|c| c.into_iter().skip(p.skip).take(p.take).collect())
         })
         .collect::<Result<_, _>>()?;

@@ -1,0 +1,26 @@
+//! `sphstab._sphstab`: the Python extension of sphstab (pyo3, abi3 for CPython ≥ 3.9). Each
+//! function checks its arguments with the library's parsers ([`args`]), calls one library
+//! function with the GIL released ([`progress`] for the long ones) and returns its report as
+//! the CLI's JSON does, with numpy arrays for lists of numbers ([`convert`]). The numpy
+//! niceties (scalars or arrays of any leading shape, reshaping) live in the Python layer,
+//! `sphstab/__init__.py`.
+
+mod analysis;
+mod args;
+mod convert;
+mod kernel;
+mod progress;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _sphstab(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_function(wrap_pyfunction!(kernel::kernels, m)?)?;
+    m.add_function(wrap_pyfunction!(kernel::kernel, m)?)?;
+    m.add_class::<kernel::Kernel>()?;
+    m.add_function(wrap_pyfunction!(analysis::dispersion, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::onset, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::growth_map, m)?)?;
+    Ok(())
+}
