@@ -129,3 +129,35 @@ def growth_map(kernels, *, spacing, stress, lattice="chain", k_samples=64, branc
         branch=branch,
         progress=progress,
     )
+
+
+def confirm(kernel=None, *, spacing, **options):
+    """The analysis' growth rate against the solver's on a periodic block, as ``sphstab confirm
+    --format json``. Options are the CLI's flags: ``lattice``, ``stress``, ``cells``, ``mode``,
+    ``dt``, ``form``, ``density``, ``material`` ("fluid" or "bar"), ``scheme``,
+    ``artificial_stress=(eps, n)``, ``integrator``, ``step_limit=True`` (the integrator's stable
+    step, measured at 0.99 and 1.01 of it), ``sweep_stress`` (an increasing array of stresses:
+    the predicted and simulated onsets), ``kernel_file``, ``progress``.
+    """
+    sweep = options.pop("sweep_stress", None)
+    if sweep is not None:
+        sweep = [float(s) for s in np.atleast_1d(_float_array("sweep_stress", sweep))]
+    mode = options.pop("mode", None)
+    if mode is not None:
+        mode = [float(m) for m in np.atleast_1d(_float_array("mode", mode))]
+    return _sphstab.confirm(kernel, spacing=spacing, sweep_stress=sweep, mode=mode, **options)
+
+
+def simulate(scene, *, out=None, coarse=False, max_steps=None, progress=None):
+    """Runs a scene (a path to a ``.toml`` scene file, or the same as a dict) as ``sphstab
+    simulate``. Returns the keys of ``summary.json``, ``diagnostics`` (a dict of arrays, the
+    columns of ``diagnostics.csv``: ``time``, ``step``, ``kinetic``, ``internal``, ``total``,
+    ``momentum_x``, ..., NaN where a row has no value), ``final_state`` (``positions`` (N, d),
+    ``velocities`` (N, d), ``masses``, ``densities``, ``stresses``) and ``out`` (the run
+    directory, or None when the run went to a temporary directory, removed afterwards).
+    """
+    if not isinstance(scene, dict):
+        import os
+
+        scene = os.fspath(scene)
+    return _sphstab.simulate(scene, out=out, coarse=coarse, max_steps=max_steps, progress=progress)

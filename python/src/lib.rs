@@ -10,6 +10,7 @@ mod args;
 mod convert;
 mod kernel;
 mod progress;
+mod solver;
 
 use pyo3::prelude::*;
 
@@ -22,5 +23,7 @@ fn _sphstab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analysis::dispersion, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::onset, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::growth_map, m)?)?;
+    m.add_function(wrap_pyfunction!(solver::confirm, m)?)?;
+    m.add_function(wrap_pyfunction!(solver::simulate, m)?)?;
     Ok(())
 }

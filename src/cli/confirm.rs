@@ -1,11 +1,8 @@
 //! `sphstab confirm`: the analysis' growth rate (and onset) against the solver's.
 
-use serde::Serialize;
-
 use super::args::{
-    ArtificialStressArg, Sweep, Wavevector, artificial_stress, check_cells, check_dimension,
-    check_neighbours, integrator_name, kernel_file, kernel_name, lattice_name, spacing, stress,
-    stress_sweep, time_step, wavevector,
+    ArtificialStressArg, Sweep, Wavevector, artificial_stress, check_dimension, integrator_name,
+    kernel_file, kernel_name, lattice_name, spacing, stress, stress_sweep, time_step, wavevector,
 };
 use super::dispersion::{Density, Form};
 use super::{CliError, to_json};
@@ -100,18 +97,6 @@ pub enum ConfirmMaterial {
     Bar,
 }
 
-#[derive(Debug, Serialize)]
-struct SweepReport {
-    kernel: String,
-    lattice: String,
-    spacing: f64,
-    k: Vec<f64>,
-    predicted_onset: Option<f64>,
-    simulated_onset: Option<f64>,
-    relative_error: Option<f64>,
-    runs: Vec<ConfirmResult>,
-}
-
 impl Args {
     /// The kernel, by --kernel or --kernel-file.
     fn kernel(&self) -> KernelName {
@@ -150,37 +135,10 @@ fn bad(e: ConfirmError) -> CliError {
     })
 }
 
-/// Most solver runs of one `--sweep-stress` (each up to 50 000 steps).
-pub const MAX_SWEEP_RUNS: usize = 1000;
-
 /// Runs `sphstab confirm`.
 pub fn run(a: &Args) -> Result<(), CliError> {
-    let dim = a.lattice.dim();
     if let Some(m) = &a.mode {
         check_dimension("--mode", m, a.lattice)?;
-    }
-    check_cells(
-        "--cells",
-        a.cells,
-        a.lattice,
-        crate::scene::MAX_PARTICLES as u64,
-        "the solver's particle limit",
-    )?;
-    check_neighbours(
-        "--spacing",
-        a.spacing,
-        crate::poly::to_f64(&a.kernel().support()),
-        &format!("the {} support", a.kernel()),
-        a.lattice,
-    )?;
-    if let Some(s) = a.sweep_stress
-        && s.n > MAX_SWEEP_RUNS
-    {
-        return Err(CliError::BadInput(format!(
-            "--sweep-stress {}:{}:{} is out of range: N = {} solver runs, more than the limit \
-             {MAX_SWEEP_RUNS} (expected N in 1..={MAX_SWEEP_RUNS})",
-            s.from, s.to, s.n, s.n
-        )));
     }
     let spec = ConfirmSpec {
         kernel: a.kernel(),
@@ -205,6 +163,7 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         artificial_stress: a.artificial_stress.map(|s| (s.epsilon, s.n)),
         integrator: a.integrator,
     };
+    spec.check_inputs(a.sweep_stress.map(|s| s.n))?;
     let json = a.format == super::args::TableFormat::Json;
     if a.step_limit {
         if a.material == ConfirmMaterial::Bar || spec.density == DensityForm::Continuity {
@@ -241,16 +200,7 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         return Ok(());
     };
     let sw = sweep_stress(&spec, &sweep.values()).map_err(bad)?;
-    let report = SweepReport {
-        kernel: a.kernel().to_string(),
-        lattice: a.lattice.to_string(),
-        spacing: a.spacing,
-        k: sw.k[..dim].to_vec(),
-        predicted_onset: sw.predicted_onset,
-        simulated_onset: sw.simulated_onset,
-        relative_error: sw.relative_error(),
-        runs: sw.runs,
-    };
+    let report = sw.report(&spec);
     let (predicted, simulated) = (report.predicted_onset, report.simulated_onset);
     if json {
         println!("{}", to_json(&report));

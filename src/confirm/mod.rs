@@ -63,7 +63,39 @@ pub struct ConfirmSpec {
     pub integrator: IntegratorName,
 }
 
+/// Most solver runs of one stress sweep (`--sweep-stress`; each up to 50 000 steps).
+pub const MAX_SWEEP_RUNS: usize = 1000;
+
 impl ConfirmSpec {
+    /// The checks across inputs, as one line naming the CLI's flags: the block within the
+    /// solver's particle limit ([`crate::limits::check_cells`]), the spacing within the
+    /// neighbour limit ([`crate::limits::check_neighbours`]), and at most [`MAX_SWEEP_RUNS`]
+    /// runs in `sweep` (the stresses of a sweep, if one is asked for).
+    pub fn check_inputs(&self, sweep: Option<usize>) -> Result<(), crate::limits::LimitError> {
+        let cells = u32::try_from(self.cells).unwrap_or(u32::MAX);
+        crate::limits::check_cells(
+            "--cells",
+            cells,
+            self.lattice,
+            crate::scene::MAX_PARTICLES as u64,
+            "the solver's particle limit",
+        )?;
+        crate::limits::check_neighbours(
+            "--spacing",
+            self.spacing,
+            crate::poly::to_f64(&self.kernel.support()),
+            &format!("the {} support", self.kernel),
+            self.lattice,
+        )?;
+        match sweep {
+            Some(n) if n > MAX_SWEEP_RUNS => Err(crate::limits::LimitError(format!(
+                "--sweep-stress with N = {n} solver runs is out of range: more than the limit \
+                 {MAX_SWEEP_RUNS} (expected N in 1..={MAX_SWEEP_RUNS})"
+            ))),
+            _ => Ok(()),
+        }
+    }
+
     /// The default confirmation: the fluid with symmetric momentum and summation density, SPH
     /// shape functions, no artificial stress, the fastest commensurate mode, the default step.
     pub fn fluid(kernel: KernelName, lattice: LatticeName, spacing: f64, cells: usize) -> Self {
@@ -448,6 +480,44 @@ impl SweepResult {
         self.predicted_onset
             .zip(self.simulated_onset)
             .map(|(p, s)| (s - p).abs() / p.abs())
+    }
+}
+
+/// A stress sweep as `sphstab confirm --sweep-stress --format json` reports it (keys are a
+/// contract).
+#[derive(Clone, Debug, Serialize)]
+pub struct SweepReport {
+    /// Kernel.
+    pub kernel: String,
+    /// Lattice.
+    pub lattice: String,
+    /// Spacing q.
+    pub spacing: f64,
+    /// The seeded mode (units 1/Δx, one component per dimension).
+    pub k: Vec<f64>,
+    /// The analysis' onset stress.
+    pub predicted_onset: Option<f64>,
+    /// The solver's onset stress.
+    pub simulated_onset: Option<f64>,
+    /// |simulated − predicted| / |predicted|.
+    pub relative_error: Option<f64>,
+    /// Every run of the sweep.
+    pub runs: Vec<ConfirmResult>,
+}
+
+impl SweepResult {
+    /// The report of this sweep of `spec`.
+    pub fn report(self, spec: &ConfirmSpec) -> SweepReport {
+        SweepReport {
+            kernel: spec.kernel.to_string(),
+            lattice: spec.lattice.to_string(),
+            spacing: spec.spacing,
+            k: self.k[..spec.lattice.dim()].to_vec(),
+            predicted_onset: self.predicted_onset,
+            simulated_onset: self.simulated_onset,
+            relative_error: self.relative_error(),
+            runs: self.runs,
+        }
     }
 }
 

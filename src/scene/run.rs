@@ -14,6 +14,7 @@ use crate::io::{OutputError, ensure_dir, remove_stale_temporaries, write_atomic}
 use crate::progress::{Progress, Silent};
 use crate::solver::growth::fit_growth;
 use crate::solver::output::{Diagnostics, DiagnosticsCsv, Snapshots};
+use crate::solver::particles::Particles;
 
 /// How a run reports its progress and may stop before its end, leaving a checkpoint to resume
 /// from.
@@ -119,6 +120,9 @@ pub struct Summary {
     pub neighbour_rebuilds: u64,
     /// The checkpoint an interrupted run left (resume with `sphstab simulate --resume DIR`).
     pub checkpoint: Option<String>,
+    /// The particles where the run ended (not in `summary.json`; none if it never started).
+    #[serde(skip)]
+    pub final_state: Option<Particles>,
 }
 
 /// Why a run could not write its outputs.
@@ -231,6 +235,7 @@ fn drive(
             measured_growth_rate: None,
             neighbour_rebuilds: running.map_or(0, |r| r.sim.verlet().rebuilds()),
             checkpoint: None,
+            final_state: running.map(|r| r.sim.particles.clone()),
         };
         s.final_energy = s.initial_energy;
         s
