@@ -35,6 +35,8 @@
 //! - [`lock`]: one writer per output directory or file (an exclusive lock, taken over from a
 //!   dead holder);
 //! - [`vtu`]: ParaView `.vtu` files of particles and their point data;
+//! - [`snapshot`]: particle snapshots of other codes and of sphstab read and validated (PySPH
+//!   HDF5, VTK legacy and XML, CSV), with a map from each quantity to the file's array;
 //! - `oracle`, `verify` (feature `scipy`): the cross-checks against scipy and numpy;
 //! - [`cli`]: the `sphstab` command line (argument parsing and output; no numerics).
 //!
@@ -68,6 +70,7 @@ pub mod real;
 pub mod rings;
 pub mod scene;
 pub mod scheme;
+pub mod snapshot;
 pub mod solver;
 pub mod stability;
 pub mod studies;

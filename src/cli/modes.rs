@@ -19,6 +19,7 @@ use crate::linalg::sparse::Certificate;
 use crate::plot::modes::{ModePanel, ModesFigure};
 use crate::plot::save;
 use crate::scheme::shape::ShapeScheme;
+use crate::snapshot::{FieldMap, ReadOptions};
 use crate::stability::configuration::{MAX_ORDER, Modes};
 use crate::stability::dispersion::StabilityError;
 use crate::stability::modes::{
@@ -39,12 +40,14 @@ use crate::stability::sparse_modes::SPARSE_MAX_TOP;
 /// Re √(−ω²), participation ratio (1 = every particle moves alike, 1/N = one particle), the
 /// shares on the outer boundary and near voids (surface particles, with fewer than 90 % of the
 /// most neighbours, on a patch that does or does not reach the body's extreme coordinates) and
-/// where the mode sits (interior, boundary or void). INPUT is a scene file (its initial state), a
-/// solver snapshot (.vtu) or a CSV of particles (header x,y[,z],mass,density,stress[,h]), the
-/// last two with --kernel and --h (unless the CSV has h), free boundaries, and each particle's
-/// stress linearised about its own value (σ_i = σ_file − c²(ρ_i − ρ_i at the file's
-/// positions)); or --from-lattice L --kernel K --spacing Q --stress S --cells N builds a
-/// periodic block.
+/// where the mode sits (interior, boundary or void). INPUT is a scene file (its initial state) or
+/// a particle snapshot of another code or of sphstab's solver, by extension: PySPH's .hdf5/.h5,
+/// VTK .vtk (legacy, as DualSPHysics writes), .vtp, .vtu, or a CSV (header
+/// x,y[,z],mass,density,stress[,h]); a snapshot with --kernel and --h (unless the file has one
+/// h), free boundaries, and each particle's stress linearised about its own value
+/// (σ_i = σ_file − c²(ρ_i − ρ_i at the file's positions), σ the file's stress or −p + tr(S)/d);
+/// --field QUANTITY=ARRAY names arrays the defaults miss (docs/snapshots.md); or
+/// --from-lattice L --kernel K --spacing Q --stress S --cells N builds a periodic block.
 ///
 /// Two eigen-solves (--path): the dense one, every ω² of the whole matrix, up to order
 /// 12 000 (2D: 6000 particles); the sparse one, the matrix kept sparse and only its --top (at
@@ -54,8 +57,8 @@ use crate::stability::sparse_modes::SPARSE_MAX_TOP;
 /// missed; JSON key `certified`). The default takes the sparse one where it applies.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// A scene file (.toml: its initial particles, kernel, material and scheme), a snapshot
-    /// (.vtu) or a particle CSV (.csv).
+    /// A scene file (.toml: its initial particles, kernel, material and scheme) or a snapshot:
+    /// PySPH HDF5 (.hdf5, .h5), VTK (.vtk legacy, .vtp, .vtu) or a particle CSV (.csv).
     #[arg(
         required_unless_present = "from_lattice",
         conflicts_with = "from_lattice"
@@ -72,9 +75,26 @@ pub struct Args {
     /// pieces with exact rational coefficients, normalised exactly.
     #[arg(long, value_name = "FILE.toml", value_parser = kernel_file, group = "kernel_choice")]
     pub kernel_file: Option<KernelName>,
-    /// Smoothing length in (0, 1e9] of a snapshot or CSV (a CSV may give it in a column `h`).
+    /// Smoothing length in (0, 1e9] of a snapshot (required unless the file has an array `h`
+    /// with one value for every particle, to 1e-9 relative; this overrides the file's).
     #[arg(long, value_parser = length, conflicts_with = "from_lattice")]
     pub h: Option<f64>,
+    /// QUANTITY=ARRAY: the snapshot's array holding QUANTITY (repeatable), where the defaults
+    /// miss it. Quantities and the arrays tried without this flag: mass (mass, m, Mass),
+    /// density (density, rho, Rhop, Rho), stress (stress; isotropic, positive in tension),
+    /// pressure (p, pressure, Press, Pressure; σ = −p + tr(S)/d where there is no stress), h,
+    /// s00 s01 s02 s11 s12 s22 (deviatoric stress), x y z (PySPH, CSV; VTK's are its points).
+    /// Example: --field density=Rhop --field mass=Mass.
+    #[arg(
+        long = "field",
+        value_name = "QUANTITY=ARRAY",
+        conflicts_with = "from_lattice"
+    )]
+    pub fields: Vec<String>,
+    /// The particle array of a PySPH file (particles/NAME), required where it has several
+    /// (e.g. fluid and boundary).
+    #[arg(long, value_name = "NAME", conflicts_with = "from_lattice")]
+    pub particles: Option<String>,
     /// Sound speed c in (0, 1e6] of a snapshot's or CSV's fluid (default 1).
     #[arg(long, value_parser = sound_speed, conflicts_with = "from_lattice")]
     pub sound_speed: Option<f64>,
@@ -255,13 +275,19 @@ fn configuration(a: &Args) -> Result<Configuration, CliError> {
             sound_speed: a.sound_speed,
             scheme: a.scheme,
         };
-        return from_particle_file(path, &material, top).map_err(cli_error);
+        let read = ReadOptions {
+            fields: FieldMap::parse(&a.fields).map_err(|e| CliError::BadInput(e.to_string()))?,
+            particles: a.particles.clone(),
+        };
+        return from_particle_file(path, &read, &material, top).map_err(cli_error);
     }
     let ignored = [
         ("--kernel", a.kernel.is_some()),
         ("--kernel-file", a.kernel_file.is_some()),
         ("--h", a.h.is_some()),
         ("--sound-speed", a.sound_speed.is_some()),
+        ("--field", !a.fields.is_empty()),
+        ("--particles", a.particles.is_some()),
     ];
     if let Some((flag, _)) = ignored.iter().find(|(_, given)| *given) {
         return Err(CliError::BadInput(format!(

@@ -11,8 +11,8 @@
 //! - [`stepper`]: the step of any other integrator of [`crate::integrator`];
 //! - [`lattice_block`]: periodic blocks of the six lattices with a seeded mode;
 //! - [`growth`]: measuring a mode's exponential growth rate;
-//! - [`output`]: diagnostics CSV, VTK snapshots and their ParaView series;
-//! - [`snapshot`]: configurations read back from snapshots and particle CSVs.
+//! - [`output`]: diagnostics CSV, VTK snapshots and their ParaView series (read back by
+//!   [`crate::snapshot`]).
 //!
 //! The solver does not read scene files nor use the analysis: [`crate::scene`] sits above
 //! both, builds a [`simulation::Simulation`] from a scene and runs it.
@@ -27,5 +27,4 @@ pub mod pair_sum;
 pub mod particles;
 pub mod rhs;
 pub mod simulation;
-pub mod snapshot;
 pub mod stepper;

@@ -945,7 +945,7 @@ fn modes_reads_snapshots_and_csv_like_the_scene() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let vtu = out.join("snapshot_00000000.vtu");
-    let c = sphstab::solver::snapshot::read_configuration(&vtu).unwrap();
+    let c = sphstab::snapshot::read(&vtu, &Default::default()).unwrap();
     assert_eq!((c.dim, c.x.len()), (2, 144));
     let mut csv = String::from("x,y,mass,density,stress,h\n");
     for i in 0..c.x.len() {

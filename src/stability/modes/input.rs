@@ -1,5 +1,5 @@
-//! The configurations whose modes [`super::modes_of`] computes, and their readers: a solver
-//! snapshot (`.vtu`) or particle CSV, and a periodic lattice block (a scene's initial state is
+//! The configurations whose modes [`super::modes_of`] computes, and their readers: a particle
+//! snapshot (PySPH HDF5, VTK, CSV; [`crate::snapshot`]), and a periodic lattice block (a scene's initial state is
 //! read by [`crate::scene::modes_configuration`], above the analysis).
 //! Each reader refuses, before it links a single particle, a configuration too large for the
 //! modes asked for ([`check_size`]).
@@ -12,6 +12,7 @@ use crate::lattice::{Lattice, LatticeName, Vec3};
 use crate::scheme::forces::{Cloud, Continuum, Interaction, Link};
 use crate::scheme::shape::ShapeScheme;
 use crate::scheme::{DensityForm, LinearEos, MomentumName};
+use crate::snapshot::{ReadOptions, Snapshot};
 use crate::solver::lattice_block::periodic_block;
 use crate::solver::model::Model;
 use crate::solver::neighbours::NeighbourList;
@@ -122,7 +123,8 @@ pub fn in_file(path: &Path, e: ModesError) -> ModesError {
 pub struct FileMaterial {
     /// The kernel (required).
     pub kernel: Option<KernelName>,
-    /// The smoothing length, where the file gives none (a CSV may, in a column `h`).
+    /// The smoothing length, in place of the file's (which must be one h for every particle,
+    /// [`crate::snapshot::Snapshot::uniform_h`], where this is `None`).
     pub h: Option<f64>,
     /// Sound speed c of the fluid (default 1).
     pub sound_speed: Option<f64>,
@@ -130,26 +132,41 @@ pub struct FileMaterial {
     pub scheme: Option<ShapeScheme>,
 }
 
-/// A snapshot (`.vtu`) or particle CSV ([`crate::solver::snapshot::read_configuration`]) as a
+/// A particle snapshot ([`crate::snapshot::read`] with `read`: PySPH HDF5, VTK, CSV) as a
 /// fluid with free boundaries and summation density, each particle's stress linearised about
-/// its own value: `σ_i = σ_file − c²(ρ_i − ρ_i at the file's positions)` (linear equation of
-/// state about the file's state, c from `material`, default 1). `top`: the modes wanted
-/// ([`check_size`], checked before the neighbours are found).
+/// its own isotropic value: `σ_i = σ_file − c²(ρ_i − ρ_i at the file's positions)` (linear
+/// equation of state about the file's state, c from `material`, default 1). The smoothing
+/// length is `material.h`, else the file's one h. `top`: the modes wanted ([`check_size`],
+/// checked before the neighbours are found).
 pub fn from_particle_file(
     path: &Path,
+    read: &ReadOptions,
     material: &FileMaterial,
     top: usize,
 ) -> Result<Configuration, ModesError> {
-    let c = crate::solver::snapshot::read_configuration(path)?;
-    check_size(c.dim, c.x.len(), top).map_err(|e| in_file(path, e))?;
-    let file = || path.display().to_string();
+    from_snapshot(crate::snapshot::read(path, read)?, material, top)
+}
+
+/// A snapshot as [`from_particle_file`] takes it.
+pub fn from_snapshot(
+    c: Snapshot,
+    material: &FileMaterial,
+    top: usize,
+) -> Result<Configuration, ModesError> {
+    let file = || c.source.clone();
+    check_size(c.dim, c.x.len(), top).map_err(|e| ModesError::InFile {
+        file: file(),
+        error: Box::new(e),
+    })?;
     let name = material
         .kernel
         .ok_or_else(|| ModesError::KernelMissing { file: file() })?;
-    let h = material
-        .h
-        .or(c.h)
-        .ok_or_else(|| ModesError::SmoothingLengthMissing { file: file() })?;
+    let h = match material.h {
+        Some(h) => h,
+        None => c
+            .uniform_h()?
+            .ok_or_else(|| ModesError::SmoothingLengthMissing { file: file() })?,
+    };
     let kernel = Kernel::new(name, c.dim)?;
     let mut p = Particles::empty(c.dim);
     p.x = c.x.clone();

@@ -15,7 +15,7 @@ pub mod input;
 
 pub use input::{
     Configuration, FileMaterial, LatticeBlock, check_size, from_lattice_block, from_particle_file,
-    in_file, order_limit,
+    from_snapshot, in_file, order_limit,
 };
 
 use serde::Serialize;
@@ -165,7 +165,7 @@ pub enum ModesError {
     Scene(String),
     /// The snapshot or CSV.
     #[error(transparent)]
-    Read(#[from] crate::solver::snapshot::ReadError),
+    Read(#[from] crate::snapshot::SnapshotError),
     /// The kernel.
     #[error(transparent)]
     Kernel(#[from] crate::kernel::KernelError),
