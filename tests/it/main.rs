@@ -30,6 +30,7 @@ mod reproduce;
 mod scenes;
 mod schemes;
 mod shard;
+mod snapshots;
 mod solid;
 mod solver;
 mod solver_integrators;
