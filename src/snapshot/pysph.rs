@@ -21,8 +21,9 @@
 //! a uint32 dataset read as f32 returns reinterpreted bits; 178 s for a clean release build of
 //! it alone) and `hdf5-metno` (bindings to libhdf5, a system library the default build must
 //! not need). Measured on this project's 2-core builder, clean release builds of each crate
-//! alone: `hdf5-pure` 83 s, `hdf5-reader` 63 s, `rust-hdf5` 178 s; docs/snapshots.md gives
-//! what `hdf5-pure` adds to sphstab's own build.
+//! alone: `hdf5-pure` 83 s, `hdf5-reader` 63 s, `rust-hdf5` 178 s; within sphstab's release
+//! build `hdf5-pure` takes 102 s of one core (cargo `--timings`), built alongside the other
+//! dependencies (docs/snapshots.md).
 
 use std::collections::BTreeMap;
 use std::path::Path;

@@ -33,6 +33,14 @@ pub fn read(path: &Path, fields: &FieldMap) -> Result<Snapshot, SnapshotError> {
             quantity: q.name().into(),
         });
     }
+    if compressed_xml(path) {
+        return Err(unreadable(
+            "a compressed XML VTK file (its VTKFile element names a compressor), which is not \
+             read: save it with the compressor set to none (ParaView: Data Mode appended or \
+             ascii, Compressor Type None)"
+                .into(),
+        ));
+    }
     let vtk = vtkio::Vtk::import(path)
         .map_err(|e| unreadable(format!("not a readable VTK file: {e}")))?;
     let (points, data) = match vtk.data {
@@ -68,6 +76,22 @@ pub fn read(path: &Path, fields: &FieldMap) -> Result<Snapshot, SnapshotError> {
     };
     let dim = dim_of_points(&x);
     named.assemble(dim, x)
+}
+
+/// Whether the file is XML VTK whose `VTKFile` element names a compressor (`vtkio` is built
+/// without its `compression` feature, which would need liblzma).
+fn compressed_xml(path: &Path) -> bool {
+    use std::io::Read;
+    let mut head = Vec::new();
+    let read = std::fs::File::open(path).and_then(|f| f.take(4096).read_to_end(&mut head));
+    if read.is_err() {
+        return false;
+    }
+    let text = String::from_utf8_lossy(&head);
+    text.find("<VTKFile").is_some_and(|at| {
+        let element = &text[at..text[at..].find('>').map_or(text.len(), |e| at + e)];
+        element.contains("compressor=")
+    })
 }
 
 /// The single inline piece of a data set.
