@@ -33,7 +33,7 @@ def main():
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True, constrained_layout=True)
     for ax, name, g in zip(axes, kernels, m["growth_rate"]):
         im = ax.pcolormesh(q, s, g.T, shading="auto", cmap="magma")
-        ax.set(title=name, xlabel="spacing q = Δx/h")
+        ax.set(title=name, xlabel="spacing q = Δx/h", xlim=(q[0], q[-1]))
         for lo, hi in sphstab.onset(name)["tension"]:
             ax.plot([lo, hi], [0.02, 0.02], color="white", lw=2)
     axes[0].set_ylabel("stress s = σ/(ρc²), tension > 0")
@@ -49,7 +49,7 @@ def main():
     print(f"{SNAPSHOT.name}: {len(snap['masses'])} particles, h = {h}")
     for i, g in enumerate(r["growth_rate"]):
         print(f"  mode {i + 1}: growth rate {g:.4f} c/h, omega^2 = {r['omega2'][i]:.4f}, "
-              f"where: {r['region'][i]}")
+              f"sits: {r['location'][i]}")
 
 
 if __name__ == "__main__":

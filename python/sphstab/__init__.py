@@ -161,3 +161,89 @@ def simulate(scene, *, out=None, coarse=False, max_steps=None, progress=None):
 
         scene = os.fspath(scene)
     return _sphstab.simulate(scene, out=out, coarse=coarse, max_steps=max_steps, progress=progress)
+
+
+def modes(positions, masses, densities, stresses, *, kernel=None, h=None, sound_speed=None,
+          scheme=None, top=5, path="auto", kernel_file=None, progress=None):
+    """The ``top`` fastest-growing modes of a particle configuration, as ``sphstab modes FILE
+    --format json``: free boundaries, summation density, each particle's stress linearised
+    about its own value. ``positions`` is ``(N, d)``; ``masses``, ``densities`` and
+    ``stresses`` (isotropic, positive in tension) are ``(N,)``; ``h`` is one smoothing length
+    or an ``(N,)`` array of equal ones (the analysis takes one h). Besides the JSON's keys
+    (``n_particles``, ``matrix_size``, ``path``, ``certified``, ``self_adjoint``,
+    ``asymmetry``, ``seconds``, ``modes``: one dict per mode), the dict has ``growth_rate`` and
+    ``omega2`` ``(top,)``, ``location`` (per mode: interior, boundary or void), ``shapes``
+    ``(top, N, d)`` (each mode's displacement, unit norm) and ``regions`` (per particle).
+    """
+    x = _float_array("positions", positions)
+    if x.ndim == 1:
+        x = x[:, None]
+    if x.ndim != 2:
+        raise ValueError(f"positions has shape {x.shape}: expected (N, d)")
+    hs = None if h is None else np.atleast_1d(_float_array("h", h))
+    return _sphstab.modes(
+        x,
+        _float_array("masses", masses, ndim=1),
+        _float_array("densities", densities, ndim=1),
+        _float_array("stresses", stresses, ndim=1),
+        kernel=kernel,
+        kernel_file=kernel_file,
+        h=hs,
+        sound_speed=sound_speed,
+        scheme=scheme,
+        top=top,
+        path=path,
+        progress=progress,
+    )
+
+
+def read_snapshot(path, fields=None, *, particles=None):
+    """The particles of another code's output file (docs/snapshots.md): PySPH ``.hdf5`` and
+    ``.npz``, VTK ``.vtk`` (legacy, as DualSPHysics writes), ``.vtp`` and ``.vtu`` (as ParaView
+    writes), and ``.csv``. Returns ``positions`` ``(N, d)``, ``masses``, ``densities``,
+    ``stresses`` (isotropic, positive in tension), ``h`` (``(N,)`` or None), ``stress_tensor``
+    (``(N, 3, 3)`` or None), ``dim`` and ``source``: the first four and ``h`` go straight into
+    :func:`modes`. ``fields`` maps quantities to the file's array names where the defaults do
+    not find them (``{"mass": "Mass", "density": "Rhop"}``); ``particles`` picks one of
+    several PySPH particle arrays.
+    """
+    import os
+
+    path = os.fspath(path)
+    if path.lower().endswith(".npz"):
+        return _read_pysph_npz(path, fields, particles)
+    return _sphstab.read_snapshot(path, fields, particles=particles)
+
+
+def _read_pysph_npz(path, fields, particles):
+    """PySPH's ``.npz`` output: ``particles`` is a pickled dict {name: {"arrays": {...}, ...}}."""
+    try:
+        with np.load(path, allow_pickle=True) as f:
+            if "particles" not in f:
+                raise ValueError(f"{path}: no `particles` entry (not a PySPH output file)")
+            groups = f["particles"][()]
+    except (OSError, ValueError, EOFError) as e:
+        if str(e).startswith(path):
+            raise
+        raise ValueError(f"{path}: not a readable .npz file ({e})") from None
+    if not isinstance(groups, dict) or not groups:
+        raise ValueError(f"{path}: `particles` holds no particle arrays (not a PySPH output file)")
+    names = sorted(groups)
+    if particles is None:
+        if len(names) > 1:
+            raise ValueError(
+                f"{path}: holds {len(names)} particle arrays ({', '.join(names)}): "
+                "pass particles=NAME"
+            )
+        particles = names[0]
+    if particles not in groups:
+        raise ValueError(
+            f"{path}: no particle array {particles!r} (the file has {', '.join(names)})"
+        )
+    arrays = groups[particles].get("arrays", {})
+    numeric = {
+        k: np.ascontiguousarray(np.asarray(v, dtype=np.float64).ravel())
+        for k, v in arrays.items()
+        if np.asarray(v).dtype.kind in "fiu" and np.asarray(v).size > 0
+    }
+    return _sphstab.snapshot_from_arrays(path, numeric, fields)

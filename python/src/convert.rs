@@ -3,7 +3,7 @@
 //! entry is an integer), lists of equal-length lists of numbers become 2-D arrays, everything
 //! else keeps its JSON shape (strings, booleans, `None` for null, lists of mixed entries).
 
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
+use numpy::{IntoPyArray, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use serde::Serialize;
@@ -123,15 +123,4 @@ pub fn stacked<'py>(
         d.set_item(key, item)?;
     }
     Ok(d)
-}
-
-/// A float64 numpy array's values, or a `ValueError` naming `name` when one is not finite.
-pub fn finite(name: &str, x: &Bound<'_, PyArray1<f64>>) -> PyResult<Vec<f64>> {
-    let v = x.to_vec()?;
-    if let Some((i, bad)) = v.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-        return Err(pyo3::exceptions::PyValueError::new_err(format!(
-            "{name}[{i}] = {bad} is not a finite number"
-        )));
-    }
-    Ok(v)
 }

@@ -9,6 +9,7 @@ mod analysis;
 mod args;
 mod convert;
 mod kernel;
+mod modes;
 mod progress;
 mod solver;
 
@@ -25,5 +26,8 @@ fn _sphstab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analysis::growth_map, m)?)?;
     m.add_function(wrap_pyfunction!(solver::confirm, m)?)?;
     m.add_function(wrap_pyfunction!(solver::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(modes::modes, m)?)?;
+    m.add_function(wrap_pyfunction!(modes::read_snapshot, m)?)?;
+    m.add_function(wrap_pyfunction!(modes::snapshot_from_arrays, m)?)?;
     Ok(())
 }

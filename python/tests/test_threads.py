@@ -31,7 +31,7 @@ def test_other_python_threads_run_during_a_map():
     ran_during_call = not finished.is_set()
     t.join()
     assert ran_during_call
-    assert result["map"]["growth_rate"].shape == (1, 400, 50)
+    assert result["map"]["growth_rate"].shape == (1, 400, 100)
 
 
 def test_two_threads_at_once_give_the_serial_results():

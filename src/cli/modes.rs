@@ -3,8 +3,6 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use serde::Serialize;
-
 use super::args::{
     check_cells, check_neighbours, kernel_file, kernel_name, lattice_name, length, sound_speed,
     spacing, stress,
@@ -132,32 +130,6 @@ pub struct Args {
     /// Output format.
     #[arg(long, value_enum, default_value_t = super::args::TableFormat::Table)]
     pub format: super::args::TableFormat,
-}
-
-#[derive(Debug, Serialize)]
-struct ModeRow {
-    growth_rate: f64,
-    omega2: f64,
-    omega2_imag: f64,
-    participation: f64,
-    boundary_fraction: f64,
-    void_fraction: f64,
-    location: Region,
-}
-
-#[derive(Debug, Serialize)]
-struct Report {
-    n_particles: usize,
-    matrix_size: usize,
-    /// The eigen-solve that ran: `dense` or `sparse`.
-    path: Solver,
-    /// Whether the reported modes are proven the fastest-growing: always on the dense path
-    /// (every ω²), by the LDLᵀ inertia on the sparse one.
-    certified: bool,
-    self_adjoint: bool,
-    asymmetry: f64,
-    seconds: f64,
-    modes: Vec<ModeRow>,
 }
 
 /// The library's error in the command line's words: the flags that set what it speaks of.
@@ -360,28 +332,7 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         log_sparse(run);
     }
     let (m, regions) = (&solved.modes, &solved.regions);
-    let report = Report {
-        n_particles: m.n_particles,
-        matrix_size: m.matrix_size,
-        path: solved.solver,
-        certified: solved.certified,
-        self_adjoint: m.self_adjoint,
-        asymmetry: m.asymmetry,
-        seconds: t.elapsed().as_secs_f64(),
-        modes: m
-            .modes
-            .iter()
-            .map(|x| ModeRow {
-                growth_rate: x.growth_rate,
-                omega2: x.omega2,
-                omega2_imag: x.omega2_imag,
-                participation: x.participation,
-                boundary_fraction: x.boundary_fraction,
-                void_fraction: x.void_fraction,
-                location: x.location,
-            })
-            .collect(),
-    };
+    let report = solved.json(t.elapsed().as_secs_f64());
     if let Some(dir) = &a.out {
         ensure_dir(dir)?;
         let fig = ModesFigure {

@@ -95,6 +95,76 @@ pub struct ModesReport {
     pub fallback: Option<ModesError>,
 }
 
+/// One mode of `sphstab modes --format json` (keys are a contract).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct ModeRow {
+    /// Re √(−ω²), units c/h.
+    pub growth_rate: f64,
+    /// Re ω², units c²/h².
+    pub omega2: f64,
+    /// Im ω² (0 for a self-adjoint scheme).
+    pub omega2_imag: f64,
+    /// Participation ratio: 1 when every particle moves alike, 1/N for one particle.
+    pub participation: f64,
+    /// The mode's share on the outer boundary's surface particles.
+    pub boundary_fraction: f64,
+    /// Its share on surface particles near voids.
+    pub void_fraction: f64,
+    /// Where it sits.
+    pub location: Region,
+}
+
+/// `sphstab modes --format json` (keys are a contract).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct ModesJson {
+    /// Particles.
+    pub n_particles: usize,
+    /// The matrix order d·N.
+    pub matrix_size: usize,
+    /// The eigen-solve that ran: `dense` or `sparse`.
+    pub path: Solver,
+    /// Whether the reported modes are proven the fastest-growing: always on the dense path
+    /// (every ω²), by the LDLᵀ inertia on the sparse one.
+    pub certified: bool,
+    /// Whether the mass-weighted matrix is symmetric (a scheme that conserves energy).
+    pub self_adjoint: bool,
+    /// Its relative asymmetry.
+    pub asymmetry: f64,
+    /// Wall-clock seconds of the whole command.
+    pub seconds: f64,
+    /// The reported modes, fastest-growing first.
+    pub modes: Vec<ModeRow>,
+}
+
+impl ModesReport {
+    /// The JSON report, with `seconds` of wall-clock time.
+    pub fn json(&self, seconds: f64) -> ModesJson {
+        let m = &self.modes;
+        ModesJson {
+            n_particles: m.n_particles,
+            matrix_size: m.matrix_size,
+            path: self.solver,
+            certified: self.certified,
+            self_adjoint: m.self_adjoint,
+            asymmetry: m.asymmetry,
+            seconds,
+            modes: m
+                .modes
+                .iter()
+                .map(|x| ModeRow {
+                    growth_rate: x.growth_rate,
+                    omega2: x.omega2,
+                    omega2_imag: x.omega2_imag,
+                    participation: x.participation,
+                    boundary_fraction: x.boundary_fraction,
+                    void_fraction: x.void_fraction,
+                    location: x.location,
+                })
+                .collect(),
+        }
+    }
+}
+
 /// Why [`modes_of`] or a configuration reader ([`input`]) gave no modes.
 #[derive(Debug, thiserror::Error)]
 pub enum ModesError {
