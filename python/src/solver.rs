@@ -109,7 +109,7 @@ pub fn confirm<'py>(
         };
         progress::run(py, progress, |_| confirm_step_limit(&sl).map(to_value))?
     } else if let Some(stresses) = sweep_stress {
-        if stresses.len() < 2 || stresses.windows(2).any(|w| !(w[0] < w[1])) {
+        if stresses.len() < 2 || stresses.windows(2).any(|w| w[0] >= w[1]) {
             return Err(bad("sweep_stress needs at least two increasing stresses"));
         }
         for &s in &stresses {
