@@ -460,6 +460,21 @@ fn bad_files_are_refused_in_one_line_naming_the_file_and_the_array() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 
+    let compressed = dir.join("compressed.vtp");
+    let text = std::fs::read_to_string(fixture("paraview.vtp"))
+        .unwrap()
+        .replacen(
+            "header_type=\"UInt64\"",
+            "header_type=\"UInt64\" compressor=\"vtkZLibDataCompressor\"",
+            1,
+        );
+    std::fs::write(&compressed, text).unwrap();
+    let e = refusal(&compressed, &["--h", "0.13"]);
+    assert!(
+        e.contains("compressed.vtp") && e.contains("compressor"),
+        "{e}"
+    );
+
     let e = refusal(&fixture("pysph_fluid.npz"), &[]);
     assert!(e.contains("pysph_fluid.npz") && e.contains("Python"), "{e}");
 }
