@@ -5,7 +5,7 @@
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum SnapshotError {
     /// The file could not be opened or parsed as its format.
-    #[error("{file}: {message}")]
+    #[error("{file}: {}", one_line(.message))]
     Unreadable { file: String, message: String },
     /// An extension no reader takes.
     #[error(
@@ -38,6 +38,17 @@ pub enum SnapshotError {
         quantity: String,
         array: String,
         available: Vec<String>,
+    },
+    /// The field map names an array that is not one number per particle.
+    #[error(
+        "{file}: array `{array}` for {quantity} (from --field {quantity}={array}) is not one \
+         number per particle ({why})"
+    )]
+    NotScalar {
+        file: String,
+        quantity: String,
+        array: String,
+        why: String,
     },
     /// An array whose length is not the number of particles.
     #[error("{file}: array `{array}` ({quantity}) has {len} values, the positions {expected}")]
@@ -107,6 +118,11 @@ pub enum SnapshotError {
          pass --h H"
     )]
     VaryingH { file: String, min: f64, max: f64 },
+}
+
+/// A message of another crate on one line.
+fn one_line(message: &str) -> String {
+    message.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
 /// A list of names for a message (`none` where empty).

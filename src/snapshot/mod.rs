@@ -306,8 +306,9 @@ struct NamedArrays<'a> {
     source: &'a str,
     /// The arrays, by name.
     arrays: &'a BTreeMap<String, Vec<f64>>,
-    /// Names of the file's other arrays (multi-component, not numbers), for the messages.
-    others: &'a [String],
+    /// The file's arrays that are not one number per particle, each with why (`3
+    /// components`, `empty`, `not numbers`), for the messages.
+    others: &'a [(String, String)],
     /// The field map.
     fields: &'a FieldMap,
 }
@@ -316,7 +317,7 @@ impl NamedArrays<'_> {
     /// Every array name of the file, sorted, for the messages.
     fn names(&self) -> Vec<String> {
         let mut all: Vec<String> = self.arrays.keys().cloned().collect();
-        all.extend(self.others.iter().cloned());
+        all.extend(self.others.iter().map(|(n, why)| format!("{n} ({why})")));
         all.sort();
         all.dedup();
         all
@@ -326,6 +327,14 @@ impl NamedArrays<'_> {
     /// the map names none and no default is present.
     fn find(&self, q: Quantity) -> Result<Option<(&str, &[f64])>, SnapshotError> {
         if let Some(name) = self.fields.get(q) {
+            if let Some((_, why)) = self.others.iter().find(|(n, _)| n == name) {
+                return Err(SnapshotError::NotScalar {
+                    file: self.source.into(),
+                    quantity: q.name().into(),
+                    array: name.into(),
+                    why: why.clone(),
+                });
+            }
             return match self.arrays.get_key_value(name) {
                 Some((k, v)) => Ok(Some((k.as_str(), v.as_slice()))),
                 None => Err(SnapshotError::MappedMissing {

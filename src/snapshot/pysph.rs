@@ -105,12 +105,12 @@ fn particle_arrays_of(file: &File) -> Result<Vec<String>, String> {
 }
 
 /// The numeric 1-D datasets of `particles/<name>/arrays` as f64, and the names of the others
-/// (empty, multi-dimensional or not numbers), for the messages.
+/// with why (empty, multi-dimensional or not numbers), for the messages.
 #[allow(clippy::type_complexity)]
 fn read_arrays(
     file: &File,
     name: &str,
-) -> Result<(BTreeMap<String, Vec<f64>>, Vec<String>), String> {
+) -> Result<(BTreeMap<String, Vec<f64>>, Vec<(String, String)>), String> {
     let prefix = format!("particles/{name}/arrays");
     let group = file
         .group(&prefix)
@@ -138,8 +138,17 @@ fn read_arrays(
                 | DType::U32
                 | DType::U64
         );
-        if !numeric || shape.len() != 1 || shape[0] == 0 {
-            others.push(prop);
+        let why = if !numeric {
+            "not numbers".to_string()
+        } else if shape.len() != 1 {
+            format!("{}-D", shape.len())
+        } else if shape[0] == 0 {
+            "empty".to_string()
+        } else {
+            String::new()
+        };
+        if !why.is_empty() {
+            others.push((prop, why));
             continue;
         }
         let values = ds

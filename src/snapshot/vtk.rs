@@ -111,15 +111,17 @@ fn numbers(b: IOBuffer) -> Option<Vec<f64>> {
     b.cast_into::<f64>()
 }
 
-/// The one-component numeric point arrays as f64, and the names of the others.
-fn point_arrays(data: Attributes) -> (BTreeMap<String, Vec<f64>>, Vec<String>) {
+/// The one-component numeric point arrays as f64, and the names of the others with why.
+#[allow(clippy::type_complexity)]
+fn point_arrays(data: Attributes) -> (BTreeMap<String, Vec<f64>>, Vec<(String, String)>) {
     let (mut arrays, mut others) = (BTreeMap::new(), Vec::new());
     let mut take = |name: String, comps: usize, data: IOBuffer| {
         match (comps, numbers(data)) {
             (1, Some(v)) => {
                 arrays.insert(name, v);
             }
-            _ => others.push(name),
+            (1, None) => others.push((name, "not numbers".to_string())),
+            (n, _) => others.push((name, format!("{n} components"))),
         };
     };
     for a in data.point {

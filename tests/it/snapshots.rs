@@ -222,7 +222,7 @@ fn a_field_map_renames_and_its_missing_array_is_named() {
         "paraview.vtp",
         "`Rhop`",
         "density",
-        "Mass, Pressure, Rho, Velocity",
+        "Mass, Pressure, Rho, Velocity (3 components)",
     ] {
         assert!(e.contains(says), "{e}");
     }
@@ -438,9 +438,18 @@ fn bad_files_are_refused_in_one_line_naming_the_file_and_the_array() {
         "{e}"
     );
     let e = refusal(&fixture("dualsphysics.vtk"), &["--field", "density=Rho"]);
-    for says in ["dualsphysics.vtk", "`Rho`", "Idp, Mass, Press, Rhop, Vel"] {
+    for says in [
+        "dualsphysics.vtk",
+        "`Rho`",
+        "Idp, Mass, Press, Rhop, Vel (3 components)",
+    ] {
         assert!(e.contains(says), "{e}");
     }
+    let e = refusal(&fixture("dualsphysics.vtk"), &["--field", "density=Vel"]);
+    assert!(e.contains("`Vel`") && e.contains("3 components"), "{e}");
+    // PySPH's unused property is an empty dataset: named as such.
+    let e = refusal(&fixture("pysph_fluid.hdf5"), &["--field", "pressure=au"]);
+    assert!(e.contains("`au`") && e.contains("empty"), "{e}");
 
     let varying = dir.join("varying.hdf5");
     let mut arrays = good(rho.clone());
