@@ -222,7 +222,7 @@ fn a_field_map_renames_and_its_missing_array_is_named() {
         "paraview.vtp",
         "`Rhop`",
         "density",
-        "Mass, Pressure, Rho, Velocity",
+        "Mass, Pressure, Rho, Velocity (3 components)",
     ] {
         assert!(e.contains(says), "{e}");
     }
@@ -438,9 +438,18 @@ fn bad_files_are_refused_in_one_line_naming_the_file_and_the_array() {
         "{e}"
     );
     let e = refusal(&fixture("dualsphysics.vtk"), &["--field", "density=Rho"]);
-    for says in ["dualsphysics.vtk", "`Rho`", "Idp, Mass, Press, Rhop, Vel"] {
+    for says in [
+        "dualsphysics.vtk",
+        "`Rho`",
+        "Idp, Mass, Press, Rhop, Vel (3 components)",
+    ] {
         assert!(e.contains(says), "{e}");
     }
+    let e = refusal(&fixture("dualsphysics.vtk"), &["--field", "density=Vel"]);
+    assert!(e.contains("`Vel`") && e.contains("3 components"), "{e}");
+    // PySPH's unused property is an empty dataset: named as such.
+    let e = refusal(&fixture("pysph_fluid.hdf5"), &["--field", "pressure=au"]);
+    assert!(e.contains("`au`") && e.contains("empty"), "{e}");
 
     let varying = dir.join("varying.hdf5");
     let mut arrays = good(rho.clone());
@@ -459,6 +468,21 @@ fn bad_files_are_refused_in_one_line_naming_the_file_and_the_array() {
         "0.13",
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+
+    let compressed = dir.join("compressed.vtp");
+    let text = std::fs::read_to_string(fixture("paraview.vtp"))
+        .unwrap()
+        .replacen(
+            "header_type=\"UInt64\"",
+            "header_type=\"UInt64\" compressor=\"vtkZLibDataCompressor\"",
+            1,
+        );
+    std::fs::write(&compressed, text).unwrap();
+    let e = refusal(&compressed, &["--h", "0.13"]);
+    assert!(
+        e.contains("compressed.vtp") && e.contains("compressor"),
+        "{e}"
+    );
 
     let e = refusal(&fixture("pysph_fluid.npz"), &[]);
     assert!(e.contains("pysph_fluid.npz") && e.contains("Python"), "{e}");
