@@ -32,8 +32,6 @@ __all__ = [
     "simulate",
 ]
 
-_LATTICE_DIM = {"chain": 1, "square": 2, "hexagonal": 2, "sc": 3, "bcc": 3, "fcc": 3}
-
 
 def _float_array(name, x, ndim=None):
     """``x`` as a C-contiguous float64 array, or ``ValueError`` naming ``name``."""
@@ -57,10 +55,7 @@ def dispersion(k, *, spacing, kernel=None, lattice="chain", stress=0.0, **option
     Options are the CLI's flags: ``kernel_file``, ``form``, ``density``, ``dt``, ``integrator``,
     ``viscosity``, ``method``, ``scheme``, ``artificial_stress=(eps, n)``, ``potential``.
     """
-    if lattice not in _LATTICE_DIM:
-        # The library's message lists the valid lattices.
-        _sphstab.dispersion(np.zeros((1, 1)), kernel=kernel, lattice=lattice, spacing=spacing)
-    d = _LATTICE_DIM[lattice]
+    d = _sphstab.lattice_dim(lattice)
     ka = _float_array("k", k)
     if d == 1 and (ka.ndim == 0 or ka.shape[-1] != 1):
         ka = ka[..., None]
@@ -75,16 +70,13 @@ def dispersion(k, *, spacing, kernel=None, lattice="chain", stress=0.0, **option
     out = _sphstab.dispersion(
         flat, kernel=kernel, lattice=lattice, spacing=spacing, stress=stress, **options
     )
-    per_k = (
-        "k", "omega2", "omega2_imag", "growth_rate", "damping_rate", "frequency",
-        "amplification", "growth_per_step", "stable_dt", "stable_dt_damped",
-    )
-    for key in per_k:
+    for key in _sphstab.DISPERSION_PER_K:
         v = out.get(key)
         if isinstance(v, np.ndarray):
             out[key] = v.reshape(batch + v.shape[1:])
-        elif isinstance(v, list):
-            out[key] = np.asarray(v, dtype=object).reshape(batch + np.asarray(v, dtype=object).shape[1:])
+        elif isinstance(v, list) and len(batch) != 1:
+            # Entries holding None (no stable step): a list per k, nested to the batch shape.
+            out[key] = np.array(v + [None], dtype=object)[:-1].reshape(batch).tolist()
     if "omega2_imag" in out:
         out["omega2"] = out["omega2"] + 1j * out["omega2_imag"]
     return out

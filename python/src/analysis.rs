@@ -19,7 +19,7 @@ use crate::args::{self, bad, choice, limit, maybe_choice, maybe_number, number};
 use crate::{convert, progress};
 
 /// The keys of a dispersion report that vary with the wavevector (the others echo inputs).
-const PER_K: &[&str] = &[
+pub const PER_K: &[&str] = &[
     "k",
     "omega2",
     "omega2_imag",
@@ -31,6 +31,12 @@ const PER_K: &[&str] = &[
     "stable_dt",
     "stable_dt_damped",
 ];
+
+/// The dimension of the lattice `name` (the number of components of its wavevectors).
+#[pyfunction]
+pub fn lattice_dim(name: &str) -> PyResult<usize> {
+    Ok(Lattice::new(args::lattice(name)?).dim())
+}
 
 /// ω² and the rest of `sphstab dispersion --format json` at each row of `k` (shape `(n, d)`,
 /// units 1/Δx), stacked along the first axis (`omega2` `(n, d)`, `growth_rate` `(n,)`, ...).

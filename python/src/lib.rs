@@ -18,9 +18,12 @@ use pyo3::prelude::*;
 #[pymodule]
 fn _sphstab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    // The keys of a dispersion report that vary with k (the Python layer reshapes them).
+    m.add("DISPERSION_PER_K", analysis::PER_K.to_vec())?;
     m.add_function(wrap_pyfunction!(kernel::kernels, m)?)?;
     m.add_function(wrap_pyfunction!(kernel::kernel, m)?)?;
     m.add_class::<kernel::Kernel>()?;
+    m.add_function(wrap_pyfunction!(analysis::lattice_dim, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::dispersion, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::onset, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::growth_map, m)?)?;

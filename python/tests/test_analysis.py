@@ -140,3 +140,16 @@ def test_an_exception_in_the_callback_stops_the_map():
     with pytest.raises(RuntimeError, match="stop here"):
         sphstab.growth_map("cubic-spline", spacing=np.linspace(0.5, 1.5, 50), stress=[0.1],
                            k_samples=64, progress=boom)
+
+
+def test_stable_dt_keeps_the_batch_shape_and_is_two_over_omega():
+    # Kick-drift-kick is stable for omega dt <= 2 (closed form); in compression every mode of
+    # the chain oscillates, so each k has one limit 2/omega.
+    k = np.linspace(0.5, 3.0, 6).reshape(2, 3, 1)
+    r = sphstab.dispersion(k, kernel="cubic-spline", spacing=0.9, stress=-0.1, dt=0.05)
+    limits = r["stable_dt"]
+    assert len(limits) == 2 and all(len(row) == 3 for row in limits)
+    for i in range(2):
+        for j in range(3):
+            (lim,) = limits[i][j]
+            assert abs(lim - 2 / np.sqrt(r["omega2"][i, j, 0])) < 1e-12 * lim
