@@ -204,18 +204,6 @@ pub fn growth_map<'py>(
             "k_samples={k_samples} is out of range (expected 1..=4096)"
         )));
     }
-    sphstab::limits::check_k_samples("k_samples", k_samples, l).map_err(limit)?;
-    let q_min = spacings.iter().copied().fold(f64::INFINITY, f64::min);
-    for k in &names {
-        sphstab::limits::check_neighbours(
-            "spacing",
-            q_min,
-            sphstab::poly::to_f64(&k.support()),
-            &format!("the {k} support"),
-            l,
-        )
-        .map_err(limit)?;
-    }
     let spec = MapSpec {
         kernels: names.clone(),
         lattice: l,
@@ -224,6 +212,7 @@ pub fn growth_map<'py>(
         k_samples: k_samples as usize,
         branch: choice::<Branch>("branch", branch)?,
     };
+    spec.check_inputs().map_err(limit)?;
     let cells = progress::run(py, progress, |p| {
         sphstab::stability::map::growth_map(&spec, p)
     })?

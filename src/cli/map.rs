@@ -6,8 +6,7 @@ use std::path::PathBuf;
 
 use super::CliError;
 use super::args::{
-    KernelList, Sweep, check_k_samples, check_neighbours, kernel_file, kernel_list, lattice_name,
-    spacing_sweep, stress_sweep,
+    KernelList, Sweep, kernel_file, kernel_list, lattice_name, spacing_sweep, stress_sweep,
 };
 use super::progress::Bar;
 use crate::io::write_atomic;
@@ -75,34 +74,6 @@ pub struct Args {
 }
 
 impl Args {
-    /// The checks across flags: no kernel twice, the k-sample set within
-    /// [`super::args::MAX_K_POINTS`], the smallest spacing within every kernel's neighbour limit.
-    fn check(&self) -> Result<(), CliError> {
-        let kernels = self.kernel.as_ref().map_or(&[][..], |l| &l.0[..]);
-        if let Some((i, k)) = kernels
-            .iter()
-            .enumerate()
-            .find(|(i, k)| kernels[..*i].contains(k))
-        {
-            return Err(CliError::BadInput(format!(
-                "--kernel lists {k} twice (entries {} and {}): each kernel once",
-                kernels.iter().position(|x| x == k).unwrap_or(0) + 1,
-                i + 1
-            )));
-        }
-        check_k_samples("--k-samples", self.k_samples, self.lattice)?;
-        for k in &self.kernels() {
-            check_neighbours(
-                "--spacing",
-                self.spacing.from,
-                crate::poly::to_f64(&k.support()),
-                &format!("the {k} support"),
-                self.lattice,
-            )?;
-        }
-        Ok(())
-    }
-
     /// The --kernel list, then the --kernel-file kernels it does not name.
     pub fn kernels(&self) -> Vec<KernelName> {
         let mut out = self.kernel.as_ref().map_or_else(Vec::new, |l| l.0.clone());
@@ -147,8 +118,8 @@ pub fn compute(spec: &MapSpec) -> Result<Vec<MapCell>, CliError> {
 
 /// Runs `sphstab map`.
 pub fn run(a: &Args) -> Result<(), CliError> {
-    a.check()?;
     let sweep = a.sweep();
+    sweep.spec().check_inputs()?;
     if let Some(shard) = a.shard {
         if a.plot.is_some() {
             return Err(CliError::BadInput(format!(

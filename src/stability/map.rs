@@ -54,6 +54,40 @@ pub struct MapSpec {
     pub branch: Branch,
 }
 
+impl MapSpec {
+    /// The checks across inputs, each one line naming the CLI's flags: no kernel twice, the
+    /// k-sample set within [`crate::limits::MAX_K_POINTS`], the smallest spacing within every
+    /// kernel's neighbour limit ([`crate::limits::check_neighbours`]).
+    pub fn check_inputs(&self) -> Result<(), crate::limits::LimitError> {
+        use crate::limits::{LimitError, check_k_samples, check_neighbours};
+        let kernels = &self.kernels;
+        if let Some((i, k)) = kernels
+            .iter()
+            .enumerate()
+            .find(|(i, k)| kernels[..*i].contains(k))
+        {
+            return Err(LimitError(format!(
+                "--kernel lists {k} twice (entries {} and {}): each kernel once",
+                kernels.iter().position(|x| x == k).unwrap_or(0) + 1,
+                i + 1
+            )));
+        }
+        let n = u32::try_from(self.k_samples).unwrap_or(u32::MAX);
+        check_k_samples("--k-samples", n, self.lattice)?;
+        let q_min = self.spacings.iter().copied().fold(f64::INFINITY, f64::min);
+        for k in kernels {
+            check_neighbours(
+                "--spacing",
+                q_min,
+                crate::poly::to_f64(&k.support()),
+                &format!("the {k} support"),
+                self.lattice,
+            )?;
+        }
+        Ok(())
+    }
+}
+
 /// One cell of a map.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MapCell {
