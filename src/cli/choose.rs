@@ -1,8 +1,7 @@
 //! `sphstab choose`: the chart to choose a scheme, kernel and h/Δx by.
 
 use super::args::{
-    KernelList, TableFormat, check_k_samples, check_neighbours, integrator_name, kernel_file,
-    kernel_list, lattice_name,
+    KernelList, TableFormat, integrator_name, kernel_file, kernel_list, lattice_name,
 };
 use super::{CliError, to_json};
 use crate::integrator::IntegratorName;
@@ -10,7 +9,7 @@ use crate::kernel::KernelName;
 use crate::lattice::LatticeName;
 use crate::stability::choose::{
     ChartScheme, ChartSpec, ChooseRow, DEFAULT_COMPRESSION, DEFAULT_H_OVER_DX, DEFAULT_TENSION,
-    MAX_LINEARISED_SITES, choose, linearised_sites,
+    choose,
 };
 
 /// A chart to choose by: for each scheme × kernel × h/Δx, stable in tension, stable in
@@ -128,16 +127,6 @@ fn compression(s: &str) -> Result<f64, String> {
     }
 }
 
-/// Refuses the first repeated entry of a list flag.
-fn no_repeats<T: PartialEq + std::fmt::Display>(flag: &str, v: &[T]) -> Result<(), CliError> {
-    match v.iter().enumerate().find(|(i, x)| v[..*i].contains(x)) {
-        Some((_, x)) => Err(CliError::BadInput(format!(
-            "{flag} lists {x} twice (expected each at most once)"
-        ))),
-        None => Ok(()),
-    }
-}
-
 /// Runs `sphstab choose`.
 pub fn run(a: &Args) -> Result<(), CliError> {
     let defaults = ChartSpec::default();
@@ -161,39 +150,7 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         compression: a.compression,
         k_samples: a.k_samples.map(|n| n as usize),
     };
-    no_repeats("--lattice", &spec.lattices)?;
-    no_repeats("--kernels", &spec.kernels)?;
-    no_repeats("--schemes", &spec.schemes)?;
-    let ratios: Vec<String> = spec.h_over_dx.iter().map(f64::to_string).collect();
-    no_repeats("--h-over-dx", &ratios)?;
-    for &l in &spec.lattices {
-        if let Some(n) = a.k_samples {
-            check_k_samples("--k-samples", n, l)?;
-        }
-        for &k in &spec.kernels {
-            let kernel = crate::kernel::Kernel::new(k, l.dim())?;
-            for &r in &spec.h_over_dx {
-                check_neighbours(
-                    "--h-over-dx",
-                    1.0 / r,
-                    kernel.support(),
-                    &format!("the {} support", kernel.name()),
-                    l,
-                )?;
-                for &s in &spec.schemes {
-                    let sites = linearised_sites(s, &kernel, l, r);
-                    if sites > MAX_LINEARISED_SITES {
-                        return Err(CliError::BadInput(format!(
-                            "--h-over-dx {r} is too large for --schemes {s} with {k} on the {l} \
-                             lattice: its linearisation spans about {sites:.0} sites, more than \
-                             the limit {MAX_LINEARISED_SITES:.0} (use a smaller h/dx, another \
-                             lattice, or --schemes sph)"
-                        )));
-                    }
-                }
-            }
-        }
-    }
+    spec.check_inputs()?;
     let rows = choose(&spec).map_err(|e| CliError::BadInput(e.to_string()))?;
     match a.format {
         TableFormat::Json => println!("{}", to_json(&rows)),

@@ -265,6 +265,61 @@ impl Default for ChartSpec {
     }
 }
 
+impl ChartSpec {
+    /// The checks across inputs, each one line naming the CLI's flags: no lattice, kernel,
+    /// scheme or h/Δx twice; the k-sample set within [`crate::limits::MAX_K_POINTS`]; every
+    /// h/Δx within each kernel's neighbour limit ([`crate::limits::check_neighbours`]) and, for
+    /// the linearised schemes, within [`MAX_LINEARISED_SITES`].
+    pub fn check_inputs(&self) -> Result<(), crate::limits::LimitError> {
+        use crate::limits::{LimitError, check_k_samples, check_neighbours};
+        fn no_repeats<T: PartialEq + std::fmt::Display>(
+            flag: &str,
+            v: &[T],
+        ) -> Result<(), LimitError> {
+            match v.iter().enumerate().find(|(i, x)| v[..*i].contains(x)) {
+                Some((_, x)) => Err(LimitError(format!(
+                    "{flag} lists {x} twice (expected each at most once)"
+                ))),
+                None => Ok(()),
+            }
+        }
+        no_repeats("--lattice", &self.lattices)?;
+        no_repeats("--kernels", &self.kernels)?;
+        no_repeats("--schemes", &self.schemes)?;
+        let ratios: Vec<String> = self.h_over_dx.iter().map(f64::to_string).collect();
+        no_repeats("--h-over-dx", &ratios)?;
+        for &l in &self.lattices {
+            if let Some(n) = self.k_samples {
+                check_k_samples("--k-samples", u32::try_from(n).unwrap_or(u32::MAX), l)?;
+            }
+            for &k in &self.kernels {
+                let kernel = Kernel::new(k, l.dim()).map_err(|e| LimitError(e.to_string()))?;
+                for &r in &self.h_over_dx {
+                    check_neighbours(
+                        "--h-over-dx",
+                        1.0 / r,
+                        kernel.support(),
+                        &format!("the {} support", kernel.name()),
+                        l,
+                    )?;
+                    for &s in &self.schemes {
+                        let sites = linearised_sites(s, &kernel, l, r);
+                        if sites > MAX_LINEARISED_SITES {
+                            return Err(LimitError(format!(
+                                "--h-over-dx {r} is too large for --schemes {s} with {k} on the \
+                                 {l} lattice: its linearisation spans about {sites:.0} sites, \
+                                 more than the limit {MAX_LINEARISED_SITES:.0} (use a smaller \
+                                 h/dx, another lattice, or --schemes sph)"
+                            )));
+                        }
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
 /// One row of the chart (JSON keys are a contract: `scheme`, `kernel`, `h_over_dx`,
 /// `stable_tension`, `stable_compression`, `max_courant`; the others are added).
 #[derive(Clone, Debug, PartialEq, Serialize)]
