@@ -568,6 +568,23 @@ impl Kernel {
         (w * (1.0 / hd), dw * (1.0 / (hd * h)))
     }
 
+    /// `W(r, h)`, `∂W/∂r` and `∂W/∂h` with both `r` and `h` in any [`Real`]: with
+    /// `W = h^{−d} f(q)`, `q = r/h`, `∂W/∂r = h^{−d−1} f'(q)` and
+    /// `∂W/∂h = −h^{−d−1} (d f(q) + q f'(q))` (units h^{−d}, h^{−d−1}, h^{−d−1}). The
+    /// variable smoothing length of grad-h SPH ([`crate::scheme::grad_h`]) differentiates
+    /// through `h` as well as `r`.
+    #[inline]
+    pub fn w_dw_dh<T: Real>(&self, r: T, h: T) -> (T, T, T) {
+        let q = r / h;
+        let (f, df) = self.w_dw_real(q, 1.0);
+        let inv = h.recip();
+        let hd = inv.powi(self.dim as i32);
+        let w = f * hd;
+        let dw = df * hd * inv;
+        let dh = -(f * self.dim as f64 + q * df) * hd * inv;
+        (w, dw, dh)
+    }
+
     /// `dW/dr (r, h)` alone.
     #[inline]
     pub fn dw_at(&self, r: f64, h: f64) -> f64 {

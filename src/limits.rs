@@ -137,6 +137,19 @@ pub fn background_pressure(s: &str) -> Result<f64, String> {
     )
 }
 
+/// The range of grad-h's η accepted: `h ≈ η Δx`, from fewer neighbours than any kernel
+/// needs to many more than codes use (Price 2012 recommends 1.2 for the cubic spline).
+pub const ETA_RANGE: (f64, f64) = (0.5, 4.0);
+
+/// Parses grad-h's η in [`ETA_RANGE`].
+pub fn eta(s: &str) -> Result<f64, String> {
+    ranged(
+        s,
+        |x| (ETA_RANGE.0..=ETA_RANGE.1).contains(&x),
+        "a finite number in [0.5, 4] (h ≈ η Δx)",
+    )
+}
+
 /// Largest δ of δ-SPH density diffusion accepted (DualSPHysics uses 0.1; above 1 the
 /// diffusion outruns the sound speed on the scale h).
 pub const MAX_DENSITY_DIFFUSION: f64 = 1.0;

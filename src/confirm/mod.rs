@@ -14,6 +14,7 @@
 pub mod damping;
 pub mod step_limit;
 
+use crate::scheme::grad_h::Smoothing;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -287,6 +288,7 @@ impl BlockAnalysis {
                     scheme: spec.scheme,
                     momentum: spec.momentum,
                     artificial_stress: spec.artificial_stress,
+                    smoothing: Smoothing::Fixed,
                 };
                 (kernel.clone(), choice)
             });

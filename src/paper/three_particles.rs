@@ -38,6 +38,7 @@ pub fn three_particles(
         scheme,
         artificial_stress: None,
         reference: None,
+        grad_h: None,
     }));
     let Interaction::Continuum(c) = &inter else {
         unreachable!("built above")
@@ -57,7 +58,7 @@ pub fn three_particles(
             m: &m,
             links: &links,
         };
-        let rho = c.densities(&cloud);
+        let rho = c.densities(&cloud)?;
         Ok(inter.accelerations(&cloud, &rho, &[1])?[0][0])
     };
     let steps = (t_end / DT).round() as usize;

@@ -92,6 +92,8 @@ pub struct Scene {
     pub density_diffusion: Option<crate::scheme::DensityDiffusion>,
     /// The transport velocity's background pressure in units of ρ0c², if named.
     pub transport_velocity: Option<f64>,
+    /// Variable smoothing lengths with grad-h terms, if named.
+    pub grad_h: Option<crate::scheme::grad_h::GradH>,
     /// Body force per unit mass, if named.
     pub body_force: Option<[f64; 3]>,
     /// The time integrator.
@@ -177,6 +179,7 @@ impl Scene {
             scheme: self.scheme,
             potential: None,
             integrator: self.integrator,
+            grad_h: self.grad_h,
         };
         let c = model.sound_speed();
         model.eos.sigma0 = self.stress * rho0 * c * c;

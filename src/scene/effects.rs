@@ -7,6 +7,7 @@ use super::parse::Validator;
 use super::schema::EffectsSection;
 use crate::lattice::Vec3;
 use crate::scheme::continuity::DEFAULT_DELTA;
+use crate::scheme::grad_h::{DEFAULT_ETA, GradH, Smoothing};
 use crate::scheme::shape::ShapeScheme;
 use crate::scheme::{ArtificialViscosity, DensityDiffusion, DensityForm, MomentumName};
 
@@ -20,6 +21,7 @@ pub(super) struct Effects {
     pub(super) xsph: Option<f64>,
     pub(super) density_diffusion: Option<DensityDiffusion>,
     pub(super) transport_velocity: Option<f64>,
+    pub(super) grad_h: Option<GradH>,
     pub(super) body_force: Option<Vec3>,
 }
 
@@ -190,7 +192,21 @@ impl Validator<'_> {
                 sch
             }
         };
+        let grad_h = self.grad_h(fx, solid, density_form, momentum, scheme, &viscosity)?;
+        if grad_h.is_some() && (artificial_stress.is_some() || transport_velocity.is_some()) {
+            let what = if artificial_stress.is_some() {
+                "effects.artificial_stress"
+            } else {
+                "effects.transport_velocity"
+            };
+            let span = fx.smoothing.as_ref().map(|s| s.span()).unwrap_or(0..0);
+            return Err(self.at(
+                span,
+                format!("effects.smoothing = \"grad-h\" takes no {what} (they assume one fixed h)"),
+            ));
+        }
         Ok(Effects {
+            grad_h,
             density_form,
             density_diffusion,
             transport_velocity,
@@ -201,5 +217,59 @@ impl Validator<'_> {
             xsph,
             body_force,
         })
+    }
+}
+
+impl Validator<'_> {
+    /// `effects.smoothing` (fixed or grad-h) and `effects.eta` (grad-h only, default 1.2):
+    /// grad-h runs a fluid with summation density, scheme sph, the symmetric form and no
+    /// artificial viscosity.
+    fn grad_h(
+        &self,
+        fx: &EffectsSection,
+        solid: bool,
+        density_form: DensityForm,
+        momentum: MomentumName,
+        scheme: ShapeScheme,
+        viscosity: &Option<ArtificialViscosity>,
+    ) -> Result<Option<GradH>, SceneError> {
+        let smoothing = fx.smoothing.as_ref().map(|s| *s.get_ref());
+        if smoothing != Some(Smoothing::GradH) {
+            if let Some(e) = &fx.eta {
+                return Err(self.at(
+                    e.span(),
+                    "effects.eta applies to effects.smoothing = \"grad-h\"".into(),
+                ));
+            }
+            return Ok(None);
+        }
+        let span = fx.smoothing.as_ref().map(|s| s.span()).unwrap_or(0..0);
+        let why = if solid {
+            Some("a solid runs at fixed h (a fluid takes grad-h)")
+        } else if density_form != DensityForm::Summation {
+            Some("grad-h solves h with the summation density (effects.density = \"summation\")")
+        } else if scheme != ShapeScheme::Sph {
+            Some("grad-h needs scheme sph")
+        } else if momentum != MomentumName::Symmetric {
+            Some("grad-h has its own symmetric momentum form (effects.momentum = \"symmetric\")")
+        } else if viscosity.is_some() {
+            Some("grad-h takes no effects.viscosity")
+        } else {
+            None
+        };
+        if let Some(why) = why {
+            return Err(self.at(span, format!("effects.smoothing = \"grad-h\": {why}")));
+        }
+        let (lo, hi) = crate::limits::ETA_RANGE;
+        let eta = match &fx.eta {
+            None => DEFAULT_ETA,
+            Some(e) => self.number(
+                e,
+                "effects.eta",
+                |x| (lo..=hi).contains(&x),
+                "a number in [0.5, 4] (h ≈ η Δx)",
+            )?,
+        };
+        Ok(Some(GradH { eta }))
     }
 }

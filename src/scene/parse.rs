@@ -232,6 +232,7 @@ impl Validator<'_> {
             xsph: fx.xsph,
             density_diffusion: fx.density_diffusion,
             transport_velocity: fx.transport_velocity,
+            grad_h: fx.grad_h,
             body_force: fx.body_force,
             integrator,
             step,

@@ -5,6 +5,7 @@
 use serde::Deserialize;
 use toml::Spanned;
 
+use crate::scheme::grad_h::Smoothing;
 use crate::scheme::shape::ShapeScheme;
 use crate::scheme::{DensityForm, DiffusionForm, MomentumName};
 
@@ -103,6 +104,8 @@ pub struct EffectsSection {
     pub xsph: Option<Spanned<f64>>,
     pub density_diffusion: Option<Spanned<DensityDiffusionSection>>,
     pub transport_velocity: Option<Spanned<f64>>,
+    pub smoothing: Option<Spanned<Smoothing>>,
+    pub eta: Option<Spanned<f64>>,
     pub body_force: Option<Spanned<Vec<f64>>>,
 }
 

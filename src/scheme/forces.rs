@@ -16,60 +16,14 @@
 //! The continuum schemes take the summation density `ρ_I = m_I W(0) + Σ_J m_J W_IJ`
 //! ([`Continuum::densities`]) or the solver's, and the stress of the linear equation of state.
 
+pub use super::cloud::{Cloud, Link};
+use super::grad_h::GradH;
 use super::mls::{Sample, gradient_correction, mls_gradients};
 use super::potential::Potential;
 use super::shape::{ShapeError, ShapeScheme};
 use super::{ArtificialStress, LinearEos, MomentumForm, MomentumName, Paper, Real, Symmetric};
 use crate::kernel::Kernel;
 use crate::lattice::Vec3;
-
-/// A neighbour link: particle `j`, seen from i at `x_i − x_j + shift` (the periodic image).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Link {
-    /// The neighbour.
-    pub j: u32,
-    /// The image shift (zero without periodic boundaries).
-    pub shift: Vec3,
-}
-
-/// A particle set: positions in T, masses, and the neighbour links of every particle
-/// (symmetric: j in i's links iff i in j's; no self links).
-#[derive(Clone, Copy, Debug)]
-pub struct Cloud<'a, T> {
-    /// Dimension (1, 2 or 3).
-    pub dim: usize,
-    /// Positions (components past `dim` are zero).
-    pub x: &'a [[T; 3]],
-    /// Masses.
-    pub m: &'a [f64],
-    /// Neighbour links.
-    pub links: &'a [Vec<Link>],
-}
-
-impl<T: Real> Cloud<'_, T> {
-    /// `(x_i − x_j + shift, |…|)` of a link.
-    #[inline]
-    pub fn separation(&self, i: usize, l: &Link) -> ([T; 3], T) {
-        let (xi, xj) = (&self.x[i], &self.x[l.j as usize]);
-        let mut d = [T::zero(); 3];
-        let mut r2 = T::zero();
-        for a in 0..self.dim {
-            d[a] = xi[a] - xj[a] + l.shift[a];
-            r2 += d[a] * d[a];
-        }
-        (d, r2.sqrt())
-    }
-
-    /// Number of particles.
-    pub fn len(&self) -> usize {
-        self.x.len()
-    }
-
-    /// True for an empty set.
-    pub fn is_empty(&self) -> bool {
-        self.x.is_empty()
-    }
-}
 
 /// The forces on one particle.
 #[derive(Clone, Debug, PartialEq)]
@@ -112,6 +66,11 @@ pub struct Continuum {
     /// uniform `(ρ0, σ0)` (same c): a configuration read from a snapshot, each particle with
     /// its own stress, linearised as `σ_i = σ_ref,i − c²(ρ_i − ρ_ref,i)`.
     pub reference: Option<std::sync::Arc<[(f64, f64)]>>,
+    /// Variable smoothing lengths with grad-h terms ([`super::grad_h`]; scheme sph with the
+    /// symmetric momentum form, no artificial stress): `h` is then the nominal smoothing
+    /// length about which each particle's is solved, and the links must cover the support at
+    /// [`super::grad_h::H_RANGE`]` h`.
+    pub grad_h: Option<GradH>,
 }
 
 /// What the particles interact by.
@@ -191,22 +150,26 @@ fn kernel_pair<T: Real>(kernel: &Kernel, h: f64, d: &[T; 3], r: T) -> (T, [T; 3]
 }
 
 impl Continuum {
-    /// The summation density of every particle, `ρ_I = m_I W(0) + Σ_J m_J W(r_IJ)`.
-    pub fn densities<T: Real>(&self, cloud: &Cloud<T>) -> Vec<T> {
+    /// The summation density of every particle, `ρ_I = m_I W(0) + Σ_J m_J W(r_IJ)` (with
+    /// grad-h, at each particle's own smoothing length, [`GradH::solve`]).
+    pub fn densities<T: Real>(&self, cloud: &Cloud<T>) -> Result<Vec<T>, ShapeError> {
         (0..cloud.len())
             .map(|i| self.density_of(cloud, i))
             .collect()
     }
 
     /// The summation density of particle i.
-    pub fn density_of<T: Real>(&self, cloud: &Cloud<T>, i: usize) -> T {
+    pub fn density_of<T: Real>(&self, cloud: &Cloud<T>, i: usize) -> Result<T, ShapeError> {
+        if let Some(g) = &self.grad_h {
+            return Ok(g.solve(&self.kernel, cloud, i, self.h)?.0);
+        }
         let w0 = self.kernel.w_at(0.0, self.h);
-        cloud.links[i]
+        Ok(cloud.links[i]
             .iter()
             .fold(T::from(cloud.m[i] * w0), |acc, l| {
                 let (_, r) = cloud.separation(i, l);
                 acc + self.kernel.w_dw_real(r, self.h).0 * cloud.m[l.j as usize]
-            })
+            }))
     }
 
     /// The MLS samples about particle i: itself first, then its links.
@@ -278,6 +241,32 @@ impl Continuum {
                 })
                 .collect(),
         };
+        if let Some(g) = &self.grad_h {
+            if self.scheme != ShapeScheme::Sph
+                || self.momentum != MomentumName::Symmetric
+                || self.artificial_stress.is_some()
+            {
+                return Err(ShapeError::Unsupported(format!(
+                    "grad-h runs scheme sph with the symmetric momentum form and no artificial \
+                     stress (got scheme {}, momentum {:?}{})",
+                    self.scheme,
+                    self.momentum,
+                    if self.artificial_stress.is_some() {
+                        ", artificial stress"
+                    } else {
+                        ""
+                    }
+                )));
+            }
+            return Ok(g
+                .pair_forces(&self.kernel, cloud, rho, &sigma, targets)
+                .into_iter()
+                .map(|pairs| Forces {
+                    pairs,
+                    own: [T::zero(); 3],
+                })
+                .collect());
+        }
         match self.scheme {
             ShapeScheme::Sph | ShapeScheme::Corrected => targets
                 .iter()

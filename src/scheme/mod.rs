@@ -20,10 +20,12 @@
 //! f64 and the linearisation (`stability::linearised`) differentiates the same code exactly.
 
 pub mod artificial_stress;
+pub mod cloud;
 pub mod continuity;
 pub mod elastic;
 pub mod fluid;
 pub mod forces;
+pub mod grad_h;
 pub mod mls;
 pub mod potential;
 pub mod shape;

@@ -5,6 +5,7 @@ use crate::integrator::IntegratorName;
 use crate::kernel::Kernel;
 use crate::lattice::Vec3;
 use crate::scheme::forces::{Continuum, Interaction};
+use crate::scheme::grad_h::GradH;
 use crate::scheme::potential::Potential;
 use crate::scheme::shape::{ShapeError, ShapeScheme};
 use crate::scheme::{
@@ -49,6 +50,10 @@ pub struct Model {
     pub potential: Option<Potential>,
     /// The time integrator ([`crate::integrator`]; kick-drift-kick by default).
     pub integrator: IntegratorName,
+    /// Variable smoothing lengths with grad-h terms, if named ([`crate::scheme::grad_h`]:
+    /// a fluid with summation density and scheme sph; `h` is then the nominal smoothing
+    /// length, and the neighbour search covers [`crate::scheme::grad_h::H_RANGE`]` h`).
+    pub grad_h: Option<GradH>,
 }
 
 impl Model {
@@ -71,13 +76,23 @@ impl Model {
             scheme: ShapeScheme::Sph,
             potential: None,
             integrator: IntegratorName::KickDriftKick,
+            grad_h: None,
         }
     }
 
     /// True when the accelerations come from the generic pair forces (a scheme other than
     /// `sph`, or a pair potential).
     pub fn generic_forces(&self) -> bool {
-        self.scheme != ShapeScheme::Sph || self.potential.is_some()
+        self.scheme != ShapeScheme::Sph || self.potential.is_some() || self.grad_h.is_some()
+    }
+
+    /// The smoothing length the neighbour search covers: `h`, or with grad-h the largest a
+    /// particle may take, [`crate::scheme::grad_h::H_RANGE`]` h`.
+    pub fn search_h(&self) -> f64 {
+        match self.grad_h {
+            Some(_) => crate::scheme::grad_h::H_RANGE * self.h,
+            None => self.h,
+        }
     }
 
     /// The interaction the generic pair forces evaluate.
@@ -92,6 +107,7 @@ impl Model {
                 scheme: self.scheme,
                 artificial_stress: self.artificial_stress,
                 reference: None,
+                grad_h: self.grad_h,
             })),
         }
     }
@@ -127,6 +143,17 @@ impl Model {
             return Err(ShapeError::Unsupported(
                 "density diffusion acts on a fluid's continuity density (the density form is \
                  summation, or the material a solid)"
+                    .into(),
+            ));
+        }
+        if self.grad_h.is_some()
+            && (self.density != DensityForm::Summation
+                || self.xsph.is_some()
+                || self.transport_velocity.is_some())
+        {
+            return Err(ShapeError::Unsupported(
+                "grad-h runs a fluid with summation density, without XSPH or the transport \
+                 velocity (they assume one fixed h)"
                     .into(),
             ));
         }

@@ -272,7 +272,7 @@ fn kinematics_for(dim: usize, rho: bool, grad: bool, xsph: bool) -> KinematicsSu
             eps: input.eps,
         };
         let sums = if input.fused {
-            let (kernel, h) = (&input.model.kernel, input.model.h);
+            let (kernel, h) = (&input.model.kernel, input.model.search_h());
             verlet.update_with(input.p, input.domain, kernel, h, &pass)
         } else {
             symmetric_sum(verlet.list(), &pass)
@@ -355,9 +355,14 @@ impl Simulation {
             accel: Vec::new(),
             verlet: VerletList::default(),
         };
-        sim.verlet = VerletList::new(&sim.particles, &sim.domain, &sim.model.kernel, sim.model.h);
+        sim.verlet = VerletList::new(
+            &sim.particles,
+            &sim.domain,
+            &sim.model.kernel,
+            sim.model.search_h(),
+        );
         if sim.model.density == DensityForm::Summation {
-            sim.sum_density();
+            sim.sum_density()?;
         }
         sim.check_separation()?;
         sim.update_forces()?;
@@ -434,15 +439,37 @@ impl Simulation {
             &self.particles,
             &self.domain,
             &self.model.kernel,
-            self.model.h,
+            self.model.search_h(),
         );
         Ok(())
     }
 
-    fn sum_density(&mut self) {
+    fn sum_density(&mut self) -> Result<(), StepError> {
         self.counts.summation_density += 1;
         let pass = SummationDensity::new(&self.particles, &self.model);
         self.particles.rho = symmetric_sum(self.verlet.list(), &pass);
+        self.solve_grad_h()
+    }
+
+    /// With grad-h, replaces the fixed-h summation density by each particle's own
+    /// ([`crate::scheme::grad_h::GradH::solve`], from the nominal h); nothing otherwise.
+    pub(super) fn solve_grad_h(&mut self) -> Result<(), StepError> {
+        let Some(g) = self.model.grad_h else {
+            return Ok(());
+        };
+        let p = &self.particles;
+        let links = links_of(p, &self.verlet.list().full());
+        let cloud = p.cloud(&links);
+        let (kernel, h) = (&self.model.kernel, self.model.h);
+        let rho: Result<Vec<f64>, ShapeError> = (0..p.len())
+            .into_par_iter()
+            .map(|i| g.solve(kernel, &cloud, i, h).map(|(rho, _)| rho))
+            .collect();
+        self.particles.rho = rho.map_err(|source| StepError::Shape {
+            step: self.step,
+            source,
+        })?;
+        Ok(())
     }
 
     pub(super) fn update_forces(&mut self) -> Result<(), StepError> {
@@ -607,11 +634,12 @@ impl Simulation {
         if summation {
             self.counts.summation_density += 1;
             let pass = SummationDensity::new(&self.particles, &self.model);
-            let (kernel, h) = (&self.model.kernel, self.model.h);
+            let (kernel, h) = (&self.model.kernel, self.model.search_h());
             let rho = self
                 .verlet
                 .update_with(&self.particles, &self.domain, kernel, h, &pass);
             self.particles.rho = rho;
+            self.solve_grad_h()?;
         }
         if integrated {
             // Euler predictor to the end of the drift, the rates there, then the trapezoid.

@@ -107,7 +107,7 @@ impl Particles<'_> {
         if sim.model.elastic.is_some() {
             p.dev.clone_from(&s.y.dev);
         }
-        let (kernel, h) = (&sim.model.kernel, sim.model.h);
+        let (kernel, h) = (&sim.model.kernel, sim.model.search_h());
         if sim.model.density == DensityForm::Summation {
             sim.counts.summation_density += 1;
             let pass = SummationDensity::new(&sim.particles, &sim.model);
@@ -115,6 +115,9 @@ impl Particles<'_> {
                 .verlet
                 .update_with(&sim.particles, &sim.domain, kernel, h, &pass);
             sim.particles.rho = rho;
+            if let Err(e) = sim.solve_grad_h() {
+                self.error.get_or_insert(e);
+            }
         } else {
             sim.verlet.update(&sim.particles, &sim.domain, kernel, h);
         }

@@ -59,6 +59,7 @@
 //! artificial viscosity is not in the chart: it acts only between approaching pairs
 //! (`v_ij·r_ij < 0`), so it has no linearisation about rest; the analysis does not model it.
 
+use crate::scheme::grad_h::Smoothing;
 use std::str::FromStr;
 
 use num_complex::Complex64;
@@ -166,6 +167,7 @@ impl ChartScheme {
                 scheme,
                 momentum: MomentumName::Symmetric,
                 artificial_stress: None,
+                smoothing: Smoothing::Fixed,
             })
         };
         match self {
@@ -178,6 +180,7 @@ impl ChartScheme {
                 scheme: ShapeScheme::Sph,
                 momentum: MomentumName::Symmetric,
                 artificial_stress: Some(ARTIFICIAL_STRESS),
+                smoothing: Smoothing::Fixed,
             }),
         }
     }

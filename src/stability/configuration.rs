@@ -126,7 +126,7 @@ pub fn jacobian_columns(
     let depth = inter.reach();
     let base_cloud = Cloud { dim, x, m, links };
     let base_rho: Vec<f64> = match inter {
-        Interaction::Continuum(c) => c.densities(&base_cloud),
+        Interaction::Continuum(c) => c.densities(&base_cloud)?,
         Interaction::Potential(_) => Vec::new(),
     };
     (0..n * dim)
@@ -137,7 +137,7 @@ pub fn jacobian_columns(
                 Interaction::Continuum(c) => Some(&**c),
                 Interaction::Potential(_) => None,
             };
-            let (xd, rho) = seeded(continuum, &base_rho, &base_cloud, j, b);
+            let (xd, rho) = seeded(continuum, &base_rho, &base_cloud, j, b)?;
             let cloud = Cloud {
                 dim,
                 x: &xd,
@@ -164,7 +164,7 @@ pub(crate) fn seeded(
     cloud: &Cloud<f64>,
     j: usize,
     b: usize,
-) -> (Vec<[Dual64; 3]>, Vec<Dual64>) {
+) -> Result<(Vec<[Dual64; 3]>, Vec<Dual64>), crate::scheme::shape::ShapeError> {
     let mut xd: Vec<[Dual64; 3]> = cloud
         .x
         .iter()
@@ -180,10 +180,10 @@ pub(crate) fn seeded(
             links: cloud.links,
         };
         for k in within(cloud.links, j, 1) {
-            rho[k] = c.density_of(&dual, k);
+            rho[k] = c.density_of(&dual, k)?;
         }
     }
-    (xd, rho)
+    Ok((xd, rho))
 }
 
 /// `A = −∂a/∂x` of the configuration (order `dim · N`, row/column `dim·i + a`), dense.

@@ -152,6 +152,12 @@ pub enum StabilityError {
     /// A spacing that is not finite and positive.
     #[error("spacing {spacing} is out of range (expected a finite number > 0)")]
     BadSpacing { spacing: f64 },
+    /// A grad-h η that no spacing in `[0.5/η, 2/η]` of the lattice has.
+    #[error(
+        "eta {eta} has no lattice spacing in [{lo:.4}, {hi:.4}] (grad-h: h ≈ eta Δx; expected \
+         eta in [0.5, 4])"
+    )]
+    BadEta { eta: f64, lo: f64, hi: f64 },
     /// A wavevector with the wrong number of components or a non-finite one.
     #[error("wavevector {k:?} is invalid for a {dim}D lattice (expected {dim} finite components)")]
     BadWavevector { k: Vec<f64>, dim: usize },

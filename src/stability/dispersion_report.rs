@@ -2,6 +2,7 @@
 //! or exact linearisation), the growth rate and, for the closed form, the amplification of one
 //! step of an integrator (the leapfrog by default). Its JSON keys are a contract of `sphstab dispersion --format json`.
 
+use crate::scheme::grad_h::Smoothing;
 use serde::Serialize;
 
 use super::dispersion::{LatticeDispersion, StabilityError};
@@ -459,6 +460,7 @@ fn choice_of(
             Form::Paper => MomentumName::Paper,
         },
         artificial_stress,
+        smoothing: Smoothing::Fixed,
     }
 }
 

@@ -19,6 +19,7 @@ use crate::lattice::Vec3;
 use crate::linalg::hessenberg_vectors::canonical_phase;
 use crate::scheme::continuity::{DensityDiffusion, continuity_rate};
 use crate::scheme::forces::{Cloud, Continuum, Interaction, Link};
+use crate::scheme::shape::ShapeError;
 use crate::scheme::transport::TransportVelocity;
 
 /// Dense columns into a matrix: column `col` holds `(row, value)` pairs.
@@ -43,15 +44,15 @@ pub fn transport_matrix(
     x: &[Vec3],
     m: &[f64],
     links: &[Vec<Link>],
-) -> Mat<f64> {
+) -> Result<Mat<f64>, ShapeError> {
     let n = x.len();
     let base = Cloud { dim, x, m, links };
-    let base_rho = densities.densities(&base);
+    let base_rho = densities.densities(&base)?;
     let columns: Vec<Vec<(usize, f64)>> = (0..n * dim)
         .into_par_iter()
-        .map(|col| {
+        .map(|col| -> Result<Vec<(usize, f64)>, ShapeError> {
             let (j, b) = (col / dim, col % dim);
-            let (xd, rho) = seeded(Some(densities), &base_rho, &base, j, b);
+            let (xd, rho) = seeded(Some(densities), &base_rho, &base, j, b)?;
             let cloud = Cloud {
                 dim,
                 x: &xd,
@@ -60,14 +61,14 @@ pub fn transport_matrix(
             };
             let targets = within(links, j, 2);
             let a = tv.acceleration(&cloud, &rho, &densities.kernel, densities.h, &targets);
-            targets
+            Ok(targets
                 .into_iter()
                 .zip(a)
                 .flat_map(|(i, ai)| (0..dim).map(move |c| (dim * i + c, 0.5 * dt * ai[c].eps)))
-                .collect()
+                .collect())
         })
-        .collect();
-    assemble(n * dim, &columns)
+        .collect::<Result<_, _>>()?;
+    Ok(assemble(n * dim, &columns))
 }
 
 /// The first-order matrix of δ-SPH about the configuration at rest with its summation
@@ -91,7 +92,7 @@ pub fn diffusion_matrix(
     };
     let n = x.len();
     let order = 2 * dim * n + n;
-    let base_rho = c.densities(&Cloud { dim, x, m, links });
+    let base_rho = c.densities(&Cloud { dim, x, m, links })?;
     let columns: Vec<Vec<(usize, f64)>> = (0..order)
         .into_par_iter()
         .map(|col| -> Result<Vec<(usize, f64)>, StabilityError> {

@@ -37,6 +37,7 @@ use super::dispersion::{StabilityError, sin_cos_pi};
 use crate::kernel::Kernel;
 use crate::lattice::{Lattice, Mat3, Vec3, dot, norm};
 use crate::scheme::forces::{Cloud, Continuum, Interaction, Link};
+use crate::scheme::grad_h::{GradH, Smoothing};
 use crate::scheme::potential::Potential;
 use crate::scheme::shape::ShapeScheme;
 use crate::scheme::{ArtificialStress, LinearEos, MomentumName};
@@ -53,6 +54,10 @@ pub struct SchemeChoice {
     pub momentum: MomentumName,
     /// Artificial stress `(ε, n)`, with `Δp = Δx`.
     pub artificial_stress: Option<(f64, i32)>,
+    /// Fixed h, or variable smoothing lengths with grad-h terms ([`crate::scheme::grad_h`]):
+    /// the lattice's h = 1 is then its own smoothing length, with η = (ρ0/m)^{1/d}
+    /// ([`super::grad_h::eta_of_spacing`]).
+    pub smoothing: Smoothing,
 }
 
 impl Default for SchemeChoice {
@@ -61,6 +66,7 @@ impl Default for SchemeChoice {
             scheme: ShapeScheme::Sph,
             momentum: MomentumName::Symmetric,
             artificial_stress: None,
+            smoothing: Smoothing::Fixed,
         }
     }
 }
@@ -152,6 +158,12 @@ impl LinearisedDispersion {
                     spacing,
                 }),
             reference: None,
+            grad_h: match choice.smoothing {
+                Smoothing::Fixed => None,
+                Smoothing::GradH => Some(GradH {
+                    eta: super::grad_h::eta_of_spacing(kernel, lattice, spacing)?,
+                }),
+            },
         };
         let reach = continuum.scheme.reach() as f64 * kernel.support();
         let patch = Patch::new(lattice, spacing, reach, kernel.support());
@@ -163,7 +175,7 @@ impl LinearisedDispersion {
             m: &m,
             links: &patch.links,
         };
-        let rho0 = continuum.densities(&cloud)[0];
+        let rho0 = continuum.density_of(&cloud, 0)?;
         continuum.eos = LinearEos {
             c: 1.0,
             rho0,
@@ -320,13 +332,36 @@ fn jacobian(
         Interaction::Potential(_) => vec![1.0; x0.len()],
         Interaction::Continuum(_) => m,
     };
+    // The acceleration of the origin depends on the densities within one interaction range
+    // less than the reach; the others (truncated at the patch's edge, where a grad-h solve
+    // may have no root) are summed at fixed h and never read.
+    let inner = match interaction {
+        Interaction::Continuum(c) => reach - c.kernel.support() * c.h,
+        Interaction::Potential(_) => 0.0,
+    };
+    let needed = |k: usize| norm(&x0[k]) < inner * (1.0 + 1e-12) + 1e-12;
     let base_rho: Vec<f64> = match interaction {
-        Interaction::Continuum(c) => c.densities(&Cloud {
-            dim,
-            x: &x0,
-            m: &m,
-            links: &patch.links,
-        }),
+        Interaction::Continuum(c) => {
+            let cloud = Cloud {
+                dim,
+                x: &x0,
+                m: &m,
+                links: &patch.links,
+            };
+            let fixed = Continuum {
+                grad_h: None,
+                ..(**c).clone()
+            };
+            (0..x0.len())
+                .map(|k| {
+                    if needed(k) {
+                        c.density_of(&cloud, k)
+                    } else {
+                        fixed.density_of(&cloud, k)
+                    }
+                })
+                .collect::<Result<_, _>>()?
+        }
         Interaction::Potential(_) => Vec::new(),
     };
     let columns: Vec<(usize, usize)> = (1..x0.len())
@@ -349,7 +384,9 @@ fn jacobian(
             let mut rho: Vec<Dual64> = base_rho.iter().map(|&r| Dual64::new(r, 0.0)).collect();
             if let Interaction::Continuum(c) = interaction {
                 for k in std::iter::once(j).chain(patch.links[j].iter().map(|l| l.j as usize)) {
-                    rho[k] = c.density_of(&cloud, k);
+                    if needed(k) {
+                        rho[k] = c.density_of(&cloud, k)?;
+                    }
                 }
             }
             let a = interaction.accelerations(&cloud, &rho, &[0])?;

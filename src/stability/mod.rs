@@ -14,6 +14,7 @@ pub mod dispersion;
 pub mod dispersion_report;
 pub mod eigen;
 pub mod first_order;
+pub mod grad_h;
 pub mod integrators;
 pub mod ksamples;
 pub mod leapfrog;

@@ -151,6 +151,7 @@ impl StateSpaceDispersion {
                     spacing,
                 }),
             reference: None,
+            grad_h: None,
         };
         let cloud = Cloud {
             dim,
@@ -158,7 +159,7 @@ impl StateSpaceDispersion {
             m: &m,
             links: &links,
         };
-        let rho0 = continuum.density_of(&cloud, 0);
+        let rho0 = continuum.density_of(&cloud, 0)?;
         continuum.eos = LinearEos {
             c: 1.0,
             rho0,

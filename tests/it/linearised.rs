@@ -162,6 +162,7 @@ fn jacobian_matches_central_differences_of_the_solver() {
             scheme,
             momentum: MomentumName::Symmetric,
             artificial_stress: art,
+            ..SchemeChoice::default()
         };
         let lin = LinearisedDispersion::continuum(&kernel, &lattice, q, s, choice).unwrap();
         let mut model = common::fluid_model(kernel.clone(), lin.rho0(), s, scheme);

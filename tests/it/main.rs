@@ -11,6 +11,7 @@ mod cost_kernels;
 mod damping;
 mod density_diffusion;
 mod durability;
+mod grad_h;
 mod hard_analysis;
 mod hard_cases;
 mod hostile_input;

@@ -77,7 +77,7 @@ fn newtons_third_law_holds_exactly_for_the_conservative_schemes() {
         let Interaction::Continuum(c) = &inter else {
             unreachable!()
         };
-        let rho = c.densities(&cloud(2, &x, &m, &links));
+        let rho = c.densities(&cloud(2, &x, &m, &links)).unwrap();
         let d = newton_defect(&inter, &x, &m, &links, &rho);
         eprintln!("jittered {scheme}: {d:e}");
         if scheme.conserves_momentum() {
@@ -89,7 +89,7 @@ fn newtons_third_law_holds_exactly_for_the_conservative_schemes() {
         let block = periodic_block(LatticeName::Square, [10, 10, 1], q);
         let links = common::block_links(&block, &kernel);
         let (x, m) = (&block.particles.x, &block.particles.m);
-        let rho = c.densities(&cloud(2, x, m, &links));
+        let rho = c.densities(&cloud(2, x, m, &links)).unwrap();
         let d = newton_defect(&inter, x, m, &links, &rho);
         eprintln!("lattice {scheme}: {d:e}");
         assert!(d < 1e-12, "{scheme} on the lattice: {d:e}");

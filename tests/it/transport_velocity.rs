@@ -46,18 +46,21 @@ fn dual_bloch(kernel: &Kernel, q: f64, pb: f64, k: f64) -> f64 {
         scheme: sphstab::scheme::shape::ShapeScheme::Sph,
         artificial_stress: None,
         reference: None,
+        grad_h: None,
     };
     // ρ0 of the lattice: the origin's summation density at rest (its links cover the support).
     let rest: Vec<[f64; 3]> = x0.iter().map(|&x| [x, 0.0, 0.0]).collect();
-    let rho0 = continuum.density_of(
-        &Cloud {
-            dim: 1,
-            x: &rest,
-            m: &m,
-            links: &links,
-        },
-        origin,
-    );
+    let rho0 = continuum
+        .density_of(
+            &Cloud {
+                dim: 1,
+                x: &rest,
+                m: &m,
+                links: &links,
+            },
+            origin,
+        )
+        .unwrap();
     let tv = TransportVelocity {
         background_pressure: pb * rho0,
     };
@@ -83,7 +86,7 @@ fn dual_bloch(kernel: &Kernel, q: f64, pb: f64, k: f64) -> f64 {
             m: &m,
             links: &links,
         };
-        let rho = continuum.densities(&cloud);
+        let rho = continuum.densities(&cloud).unwrap();
         let a = tv.acceleration(&cloud, &rho, kernel, 1.0, &[origin]);
         let r = site as f64;
         sum += a[0][0].eps * ((k * r).cos() - 1.0);

@@ -201,13 +201,16 @@ pub fn from_snapshot(
         scheme: material.scheme.unwrap_or_default(),
         artificial_stress: None,
         reference: None,
+        grad_h: None,
     };
-    let rho = continuum.densities(&Cloud {
-        dim: c.dim,
-        x: &c.x,
-        m: &c.m,
-        links: &links,
-    });
+    let rho = continuum
+        .densities(&Cloud {
+            dim: c.dim,
+            x: &c.x,
+            m: &c.m,
+            links: &links,
+        })
+        .map_err(crate::stability::dispersion::StabilityError::from)?;
     continuum.reference = Some(rho.into_iter().zip(c.sigma).collect());
     Ok(Configuration {
         dim: c.dim,

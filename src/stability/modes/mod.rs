@@ -313,7 +313,8 @@ fn first_order(
     let f = match (&conf.transport, &conf.diffusion) {
         (Some((tv, dt)), _) => {
             let a = dynamical_matrix(&conf.interaction, conf.dim, x, m, links)?;
-            let t = transport_matrix(tv, continuum, *dt, conf.dim, x, m, links);
+            let t = transport_matrix(tv, continuum, *dt, conf.dim, x, m, links)
+                .map_err(StabilityError::from)?;
             transport_first_order(&a, &t)
         }
         (None, Some(dd)) => diffusion_matrix(&conf.interaction, dd, conf.dim, x, m, links)?,

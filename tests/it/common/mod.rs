@@ -51,6 +51,7 @@ pub fn continuum(
         scheme,
         artificial_stress,
         reference: None,
+        grad_h: None,
     }))
 }
 

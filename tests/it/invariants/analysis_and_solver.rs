@@ -201,7 +201,7 @@ proptest! {
         let q = 0.7 + 0.6 * u;
         let kern = kernel(name, dim);
         prop_assume!(breakpoint_clearance(name, lattice, q) > 1e-3);
-        let choice = SchemeChoice { scheme, momentum, artificial_stress: None };
+        let choice = SchemeChoice { scheme, momentum, ..SchemeChoice::default() };
         let lin = LinearisedDispersion::continuum(&kern, &Lattice::new(lattice), q, s, choice)
             .expect("the scheme linearises");
         let cells = cells_for(lattice, q, kern.support());
