@@ -1,5 +1,5 @@
 //! The pairing chart: longitudinal growth rate under pressure against h/Δx, one panel per cubic
-//! lattice, one curve per kernel.
+//! lattice and smoothing (fixed h above, grad-h below), one curve per kernel.
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -9,6 +9,7 @@ use super::{
     titled_area,
 };
 use crate::kernel::KernelName;
+use crate::scheme::grad_h::Smoothing;
 use crate::stability::pairing::{LATTICES, PairingPoint};
 
 /// The pairing chart of computed points at stress `stress`.
@@ -30,7 +31,7 @@ impl Figure for PairingFigure<'_> {
     }
 
     fn size(&self) -> (u32, u32) {
-        (1500, 520)
+        (1500, 960)
     }
 
     fn draw<DB: DrawingBackend>(
@@ -44,7 +45,8 @@ impl Figure for PairingFigure<'_> {
             self.stress
         );
         let root = titled_area(root, &title, 17.0, s, self.name())?;
-        let panels = root.split_evenly((1, LATTICES.len()));
+        let smoothings = [Smoothing::Fixed, Smoothing::GradH];
+        let panels = root.split_evenly((smoothings.len(), LATTICES.len()));
         let (x0, x1) = self
             .points
             .iter()
@@ -57,7 +59,10 @@ impl Figure for PairingFigure<'_> {
             .map(|p| p.growth_rate)
             .fold(0.1, f64::max)
             * 1.08;
-        for (n, (lattice, area)) in LATTICES.iter().zip(&panels).enumerate() {
+        let cells = smoothings
+            .iter()
+            .flat_map(|sm| LATTICES.iter().map(move |l| (*sm, *l)));
+        for (n, ((smoothing, lattice), area)) in cells.zip(&panels).enumerate() {
             let axes = Axes {
                 x: x0..x1,
                 y: 0.0..ymax,
@@ -67,12 +72,13 @@ impl Figure for PairingFigure<'_> {
                 y_fmt: &tick1,
                 text: 12.0,
             };
-            let mut chart = line_chart(area, lattice.as_str(), 16.0, &axes, s, self.name())?;
+            let caption = format!("{lattice}, {smoothing} h");
+            let mut chart = line_chart(area, &caption, 16.0, &axes, s, self.name())?;
             for k in KernelName::ALL {
                 let pts: Vec<(f64, f64)> = self
                     .points
                     .iter()
-                    .filter(|p| p.lattice == *lattice && p.kernel == k)
+                    .filter(|p| p.lattice == lattice && p.kernel == k && p.smoothing == smoothing)
                     .map(|p| (p.h_over_dx, p.growth_rate))
                     .collect();
                 if pts.is_empty() {
