@@ -234,6 +234,7 @@ pub fn growth_map<'py>(
         branch: choice::<Branch>("branch", branch)?,
         diffusion: None,
         transport: None,
+        smoothing: sphstab::scheme::grad_h::Smoothing::Fixed,
     };
     spec.check_inputs().map_err(limit)?;
     let cells = progress::run(py, progress, |p| {

@@ -32,6 +32,7 @@ pub fn reference_maps() -> [(&'static str, MapSpec); 2] {
                 branch: Branch::All,
                 diffusion: None,
                 transport: None,
+                smoothing: crate::scheme::grad_h::Smoothing::Fixed,
             },
         ),
         (
@@ -45,6 +46,7 @@ pub fn reference_maps() -> [(&'static str, MapSpec); 2] {
                 branch: Branch::All,
                 diffusion: None,
                 transport: None,
+                smoothing: crate::scheme::grad_h::Smoothing::Fixed,
             },
         ),
     ]

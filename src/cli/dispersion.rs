@@ -1,9 +1,9 @@
 //! `sphstab dispersion`: ω² of every branch at one wavevector, and an integrator's amplification.
 
 use super::args::{
-    ArtificialStressArg, FormulaFormat, Wavevector, artificial_stress, background_pressure,
-    density_diffusion, integrator_name, kernel_file, kernel_name, lattice_name, spacing, stress,
-    time_step, viscosity, wavevector,
+    ArtificialStressArg, FormulaFormat, SmoothingArgs, Wavevector, artificial_stress,
+    background_pressure, density_diffusion, integrator_name, kernel_file, kernel_name,
+    lattice_name, spacing, stress, time_step, viscosity, wavevector,
 };
 use super::{CliError, to_json};
 use crate::integrator::IntegratorName;
@@ -16,6 +16,7 @@ pub use crate::stability::dispersion_report::{Density, Form, Method};
 use crate::stability::dispersion_report::{
     DispersionPoint, DispersionReport, Subject, SymbolicReport, dispersion_report,
 };
+use crate::stability::grad_h::analysis_spacing;
 use crate::stability::symbolic::chain_dispersion;
 
 /// The dispersion relation ω²(k) of SPH on a uniform lattice.
@@ -46,9 +47,10 @@ pub struct Args {
     #[arg(long, value_parser = lattice_name, default_value = "chain")]
     pub lattice: LatticeName,
     /// Spacing q = Δx/h in (0, 1000], and large enough that at most 1e5 lattice sites lie
-    /// within the kernel's support (or the potential's cut-off).
+    /// within the kernel's support (or the potential's cut-off). Required unless --smoothing
+    /// grad-h, whose --eta then sets it.
     #[arg(long, value_parser = spacing, allow_hyphen_values = true)]
-    pub spacing: f64,
+    pub spacing: Option<f64>,
     /// Background stress s = σ0/(ρ0c²) in [-100, 100], positive in tension (not with
     /// --potential, whose spacing sets the stress).
     #[arg(long, value_parser = stress, default_value_t = 0.0, allow_hyphen_values = true, conflicts_with = "potential")]
@@ -112,6 +114,8 @@ pub struct Args {
     /// and frequency (closed form; the amplification is not reported).
     #[arg(long, value_name = "PB", value_parser = background_pressure, conflicts_with_all = ["potential", "density_diffusion", "viscosity"])]
     pub transport_velocity: Option<f64>,
+    #[command(flatten)]
+    pub smoothing: SmoothingArgs,
 }
 
 /// Runs `sphstab dispersion`.
@@ -142,10 +146,22 @@ pub fn run(a: &Args) -> Result<(), CliError> {
             a.lattice
         )));
     }
+    let spacing = match &kernel {
+        Some(kernel) => analysis_spacing(
+            a.spacing,
+            a.smoothing.smoothing,
+            a.smoothing.eta,
+            kernel,
+            &lattice,
+        )?,
+        None => a
+            .spacing
+            .ok_or_else(|| CliError::BadInput("--spacing is required with --potential".into()))?,
+    };
     let point = DispersionPoint {
         subject,
         lattice: &lattice,
-        spacing: a.spacing,
+        spacing,
         stress: a.stress,
         k: a.k.clone().map(|w| w.0).unwrap_or_default(),
         form: a.form,
@@ -158,10 +174,11 @@ pub fn run(a: &Args) -> Result<(), CliError> {
             form: a.diffusion_form,
         }),
         transport: a.transport_velocity,
+        smoothing: a.smoothing.smoothing,
     };
     let method = point.checked_method(a.method, a.symbolic)?;
     if let (Some(kernel), true) = (&kernel, a.symbolic) {
-        return symbolic(a, kernel);
+        return symbolic(a, kernel, spacing);
     }
     let report =
         dispersion_report(&point, method).map_err(|e| CliError::BadInput(e.to_string()))?;
@@ -206,6 +223,9 @@ fn text(r: &DispersionReport) -> String {
         list(&r.omega2),
         r.growth_rate
     );
+    if let Some(eta) = r.eta {
+        out += &format!("\nsmoothing = grad-h, eta = {eta:.12} (h_i = eta (m/rho_i)^(1/d))");
+    }
     if let Some(im) = r
         .omega2_imag
         .as_ref()
@@ -271,15 +291,14 @@ fn text(r: &DispersionReport) -> String {
     out
 }
 
-fn symbolic(a: &Args, kernel: &Kernel) -> Result<(), CliError> {
+fn symbolic(a: &Args, kernel: &Kernel, spacing: f64) -> Result<(), CliError> {
     if a.lattice != LatticeName::Chain {
         return Err(CliError::BadInput(format!(
             "--symbolic is available for the chain only (got --lattice {})",
             a.lattice
         )));
     }
-    let form =
-        chain_dispersion(kernel, a.spacing).map_err(|e| CliError::BadInput(e.to_string()))?;
+    let form = chain_dispersion(kernel, spacing).map_err(|e| CliError::BadInput(e.to_string()))?;
     match a.format {
         FormulaFormat::Latex => println!("{}", form.to_latex()),
         FormulaFormat::Text => println!("{} on the chain, {}", kernel.name(), form.to_text()),

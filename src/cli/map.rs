@@ -2,6 +2,7 @@
 //! shards of a map (`--shard I/N`, merged by `sphstab merge`; the file format is
 //! [`crate::stability::shard`]'s).
 
+use crate::scheme::grad_h::Smoothing;
 use std::path::PathBuf;
 
 use super::CliError;
@@ -87,6 +88,10 @@ pub struct Args {
     /// omega2_min stays the plain scheme's; --branch all only).
     #[arg(long, value_name = "PB", value_parser = background_pressure, requires = "dt", conflicts_with = "density_diffusion")]
     pub transport_velocity: Option<f64>,
+    /// How h is set: fixed, or grad-h (h_i = η (m_i/ρ_i)^{1/d} with the Ω correction; each
+    /// spacing's lattice with its own η = (ρ0/m)^{1/d}, by grad-h's closed form D(k)).
+    #[arg(long, value_enum, default_value_t = Smoothing::Fixed, conflicts_with_all = ["density_diffusion", "transport_velocity"])]
+    pub smoothing: Smoothing,
     /// The step Δt in (0, 1e6] (units h/c) of the transport velocity's correction.
     #[arg(long, value_parser = time_step, requires = "transport_velocity")]
     pub dt: Option<f64>,
@@ -118,6 +123,7 @@ impl Args {
                 form: self.diffusion_form,
             }),
             transport: self.transport_velocity.zip(self.dt),
+            smoothing: self.smoothing,
         }
     }
 }

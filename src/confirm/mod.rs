@@ -14,7 +14,6 @@
 pub mod damping;
 pub mod step_limit;
 
-use crate::scheme::grad_h::Smoothing;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -22,6 +21,7 @@ use crate::integrator::IntegratorName;
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::Mat3;
 use crate::lattice::{Lattice, LatticeName, Vec3};
+use crate::scheme::grad_h::Smoothing;
 use crate::scheme::shape::ShapeScheme;
 use crate::scheme::{
     ArtificialStress, DensityForm, Elastic, LinearEos, MomentumName, TransportVelocity,

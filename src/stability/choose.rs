@@ -59,7 +59,6 @@
 //! artificial viscosity is not in the chart: it acts only between approaching pairs
 //! (`v_ij·r_ij < 0`), so it has no linearisation about rest; the analysis does not model it.
 
-use crate::scheme::grad_h::Smoothing;
 use std::str::FromStr;
 
 use num_complex::Complex64;
@@ -77,6 +76,7 @@ use crate::integrator::IntegratorName;
 use crate::kernel::{Kernel, KernelError, KernelName};
 use crate::lattice::{Lattice, LatticeName};
 use crate::scheme::MomentumName;
+use crate::scheme::grad_h::Smoothing;
 use crate::scheme::shape::ShapeScheme;
 
 /// A row is probed at the largest tested stress divided by each of these: `s/1000`, `s/100`,

@@ -2,7 +2,6 @@
 //! or exact linearisation), the growth rate and, for the closed form, the amplification of one
 //! step of an integrator (the leapfrog by default). Its JSON keys are a contract of `sphstab dispersion --format json`.
 
-use crate::scheme::grad_h::Smoothing;
 use serde::Serialize;
 
 use super::dispersion::{LatticeDispersion, StabilityError};
@@ -15,6 +14,7 @@ use super::transport::transport_modes;
 use crate::integrator::IntegratorName;
 use crate::kernel::Kernel;
 use crate::lattice::Lattice;
+use crate::scheme::grad_h::Smoothing;
 use crate::scheme::potential::{Potential, PotentialName};
 use crate::scheme::shape::ShapeScheme;
 use crate::scheme::{DensityDiffusion, DiffusionForm, MomentumName};
@@ -95,6 +95,9 @@ pub struct DispersionPoint<'a> {
     /// The transport-velocity formulation's background pressure `p_b` (units ρ0c²), with
     /// `dt` the step of its correction ([`super::transport`]; closed form only).
     pub transport: Option<f64>,
+    /// Fixed h, or grad-h (the lattice's h is its own, with η = (ρ0/m)^{1/d}; linearised
+    /// only, [`super::grad_h`] is its closed form).
+    pub smoothing: Smoothing,
 }
 
 impl Subject<'_> {
@@ -124,7 +127,29 @@ impl DispersionPoint<'_> {
         symbolic: bool,
     ) -> Result<Method, crate::limits::LimitError> {
         use crate::limits::{LimitError, check_dimension, check_neighbours};
-        let exists = Method::closed_form_exists(&self.subject) && self.diffusion.is_none();
+        let exists = Method::closed_form_exists(&self.subject)
+            && self.diffusion.is_none()
+            && self.smoothing == Smoothing::Fixed;
+        if self.smoothing == Smoothing::GradH {
+            let clash = if matches!(self.subject, Subject::Potential(_)) {
+                Some("--potential")
+            } else if self.transport.is_some() {
+                Some("--transport-velocity")
+            } else if self.diffusion.is_some() || self.density != Density::Summation {
+                Some("--density continuity")
+            } else if self.dt.is_some() || self.viscosity.is_some() || symbolic {
+                Some("--dt, --viscosity or --symbolic")
+            } else if requested == Some(Method::ClosedForm) {
+                Some("--method closed-form")
+            } else {
+                None
+            };
+            if let Some(what) = clash {
+                return Err(LimitError(format!(
+                    "--smoothing grad-h (summation density, linearised) does not take {what}"
+                )));
+            }
+        }
         if self.transport.is_some() {
             if self.dt.is_none() {
                 return Err(LimitError(
@@ -245,6 +270,11 @@ pub struct DispersionReport {
     pub form: Form,
     /// Density evaluation.
     pub density: Density,
+    /// Fixed h or grad-h.
+    pub smoothing: Smoothing,
+    /// grad-h's η of the lattice, `(ρ0/m)^{1/d}` (with grad-h).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub eta: Option<f64>,
     /// The lattice's summation density ρ0.
     pub rho0: f64,
     /// Particle mass.
@@ -317,7 +347,7 @@ pub fn dispersion_report(
         } => (Some(kernel), scheme, artificial_stress, None),
         Subject::Potential(name) => (None, ShapeScheme::Sph, None, Some(name)),
     };
-    let base = |rho0, mass, neighbours| DispersionReport {
+    let base = |rho0: f64, mass: f64, neighbours| DispersionReport {
         kernel: kernel.map(|k| k.name().to_string()),
         method,
         scheme,
@@ -329,6 +359,9 @@ pub fn dispersion_report(
         k: p.k.clone(),
         form: p.form,
         density: p.density,
+        smoothing: p.smoothing,
+        eta: (p.smoothing == Smoothing::GradH)
+            .then(|| (rho0 / mass).powf(1.0 / p.lattice.dim() as f64)),
         rho0,
         mass,
         neighbours,
@@ -409,7 +442,10 @@ pub fn dispersion_report(
                     p.lattice,
                     p.spacing,
                     p.stress,
-                    choice_of(scheme, p.form, artificial_stress),
+                    SchemeChoice {
+                        smoothing: p.smoothing,
+                        ..choice_of(scheme, p.form, artificial_stress)
+                    },
                 ),
                 (None, None) => unreachable!("a subject is a kernel or a potential"),
             }?;

@@ -26,6 +26,8 @@ use super::dispersion::StabilityError;
 use super::linearised::check;
 use crate::kernel::Kernel;
 use crate::lattice::{Lattice, Mat3, Vec3, dot, norm};
+use crate::limits::LimitError;
+use crate::scheme::grad_h::{DEFAULT_ETA, Smoothing};
 
 /// One half-shell site's kernel terms (its mirror image follows by parity).
 #[derive(Clone, Copy, Debug)]
@@ -186,4 +188,34 @@ pub fn spacing_of_eta(kernel: &Kernel, lattice: &Lattice, eta: f64) -> Result<f6
         }
     }
     Ok(0.5 * (lo + hi))
+}
+
+/// The lattice spacing of an analysis from its `--spacing`, `--smoothing` and `--eta`: the
+/// spacing if given (with grad-h, η then follows); else, with grad-h, the spacing of η
+/// (default [`DEFAULT_ETA`], [`spacing_of_eta`]). One line naming the flags otherwise.
+pub fn analysis_spacing(
+    spacing: Option<f64>,
+    smoothing: Smoothing,
+    eta: Option<f64>,
+    kernel: &Kernel,
+    lattice: &Lattice,
+) -> Result<f64, LimitError> {
+    match (spacing, smoothing, eta) {
+        (Some(_), _, Some(_)) => Err(LimitError(
+            "give --spacing or --eta, not both (with grad-h, η = (ρ0/m)^{1/d} follows from the \
+             spacing)"
+                .into(),
+        )),
+        (Some(q), _, None) => Ok(q),
+        (None, Smoothing::GradH, eta) => {
+            spacing_of_eta(kernel, lattice, eta.unwrap_or(DEFAULT_ETA))
+                .map_err(|e| LimitError(format!("--eta: {e}")))
+        }
+        (None, Smoothing::Fixed, Some(_)) => Err(LimitError(
+            "--eta applies to --smoothing grad-h (with fixed h, give --spacing)".into(),
+        )),
+        (None, Smoothing::Fixed, None) => Err(LimitError(
+            "--spacing is required (or --smoothing grad-h, whose --eta sets it)".into(),
+        )),
+    }
 }

@@ -8,6 +8,7 @@ use rayon::prelude::*;
 
 use super::dispersion::{LatticeDispersion, Scratch, StabilityError};
 use super::eigen::{Branch, growth_rate, min_eigenvalue, min_eigenvalue_2x2};
+use super::grad_h::GradHDispersion;
 use super::ksamples::k_samples;
 use super::linearised::SchemeChoice;
 use super::shard::ShardError;
@@ -17,6 +18,7 @@ use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{Lattice, LatticeName, Vec3};
 use crate::progress::Progress;
 use crate::scheme::DensityDiffusion;
+use crate::scheme::grad_h::Smoothing;
 
 /// Largest number of (kernel, spacing, stress) cells of one map held in memory (about 4 GB).
 pub const MAX_CELLS: usize = 50_000_000;
@@ -62,6 +64,8 @@ pub struct MapSpec {
     /// The transport velocity's `(p_b, Δt)` (units ρ0c² and h/c): the growth rate is then the
     /// largest Re λ of [`super::transport`]'s first-order problem, on every branch together.
     pub transport: Option<(f64, f64)>,
+    /// Fixed h, or grad-h: each lattice with its own η ([`super::grad_h`]'s closed form).
+    pub smoothing: Smoothing,
 }
 
 impl MapSpec {
@@ -93,6 +97,15 @@ impl MapSpec {
             return Err(LimitError(
                 "--transport-velocity maps the first-order problem of positions and velocities \
                  on every branch: use --branch all, without --density-diffusion"
+                    .into(),
+            ));
+        }
+        if self.smoothing == Smoothing::GradH
+            && (self.transport.is_some() || self.diffusion.is_some())
+        {
+            return Err(LimitError(
+                "--smoothing grad-h maps summation-density SPH: not with --transport-velocity or \
+                 --density-diffusion"
                     .into(),
             ));
         }
@@ -144,6 +157,9 @@ fn row(
     if let Some((pb, dt)) = spec.transport {
         return transport_row(kernel, lattice, q, ks, spec, pb, dt);
     }
+    if spec.smoothing == Smoothing::GradH {
+        return grad_h_row(kernel, lattice, q, ks, spec);
+    }
     let disp = LatticeDispersion::new(kernel, lattice, q)?;
     let mut scratch = Scratch::default();
     let mut best = vec![(f64::INFINITY, [0.0; 3]); spec.stresses.len()];
@@ -187,6 +203,52 @@ fn row(
                 {
                     *cell = (w2, *k);
                 }
+            }
+        }
+    }
+    Ok(best
+        .into_iter()
+        .zip(&spec.stresses)
+        .map(|((w2, k), &s)| MapCell {
+            kernel: kernel.name(),
+            spacing: q,
+            stress: s,
+            growth_rate: if w2.is_finite() { growth_rate(w2) } else { 0.0 },
+            omega2_min: w2,
+            k,
+        })
+        .collect())
+}
+
+/// A row with grad-h: `D(k; s) = D(k; 0) + s (D(k; 1) − D(k; 0))` ([`GradHDispersion`] is
+/// linear in the stress, and symmetric: grad-h SPH is Lagrangian), its smallest ω² over the
+/// k-samples and kept branches per stress.
+fn grad_h_row(
+    kernel: &Kernel,
+    lattice: &Lattice,
+    q: f64,
+    ks: &[Vec3],
+    spec: &MapSpec,
+) -> Result<Vec<MapCell>, StabilityError> {
+    let (at0, at1) = (
+        GradHDispersion::new(kernel, lattice, q, 0.0)?,
+        GradHDispersion::new(kernel, lattice, q, 1.0)?,
+    );
+    let dim = lattice.dim();
+    let mut best = vec![(f64::INFINITY, [0.0; 3]); spec.stresses.len()];
+    for k in ks {
+        let (d0, d1) = (at0.matrix(k), at1.matrix(k));
+        for (cell, &s) in best.iter_mut().zip(&spec.stresses) {
+            let d: [[f64; 3]; 3] = std::array::from_fn(|a| {
+                std::array::from_fn(|b| {
+                    let sym = |m: &[[f64; 3]; 3]| 0.5 * (m[a][b] + m[b][a]);
+                    sym(&d0) + s * (sym(&d1) - sym(&d0))
+                })
+            });
+            if let Some(w2) = min_eigenvalue(&d, dim, k, spec.branch)
+                && w2 < cell.0
+            {
+                *cell = (w2, *k);
             }
         }
     }

@@ -21,6 +21,7 @@
 //! point is written `A:A:1`) and the fingerprint its 64-bit FNV-1a hash ([`fnv1a`]), so a merge
 //! can check that the parts are of one map and rebuild the spec (for the figure).
 
+use crate::scheme::grad_h::Smoothing;
 use std::fmt::Write as _;
 use std::ops::Range;
 use std::str::FromStr;
@@ -218,14 +219,17 @@ pub struct MapSweep {
     pub diffusion: Option<DensityDiffusion>,
     /// The transport velocity's background pressure and step, if any.
     pub transport: Option<(f64, f64)>,
+    /// Fixed h or grad-h.
+    pub smoothing: Smoothing,
 }
 
 /// The optional flags after [`SPEC_FLAGS`], in this order, each pair present or absent.
-const OPTIONAL_FLAGS: [&str; 4] = [
+const OPTIONAL_FLAGS: [&str; 5] = [
     "--density-diffusion",
     "--diffusion-form",
     "--transport-velocity",
     "--dt",
+    "--smoothing",
 ];
 
 const SPEC_FLAGS: [&str; 6] = [
@@ -249,6 +253,7 @@ impl MapSweep {
             branch: self.branch,
             diffusion: self.diffusion,
             transport: self.transport,
+            smoothing: self.smoothing,
         }
     }
 
@@ -273,6 +278,9 @@ impl MapSweep {
         if let Some((pb, dt)) = self.transport {
             optional += &format!(" {} {pb:?} {} {dt:?}", f[2], f[3]);
         }
+        if self.smoothing == Smoothing::GradH {
+            optional += &format!(" {} {}", f[4], self.smoothing);
+        }
         format!(
             "--kernel {} --lattice {} --spacing {} --stress {} --k-samples {} --branch {}",
             kernels.join(","),
@@ -296,7 +304,8 @@ impl MapSweep {
         if tokens.len() != n || tokens.iter().step_by(2).ne(SPEC_FLAGS.iter()) {
             return Err(ShardError::SpecFlags);
         }
-        let (diffusion, transport) = parse_optional(extra).ok_or(ShardError::SpecFlags)?;
+        let (diffusion, transport, smoothing) =
+            parse_optional(extra).ok_or(ShardError::SpecFlags)?;
         let v = |i: usize| tokens[2 * i + 1];
         let kernels = v(0)
             .split(',')
@@ -323,6 +332,7 @@ impl MapSweep {
             branch,
             diffusion,
             transport,
+            smoothing,
         };
         let canonical = sweep.text();
         if canonical != text {
@@ -332,11 +342,13 @@ impl MapSweep {
     }
 }
 
-/// A sweep's optional parts: δ-SPH's diffusion and the transport velocity's `(p_b, Δt)`.
-type Optional = (Option<DensityDiffusion>, Option<(f64, f64)>);
+/// A sweep's optional parts: δ-SPH's diffusion, the transport velocity's `(p_b, Δt)` and the
+/// smoothing.
+type Optional = (Option<DensityDiffusion>, Option<(f64, f64)>, Smoothing);
 
 /// The optional flag pairs of a sweep's text ([`OPTIONAL_FLAGS`], in order): δ-SPH's
-/// `(δ, form)` and the transport velocity's `(p_b, Δt)`; `None` for anything else.
+/// `(δ, form)`, the transport velocity's `(p_b, Δt)`, then `--smoothing grad-h`; `None` for
+/// anything else.
 fn parse_optional(extra: &[&str]) -> Option<Optional> {
     let f = OPTIONAL_FLAGS;
     let mut rest = extra;
@@ -362,7 +374,15 @@ fn parse_optional(extra: &[&str]) -> Option<Optional> {
         ));
         rest = tail;
     }
-    rest.is_empty().then_some((diffusion, transport))
+    let mut smoothing = Smoothing::Fixed;
+    if let [f4, name, tail @ ..] = rest
+        && *f4 == f[4]
+        && *name == "grad-h"
+    {
+        smoothing = Smoothing::GradH;
+        rest = tail;
+    }
+    rest.is_empty().then_some((diffusion, transport, smoothing))
 }
 
 /// The first line of a shard file.
@@ -656,6 +676,7 @@ mod tests {
             branch: Branch::All,
             diffusion: None,
             transport: None,
+            smoothing: Smoothing::GradH,
         };
         let line = ShardLine::new(&sweep, Shard { index: 2, count: 3 }).unwrap();
         assert_eq!((line.rows.clone(), line.total), (23..46, 70));

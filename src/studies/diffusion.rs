@@ -150,6 +150,7 @@ pub fn diffusion(opts: &StudyOptions) -> Result<Study<DiffusionData>, StudyError
         branch: Branch::All,
         diffusion,
         transport: None,
+        smoothing: crate::scheme::grad_h::Smoothing::Fixed,
     };
     let silent = crate::progress::Silent;
     let bad_map = StudyError::failed("density diffusion");

@@ -123,6 +123,7 @@ pub fn chain_map(
         branch: Branch::All,
         diffusion: None,
         transport: None,
+        smoothing: crate::scheme::grad_h::Smoothing::Fixed,
     };
     let data = map("map_chain", spec, progress)?;
     Ok(Study {
@@ -143,6 +144,7 @@ fn square_spec(branch: Branch, quick: bool) -> MapSpec {
         branch,
         diffusion: None,
         transport: None,
+        smoothing: crate::scheme::grad_h::Smoothing::Fixed,
     }
 }
 

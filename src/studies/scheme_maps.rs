@@ -67,6 +67,7 @@ pub fn scheme_maps(opts: &StudyOptions) -> Result<Study<SchemeMapsData>, StudyEr
         branch: Branch::All,
         diffusion: None,
         transport: None,
+        smoothing: crate::scheme::grad_h::Smoothing::Fixed,
     };
     let data = SchemeMapsData { spec, cells };
     Ok(Study {

@@ -68,6 +68,7 @@ fn spec(transport: Option<(f64, f64)>) -> MapSpec {
         branch: Branch::All,
         diffusion: None,
         transport,
+        smoothing: crate::scheme::grad_h::Smoothing::Fixed,
     }
 }
 

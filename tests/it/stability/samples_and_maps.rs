@@ -56,6 +56,7 @@ fn growth_map_equals_a_direct_per_cell_computation_in_kernel_spacing_stress_orde
             branch: Branch::All,
             diffusion: None,
             transport: None,
+            smoothing: sphstab::scheme::grad_h::Smoothing::Fixed,
         };
         let ticks = AtomicUsize::new(0);
         let last = AtomicUsize::new(0);
