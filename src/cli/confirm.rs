@@ -13,6 +13,7 @@ use crate::confirm::{ConfirmError, ConfirmResult, ConfirmSpec, confirm, sweep_st
 use crate::integrator::IntegratorName;
 use crate::kernel::KernelName;
 use crate::lattice::LatticeName;
+use crate::scheme::grad_h::Smoothing;
 use crate::scheme::shape::ShapeScheme;
 use crate::scheme::{DensityDiffusion, DensityForm, DiffusionForm, MomentumName};
 
@@ -39,6 +40,11 @@ pub struct Args {
     /// Spacing q = Δx/h in (0, 1000], with at most 1e5 lattice sites within the support.
     #[arg(long, value_parser = spacing, allow_hyphen_values = true)]
     pub spacing: f64,
+    /// How h is set: fixed, or grad-h (h_i = η (m_i/ρ_i)^{1/d} solved every step with the
+    /// summation density, and the Ω correction; the block's η = (ρ0/m)^{1/d} follows from
+    /// --spacing and is reported), predicted by grad-h's closed form D(k).
+    #[arg(long, value_enum, default_value_t = Smoothing::Fixed)]
+    pub smoothing: Smoothing,
     /// Background stress s = σ0/(ρ0c²) in [-100, 100] (not with --sweep-stress).
     #[arg(long, value_parser = stress, default_value_t = 0.1, allow_hyphen_values = true, conflicts_with = "sweep_stress")]
     pub stress: f64,
@@ -258,7 +264,17 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         artificial_stress: a.artificial_stress.map(|s| (s.epsilon, s.n)),
         integrator: a.integrator,
         transport: a.transport_velocity,
+        smoothing: a.smoothing,
     };
+    if a.smoothing == Smoothing::GradH
+        && (a.density_diffusion.is_some() || a.wave.is_some() || a.step_limit)
+    {
+        return Err(CliError::BadInput(
+            "--smoothing grad-h confirms a growing or oscillating mode of the fluid with \
+             summation density: not with --density-diffusion, --wave or --step-limit"
+                .into(),
+        ));
+    }
     spec.check_inputs(a.sweep_stress.map(|s| s.n))?;
     let json = a.format == super::args::TableFormat::Json;
     if let Some(delta) = a.density_diffusion {

@@ -21,7 +21,7 @@ use crate::integrator::IntegratorName;
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::Mat3;
 use crate::lattice::{Lattice, LatticeName, Vec3};
-use crate::scheme::grad_h::Smoothing;
+use crate::scheme::grad_h::{GradH, Smoothing};
 use crate::scheme::shape::ShapeScheme;
 use crate::scheme::{
     ArtificialStress, DensityForm, Elastic, LinearEos, MomentumName, TransportVelocity,
@@ -32,6 +32,7 @@ use crate::solver::model::{Model, StepError};
 use crate::solver::simulation::{Simulation, seed_integrated_fields};
 use crate::stability::dispersion::{LatticeDispersion, StabilityError};
 use crate::stability::eigen::{eigenvalues_small, eigenvector_2x2, growth_rate};
+use crate::stability::grad_h::GradHDispersion;
 use crate::stability::integrators::scalar_growth;
 use crate::stability::linearised::{LinearisedDispersion, SchemeChoice};
 use crate::stability::transport::transport_block;
@@ -69,6 +70,9 @@ pub struct ConfirmSpec {
     /// The transport-velocity formulation's background pressure `p_b` (units ρ0c²; chain,
     /// kick-drift-kick): predicted by [`crate::stability::transport`] at the run's Δt.
     pub transport: Option<f64>,
+    /// Fixed h, or grad-h (the fluid with summation density and scheme sph; the block's own
+    /// η = (ρ0/m)^{1/d}, predicted by [`crate::stability::grad_h`]).
+    pub smoothing: Smoothing,
 }
 
 /// Most solver runs of one stress sweep (`--sweep-stress`; each up to 50 000 steps).
@@ -121,6 +125,7 @@ impl ConfirmSpec {
             artificial_stress: None,
             integrator: IntegratorName::KickDriftKick,
             transport: None,
+            smoothing: Smoothing::Fixed,
         }
     }
 }
@@ -170,6 +175,12 @@ pub enum ConfirmError {
          integrator"
     )]
     TransportNeedsChain,
+    /// grad-h with what it does not take.
+    #[error(
+        "--smoothing grad-h is confirmed on the fluid with summation density, scheme sph and \
+         the symmetric form, without artificial stress or the transport velocity"
+    )]
+    GradHCombination,
     /// A damping confirmation's wave index outside `1..N/2`.
     #[error(
         "the wave index {wave} is outside 1..{cells}/2 (k = 2π n/N must lie strictly inside \
@@ -210,6 +221,9 @@ pub struct ConfirmResult {
     /// the transport state space's at this Δt, and the leapfrog and discrete rates repeat it.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub transport_velocity: Option<f64>,
+    /// With grad-h, the block's η = (ρ0/m)^{1/d}.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub eta: Option<f64>,
 }
 
 /// Commensurate wavevectors of a block of `n` cells: `2π m/n` per axis, without k = 0.
@@ -258,6 +272,8 @@ pub struct BlockAnalysis {
     disp: LatticeDispersion,
     /// The scheme to linearise, when the closed form does not apply.
     linearised: Option<(Kernel, SchemeChoice)>,
+    /// With grad-h, the kernel of its closed form ([`GradHDispersion`]).
+    grad_h: Option<Kernel>,
     lattice: Lattice,
     spacing: f64,
     ks: Vec<Vec3>,
@@ -292,6 +308,21 @@ impl BlockAnalysis {
                 };
                 (kernel.clone(), choice)
             });
+        let grad_h = match spec.smoothing {
+            Smoothing::Fixed => None,
+            Smoothing::GradH => {
+                if spec.bar
+                    || spec.scheme != ShapeScheme::Sph
+                    || spec.artificial_stress.is_some()
+                    || spec.transport.is_some()
+                    || spec.density != DensityForm::Summation
+                    || spec.momentum != MomentumName::Symmetric
+                {
+                    return Err(ConfirmError::GradHCombination);
+                }
+                Some(kernel.clone())
+            }
+        };
         if let Some((kernel, choice)) = &linearised {
             if dim != 1 {
                 return Err(ConfirmError::SchemeNeedsChain(spec.scheme));
@@ -302,6 +333,7 @@ impl BlockAnalysis {
         Ok(BlockAnalysis {
             disp,
             linearised,
+            grad_h,
             lattice,
             spacing: spec.spacing,
             ks: commensurate(dim, spec.cells),
@@ -312,6 +344,17 @@ impl BlockAnalysis {
     /// `D(k)` at stress s for every commensurate k (the closed form, or the real part of the
     /// linearised chain's, whose imaginary part vanishes on the symmetric chain).
     fn matrices(&self, s: f64, ks: &[Vec3]) -> Vec<Mat3> {
+        if let Some(kernel) = &self.grad_h {
+            let d = GradHDispersion::new(kernel, &self.lattice, self.spacing, s)
+                .expect("the spacing was validated by the fixed-h sums");
+            return ks
+                .iter()
+                .map(|k| {
+                    let m = d.matrix(k);
+                    std::array::from_fn(|a| std::array::from_fn(|b| 0.5 * (m[a][b] + m[b][a])))
+                })
+                .collect();
+        }
         match &self.linearised {
             None => ks.iter().map(|k| self.disp.modal(k).at_stress(s)).collect(),
             Some((kernel, choice)) => {
@@ -453,6 +496,10 @@ pub fn confirm(spec: &ConfirmSpec, s: f64) -> Result<ConfirmResult, ConfirmError
         rho0,
         sigma0: s * rho0,
     };
+    let eta = match spec.smoothing {
+        Smoothing::Fixed => None,
+        Smoothing::GradH => Some(GradHDispersion::new(&kernel, &an.lattice, q, s)?.eta()),
+    };
     let model = Model {
         momentum: spec.momentum,
         elastic,
@@ -466,7 +513,8 @@ pub fn confirm(spec: &ConfirmSpec, s: f64) -> Result<ConfirmResult, ConfirmError
         transport_velocity: spec.transport.map(|pb| TransportVelocity {
             background_pressure: pb * rho0,
         }),
-        ..Model::fluid(kernel, 1.0, eos, spec.density)
+        grad_h: eta.map(|eta| GradH { eta }),
+        ..Model::fluid(kernel.clone(), 1.0, eos, spec.density)
     };
     seed_integrated_fields(&mut block.particles, &block.domain, &model);
     let sites = block.sites.clone();
@@ -510,6 +558,7 @@ pub fn confirm(spec: &ConfirmSpec, s: f64) -> Result<ConfirmResult, ConfirmError
         particles: sim.particles.len(),
         window: fit.map(|f| [f.t_start, f.t_end]),
         transport_velocity: spec.transport,
+        eta,
     })
 }
 
