@@ -3,6 +3,7 @@
 use super::args::{background_pressure, density_diffusion, jitter};
 use super::{CliError, to_json};
 use crate::paper::momentum::{DT, MomentumError, MomentumSpec, SPACING, STRESS, run_momentum};
+use crate::scheme::grad_h::Smoothing;
 use crate::scheme::shape::ShapeScheme;
 use crate::scheme::{DensityDiffusion, DiffusionForm};
 
@@ -48,6 +49,10 @@ pub struct Args {
     /// then has summation density, with the 5 % bump in its masses.
     #[arg(long, value_name = "PB", value_parser = background_pressure, conflicts_with = "density_diffusion")]
     pub transport_velocity: Option<f64>,
+    /// How h is set: fixed, or grad-h (h_i = η (m_i/ρ_i)^{1/d} with the Ω correction; the
+    /// body then has summation density, with the 5 % bump in its masses).
+    #[arg(long, value_enum, default_value_t = Smoothing::Fixed, conflicts_with_all = ["density_diffusion", "transport_velocity"])]
+    pub smoothing: Smoothing,
     /// Output format.
     #[arg(long, value_enum, default_value_t = super::args::TableFormat::Table)]
     pub format: super::args::TableFormat,
@@ -67,6 +72,7 @@ pub fn run(a: &Args) -> Result<(), CliError> {
             form: a.diffusion_form,
         }),
         transport: a.transport_velocity,
+        smoothing: a.smoothing,
     };
     let r = run_momentum(&spec).map_err(|e| match e {
         MomentumError::BadInput(m) => CliError::BadInput(m),
@@ -85,7 +91,11 @@ pub fn run(a: &Args) -> Result<(), CliError> {
                 r.diffusion_form.map_or("", |f| f.as_str())
             )) + &r.transport_velocity.map_or(String::new(), |pb| format!(
                 " with the transport velocity, p_b = {pb}"
-            )),
+            )) + if r.smoothing == Smoothing::GradH {
+                " with grad-h"
+            } else {
+                ""
+            },
             r.dim,
             if r.free { "free body" } else { "periodic" },
             r.particles,

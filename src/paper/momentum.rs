@@ -22,6 +22,7 @@ use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{LatticeName, Vec3};
 use crate::random::uniform;
 use crate::scheme::forces::{Interaction, reverse_link};
+use crate::scheme::grad_h::{GradH, Smoothing};
 use crate::scheme::shape::{ShapeError, ShapeScheme};
 use crate::scheme::{DensityDiffusion, DensityForm, DiffusionForm, LinearEos, TransportVelocity};
 use crate::solver::lattice_block::periodic_block;
@@ -57,6 +58,9 @@ pub struct MomentumSpec {
     /// The transport velocity's background pressure (units ρ0c²), if any: the body then has
     /// summation density (the formulation's), with the same 5 % bump in its masses.
     pub transport: Option<f64>,
+    /// Fixed h, or grad-h (summation density with the mass bump, scheme sph; η of the
+    /// unjittered lattice, [`crate::stability::grad_h::eta_of_spacing`]).
+    pub smoothing: Smoothing,
 }
 
 /// The measurements (JSON keys are a contract).
@@ -75,6 +79,8 @@ pub struct MomentumReport {
     /// The transport velocity's background pressure, if any.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub transport_velocity: Option<f64>,
+    /// Fixed h or grad-h.
+    pub smoothing: Smoothing,
     /// Dimension.
     pub dim: usize,
     /// Jitter (fraction of Δx).
@@ -155,12 +161,23 @@ pub fn run_momentum(spec: &MomentumSpec) -> Result<MomentumReport, MomentumError
                 .into(),
         ));
     }
+    let grad_h = spec.smoothing == Smoothing::GradH;
+    if grad_h
+        && (spec.transport.is_some() || spec.diffusion.is_some() || spec.scheme != ShapeScheme::Sph)
+    {
+        return Err(MomentumError::BadInput(
+            "grad-h runs scheme sph with summation density: not with the transport velocity or \
+             density diffusion"
+                .into(),
+        ));
+    }
+    let summation = spec.transport.is_some() || grad_h;
     let p = &mut block.particles;
     for ((x, rho), m) in p.x.iter().zip(&mut p.rho).zip(&mut p.m) {
         let bump: f64 = (0..spec.dim)
             .map(|a| (std::f64::consts::PI * x[a] / domain.length[a]).sin())
             .product();
-        if spec.transport.is_some() {
+        if summation {
             *m *= 1.0 + 0.05 * bump;
         } else {
             *rho = rho0 * (1.0 + 0.05 * bump);
@@ -181,12 +198,26 @@ pub fn run_momentum(spec: &MomentumSpec) -> Result<MomentumReport, MomentumError
             kernel,
             1.0,
             eos,
-            if spec.transport.is_some() {
+            if summation {
                 DensityForm::Summation
             } else {
                 DensityForm::Continuity
             },
         )
+    };
+    let model = Model {
+        grad_h: match spec.smoothing {
+            Smoothing::Fixed => None,
+            Smoothing::GradH => Some(GradH {
+                eta: crate::stability::grad_h::eta_of_spacing(
+                    &model.kernel,
+                    &crate::lattice::Lattice::new(lattice),
+                    SPACING,
+                )
+                .expect("valid spacing"),
+            }),
+        },
+        ..model
     };
     let mut sim = Simulation::new(block.particles, domain, model)?;
     let (newton_defect, relative_newton_defect) = newton_defect(&sim)?;
@@ -203,6 +234,7 @@ pub fn run_momentum(spec: &MomentumSpec) -> Result<MomentumReport, MomentumError
         density_diffusion: spec.diffusion.map(|d| d.delta),
         diffusion_form: spec.diffusion.map(|d| d.form),
         transport_velocity: spec.transport,
+        smoothing: spec.smoothing,
         dim: spec.dim,
         jitter: spec.jitter,
         steps: spec.steps,

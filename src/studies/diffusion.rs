@@ -136,6 +136,7 @@ pub fn diffusion(opts: &StudyOptions) -> Result<Study<DiffusionData>, StudyError
                 free: false,
                 diffusion: Some(DensityDiffusion { delta: DELTA, form }),
                 transport: None,
+                smoothing: crate::scheme::grad_h::Smoothing::Fixed,
             })
             .map_err(StudyError::failed("density diffusion"))?;
             Ok((form, r.relative_momentum_drift))

@@ -48,6 +48,7 @@ pub fn momentum(opts: &StudyOptions) -> Result<Study<MomentumData>, StudyError> 
                 free: false,
                 diffusion: None,
                 transport: None,
+                smoothing: crate::scheme::grad_h::Smoothing::Fixed,
             })
         })
         .collect();

@@ -136,6 +136,7 @@ pub fn transport(_opts: &StudyOptions) -> Result<Study<TransportData>, StudyErro
         free: false,
         diffusion: None,
         transport: Some(1.0),
+        smoothing: crate::scheme::grad_h::Smoothing::Fixed,
     })
     .map_err(StudyError::failed("transport velocity"))?
     .relative_momentum_drift;

@@ -86,6 +86,7 @@ fn only_the_symmetric_schemes_conserve_momentum() {
             free: false,
             diffusion: None,
             transport: None,
+            smoothing: sphstab::scheme::grad_h::Smoothing::Fixed,
         })
         .unwrap()
     };
