@@ -1,5 +1,6 @@
 //! `sphstab modes`: the fastest-growing modes of a finite particle configuration.
 
+use crate::scheme::grad_h::{DEFAULT_ETA, Smoothing};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -146,6 +147,14 @@ pub struct Args {
     /// The diffusion term (with --density-diffusion): molteni or antuono.
     #[arg(long, value_enum, default_value_t = DiffusionForm::Antuono, requires = "density_diffusion")]
     pub diffusion_form: DiffusionForm,
+    /// How h is set: fixed, or grad-h (h_i = η (m_i/ρ_i)^{1/d} with the Ω correction, linearised
+    /// with everything else). A --from-lattice block takes the lattice's own η = (ρ0/m)^{1/d};
+    /// a snapshot or CSV takes --eta, with --h the nominal smoothing length.
+    #[arg(long, value_enum, default_value_t = Smoothing::Fixed, conflicts_with_all = ["transport_velocity", "density_diffusion"])]
+    pub smoothing: Smoothing,
+    /// grad-h's η in [0.5, 4] for a snapshot or CSV (default 1.2).
+    #[arg(long, value_name = "ETA", value_parser = super::args::eta)]
+    pub eta: Option<f64>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = super::args::TableFormat::Table)]
     pub format: super::args::TableFormat,
@@ -260,6 +269,13 @@ fn configuration(a: &Args) -> Result<Configuration, CliError> {
             &format!("the {name} support"),
             lat,
         )?;
+        if a.eta.is_some() {
+            return Err(CliError::BadInput(
+                "--eta is for a snapshot or CSV: a --from-lattice block under grad-h has its own \
+                 η = (ρ0/m)^{1/d}, set by --spacing"
+                    .into(),
+            ));
+        }
         return from_lattice_block(&LatticeBlock {
             lattice: lat,
             kernel: name,
@@ -267,6 +283,7 @@ fn configuration(a: &Args) -> Result<Configuration, CliError> {
             stress: a.stress,
             cells: a.cells as usize,
             scheme: a.scheme,
+            smoothing: a.smoothing,
         })
         .map_err(cli_error);
     }
@@ -275,11 +292,17 @@ fn configuration(a: &Args) -> Result<Configuration, CliError> {
         .as_ref()
         .expect("clap requires INPUT or --from-lattice");
     if path.extension().and_then(|e| e.to_str()) != Some("toml") {
+        if a.eta.is_some() && a.smoothing == Smoothing::Fixed {
+            return Err(CliError::BadInput(
+                "--eta applies to --smoothing grad-h".into(),
+            ));
+        }
         let material = FileMaterial {
             kernel: a.kernel.or(a.kernel_file),
             h: a.h,
             sound_speed: a.sound_speed,
             scheme: a.scheme,
+            grad_h: a.smoothing.with_eta(a.eta.unwrap_or(DEFAULT_ETA)),
         };
         let read = ReadOptions {
             fields: FieldMap::parse(&a.fields).map_err(|e| CliError::BadInput(e.to_string()))?,

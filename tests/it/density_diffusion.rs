@@ -522,6 +522,7 @@ fn the_modes_of_a_periodic_block_are_the_lattice_state_space() {
             stress: s,
             cells,
             scheme: None,
+            smoothing: sphstab::scheme::grad_h::Smoothing::Fixed,
         })
         .unwrap();
         conf.diffusion = Some(dd);

@@ -306,3 +306,195 @@ fn eta_and_the_spacing_are_inverse() {
     let fine = eta_of_spacing(&kernel, &lattice, 0.2).unwrap();
     assert!((fine * 0.2 - 1.0).abs() <= 1e-6, "η q = {}", fine * 0.2);
 }
+
+/// The solver, with each particle's h solved every step, grows the chain's fastest mode at the
+/// rate grad-h's analysis predicts for the leapfrog at the run's Δt, to 1e-4 (the fit window
+/// ends at 1e-4 Δx, where the quadratic terms are 1e-4 of the linear ones); grad-h's
+/// prediction differs from fixed h's by more than 10 %, so the check tells the schemes apart.
+#[test]
+fn the_solver_grows_the_grad_h_mode_at_the_predicted_rate() {
+    use sphstab::confirm::{ConfirmSpec, confirm};
+    let spec = |smoothing| ConfirmSpec {
+        smoothing,
+        ..ConfirmSpec::fluid(KernelName::CubicSpline, LatticeName::Chain, 0.5, 16)
+    };
+    let grad = confirm(&spec(Smoothing::GradH), 0.3).unwrap();
+    let fixed = confirm(&spec(Smoothing::Fixed), 0.3).unwrap();
+    let err = (grad.measured_growth_rate - grad.predicted_leapfrog_rate).abs()
+        / grad.predicted_leapfrog_rate;
+    assert!(
+        err <= 1e-4,
+        "measured {} vs {}: {err:e}",
+        grad.measured_growth_rate,
+        grad.predicted_leapfrog_rate
+    );
+    assert!(
+        grad.predicted_growth_rate > 1.1 * fixed.predicted_growth_rate,
+        "grad-h {} vs fixed {}",
+        grad.predicted_growth_rate,
+        fixed.predicted_growth_rate
+    );
+    let eta = grad.eta.expect("grad-h reports η");
+    assert!(
+        (eta * 0.5 - 1.0).abs() < 0.01,
+        "η {eta} on a fine chain ≈ h/Δx = 2"
+    );
+}
+
+/// `modes` of a periodic square block under grad-h (the configuration's dual-number Jacobian,
+/// each particle's h solved) give the lattice's fastest growth: the closed form's largest
+/// rate over the block's commensurate wavevectors, to 1e-9.
+#[test]
+fn modes_of_a_periodic_block_equal_the_closed_form() {
+    use sphstab::stability::modes::input::{LatticeBlock, from_lattice_block};
+    use sphstab::stability::modes::{ModesOptions, SolvePath, modes_of};
+    let (q, s, cells) = (0.7, 0.25, 8usize);
+    let conf = from_lattice_block(&LatticeBlock {
+        lattice: LatticeName::Square,
+        kernel: KernelName::CubicSpline,
+        spacing: q,
+        stress: s,
+        cells,
+        scheme: None,
+        smoothing: Smoothing::GradH,
+    })
+    .unwrap();
+    let report = modes_of(
+        &conf,
+        &ModesOptions {
+            top: 1,
+            path: SolvePath::Auto,
+        },
+        &sphstab::progress::Silent,
+    )
+    .unwrap();
+    let lattice = Lattice::new(LatticeName::Square);
+    let kernel = Kernel::new(KernelName::CubicSpline, 2).unwrap();
+    let closed = GradHDispersion::new(&kernel, &lattice, q, s).unwrap();
+    let tau = std::f64::consts::TAU;
+    let mut best = 0.0f64;
+    for a in 0..cells {
+        for b in 0..cells {
+            let k = [
+                tau * a as f64 / cells as f64,
+                tau * b as f64 / cells as f64,
+                0.0,
+            ];
+            let d = closed.matrix(&k);
+            let (tr, det) = (d[0][0] + d[1][1], d[0][0] * d[1][1] - d[0][1] * d[1][0]);
+            let low = 0.5 * tr - (0.25 * tr * tr - det).max(0.0).sqrt();
+            best = best.max((-low).max(0.0).sqrt());
+        }
+    }
+    let got = report.modes.modes[0].growth_rate;
+    assert!(best > 0.1, "an unstable block: {best}");
+    assert!(
+        (got - best).abs() <= 1e-9 * best,
+        "modes {got} vs closed form {best}"
+    );
+}
+
+/// The flags refuse what grad-h does not take, with exit code 2 and a line naming the flag.
+#[test]
+fn grad_h_flags_refuse_what_they_do_not_take() {
+    for (args, needle) in [
+        (
+            &[
+                "dispersion",
+                "--kernel",
+                "cubic-spline",
+                "--eta",
+                "1.3",
+                "--k",
+                "1",
+            ][..],
+            "--eta applies to --smoothing grad-h",
+        ),
+        (
+            &[
+                "dispersion",
+                "--kernel",
+                "cubic-spline",
+                "--smoothing",
+                "grad-h",
+                "--density",
+                "continuity",
+                "--k",
+                "1",
+            ][..],
+            "--density continuity",
+        ),
+        (
+            &[
+                "dispersion",
+                "--kernel",
+                "cubic-spline",
+                "--smoothing",
+                "grad-h",
+                "--eta",
+                "9",
+                "--k",
+                "1",
+            ][..],
+            "[0.5, 4]",
+        ),
+        (
+            &[
+                "dispersion",
+                "--kernel",
+                "cubic-spline",
+                "--spacing",
+                "0.5",
+                "--smoothing",
+                "grad-h",
+                "--eta",
+                "1.2",
+                "--k",
+                "1",
+            ][..],
+            "not both",
+        ),
+        (
+            &[
+                "confirm",
+                "--kernel",
+                "cubic-spline",
+                "--spacing",
+                "0.5",
+                "--smoothing",
+                "grad-h",
+                "--scheme",
+                "mls",
+            ][..],
+            "--smoothing grad-h is confirmed",
+        ),
+    ] {
+        let out = crate::common::binary::sphstab(args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}
+
+/// A scene with `smoothing = "grad-h"` runs (the chain in tension, its mode growing), and one
+/// that pairs grad-h with continuity density is refused naming the key.
+#[test]
+fn scenes_take_grad_h() {
+    use sphstab::scene::Scene;
+    let text = include_str!("../../analysis/scenes/chain_tension.toml")
+        .replace(
+            "momentum = \"symmetric\"",
+            "momentum = \"symmetric\"\nsmoothing = \"grad-h\"\neta = 1.1",
+        )
+        .replace("end = 12.0", "end = 1.0");
+    let scene = Scene::parse(&text, "grad_h.toml").unwrap();
+    let mut run = scene.start().unwrap();
+    assert_eq!(run.sim.model.grad_h.map(|g| g.eta), Some(1.1));
+    for _ in 0..10 {
+        run.sim.step(0.02).unwrap();
+    }
+    assert!(run.sim.counts.summation_density >= 10);
+    let bad = text.replace("density = \"summation\"", "density = \"continuity\"");
+    let e = Scene::parse(&bad, "bad.toml").expect_err("grad-h with continuity density");
+    assert!(e.message.contains("effects.smoothing"), "{}", e.message);
+}

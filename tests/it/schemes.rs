@@ -396,6 +396,7 @@ fn the_solver_confirms_the_schemes_linearised_growth() {
         artificial_stress: None,
         integrator: sphstab::integrator::IntegratorName::KickDriftKick,
         transport: None,
+        smoothing: sphstab::scheme::grad_h::Smoothing::Fixed,
     };
     let mls = confirm(&spec(ShapeScheme::Mls), 0.3).unwrap();
     assert_eq!(mls.predicted_growth_rate, 0.0);

@@ -480,6 +480,7 @@ fn a_1d_elastic_bar_in_tension_grows_and_goes_unstable_where_the_analysis_says()
         artificial_stress: None,
         integrator: sphstab::integrator::IntegratorName::KickDriftKick,
         transport: None,
+        smoothing: sphstab::scheme::grad_h::Smoothing::Fixed,
     };
     let r = confirm(&spec, 0.05).expect("runs");
     let rel = (r.measured_growth_rate - r.predicted_growth_rate).abs() / r.predicted_growth_rate;

@@ -312,6 +312,7 @@ fn the_modes_of_a_periodic_block_are_the_lattice_roots() {
             stress: s,
             cells,
             scheme: None,
+            smoothing: sphstab::scheme::grad_h::Smoothing::Fixed,
         })
         .unwrap();
         let k1 = Kernel::new(kernel, 1).unwrap();

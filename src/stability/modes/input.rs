@@ -10,6 +10,7 @@ use super::ModesError;
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{Lattice, LatticeName, Vec3};
 use crate::scheme::forces::{Cloud, Continuum, Interaction, Link};
+use crate::scheme::grad_h::{GradH, Smoothing};
 use crate::scheme::shape::ShapeScheme;
 use crate::scheme::{DensityForm, LinearEos, MomentumName};
 use crate::snapshot::{ReadOptions, Snapshot};
@@ -138,6 +139,10 @@ pub struct FileMaterial {
     pub sound_speed: Option<f64>,
     /// Shape-function scheme (default: none).
     pub scheme: Option<ShapeScheme>,
+    /// grad-h with this η, if any: `h` is then the nominal smoothing length about which each
+    /// particle's own is solved (the neighbours are found within the support at
+    /// [`crate::scheme::grad_h::H_RANGE`]` h`).
+    pub grad_h: Option<GradH>,
 }
 
 /// A particle snapshot ([`crate::snapshot::read`] with `read`: PySPH HDF5, VTK, CSV) as a
@@ -187,7 +192,11 @@ pub fn from_snapshot(
         length: [0.0; 3],
         periodic: [false; 3],
     };
-    let nl = NeighbourList::build_for(&p, &domain, &kernel, h);
+    let search = match material.grad_h {
+        Some(_) => crate::scheme::grad_h::H_RANGE * h,
+        None => h,
+    };
+    let nl = NeighbourList::build_for(&p, &domain, &kernel, search);
     let links = links_of(&p, &nl);
     let mut continuum = Continuum {
         kernel,
@@ -201,7 +210,7 @@ pub fn from_snapshot(
         scheme: material.scheme.unwrap_or_default(),
         artificial_stress: None,
         reference: None,
-        grad_h: None,
+        grad_h: material.grad_h,
     };
     let rho = continuum
         .densities(&Cloud {
@@ -238,6 +247,8 @@ pub struct LatticeBlock {
     pub cells: usize,
     /// Shape-function scheme (default: none).
     pub scheme: Option<ShapeScheme>,
+    /// Fixed h, or grad-h with the lattice's own η ([`crate::stability::grad_h::eta_of_spacing`]).
+    pub smoothing: Smoothing,
 }
 
 /// The periodic block of `block.cells` cells per axis, h = 1, c = 1, ρ₀ the lattice's
@@ -261,8 +272,15 @@ pub fn from_lattice_block(block: &LatticeBlock) -> Result<Configuration, ModesEr
         rho0,
         sigma0: block.stress * rho0,
     };
+    let grad_h = match block.smoothing {
+        Smoothing::Fixed => None,
+        Smoothing::GradH => Some(GradH {
+            eta: crate::stability::grad_h::eta_of_spacing(&kernel, &lattice, q)?,
+        }),
+    };
     let model = Model {
         scheme: block.scheme.unwrap_or_default(),
+        grad_h,
         ..Model::fluid(kernel, 1.0, eos, DensityForm::Summation)
     };
     Ok(Configuration::of(&Simulation::new(
