@@ -46,7 +46,8 @@ pub fn lattice_dim(name: &str) -> PyResult<usize> {
     k, *, kernel=None, kernel_file=None, lattice="chain", spacing, stress=0.0,
     form="symmetric", density="summation", dt=None, integrator="kick-drift-kick",
     viscosity=None, method=None, scheme="sph", artificial_stress=None, potential=None,
-    density_diffusion=None, diffusion_form="antuono", transport_velocity=None
+    density_diffusion=None, diffusion_form="antuono", transport_velocity=None,
+    smoothing="fixed"
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn dispersion<'py>(
@@ -69,6 +70,7 @@ pub fn dispersion<'py>(
     density_diffusion: Option<f64>,
     diffusion_form: &str,
     transport_velocity: Option<f64>,
+    smoothing: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let lattice = Lattice::new(args::lattice(lattice)?);
     let diffusion_form: DiffusionForm = choice("diffusion_form", diffusion_form)?;
@@ -122,6 +124,7 @@ pub fn dispersion<'py>(
             transport_velocity,
             sphstab::limits::background_pressure,
         )?,
+        smoothing: choice("smoothing", smoothing)?,
     };
     let method = template
         .checked_method(maybe_choice::<Method>("method", method)?, false)

@@ -154,6 +154,7 @@ pub fn modes<'py>(
         h: h_one,
         sound_speed: maybe_number("sound_speed", sound_speed, sphstab::limits::sound_speed)?,
         scheme: maybe_choice::<ShapeScheme>("scheme", scheme)?,
+        grad_h: None,
     };
     let options = ModesOptions {
         top,

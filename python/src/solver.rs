@@ -28,7 +28,7 @@ use crate::{convert, progress};
     dt=None, form="symmetric", density="summation", material="fluid", scheme="sph",
     artificial_stress=None, integrator="kick-drift-kick", step_limit=false, sweep_stress=None,
     progress=None, transport_velocity=None, density_diffusion=None, diffusion_form="antuono",
-    wave=None
+    wave=None, smoothing="fixed"
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn confirm<'py>(
@@ -54,6 +54,7 @@ pub fn confirm<'py>(
     density_diffusion: Option<f64>,
     diffusion_form: &str,
     wave: Option<u32>,
+    smoothing: &str,
 ) -> PyResult<Bound<'py, PyAny>> {
     let kernel = args::kernel(kernel, kernel_file)?;
     let lattice = args::lattice(lattice)?;
@@ -99,6 +100,7 @@ pub fn confirm<'py>(
             transport_velocity,
             sphstab::limits::background_pressure,
         )?,
+        smoothing: choice("smoothing", smoothing)?,
     };
     let diffusion = maybe_number(
         "density_diffusion",

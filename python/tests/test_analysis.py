@@ -96,6 +96,29 @@ def test_transport_velocity_zone_boundary_growth_is_the_quadratic_root():
         sphstab.dispersion(np.pi, kernel="cubic-spline", spacing=1.0, transport_velocity=1.0)
 
 
+def test_grad_h_matches_its_closed_form_and_the_cli(cli):
+    # docs/schemes.md ("grad-h"): on the cubic chain at q = 1, k = pi, s(k) = s_h(k) = 0 and
+    # S_h = m(-W(0) + 2(-W(1) - W'(1))) = -2/3 + 2/3 = 0, so Omega0 = 1, rho0 = 1, eta = 1 and
+    # omega^2 = -8 s as at fixed h. Lattice sums and a Newton solve: 1e-12.
+    s = 0.2
+    r = sphstab.dispersion(np.pi, kernel="cubic-spline", spacing=1.0, stress=s,
+                           smoothing="grad-h")
+    assert r["smoothing"] == "grad-h" and abs(r["eta"] - 1.0) < 1e-12
+    assert abs(r["growth_rate"] - np.sqrt(8 * s)) < 1e-12
+    ks = np.array([[0.4], [1.7]])
+    r = sphstab.dispersion(ks, kernel="quintic-spline", spacing=0.6, stress=0.3,
+                           smoothing="grad-h")
+    for i, k in enumerate(ks):
+        j = cli("dispersion", "--kernel", "quintic-spline", "--spacing", "0.6", "--stress",
+                "0.3", "--k", f"{float(k[0])!r}", "--smoothing", "grad-h", "--format", "json")
+        np.testing.assert_array_equal(r["omega2"][i], j["omega2"])
+    with pytest.raises(ValueError, match=r"smoothing"):
+        sphstab.dispersion(1.0, kernel="cubic-spline", spacing=1, smoothing="variable")
+    with pytest.raises(ValueError, match=r"--density continuity"):
+        sphstab.dispersion(1.0, kernel="cubic-spline", spacing=1, smoothing="grad-h",
+                           density="continuity")
+
+
 def test_bad_dispersion_arguments_name_the_key_and_the_range():
     with pytest.raises(ValueError, match=r"spacing=0: .*expected a finite number > 0"):
         sphstab.dispersion(1.0, kernel="cubic-spline", spacing=0)
