@@ -111,7 +111,10 @@ def test_grad_h_matches_its_closed_form_and_the_cli(cli):
     for i, k in enumerate(ks):
         j = cli("dispersion", "--kernel", "quintic-spline", "--spacing", "0.6", "--stress",
                 "0.3", "--k", f"{float(k[0])!r}", "--smoothing", "grad-h", "--format", "json")
-        np.testing.assert_array_equal(r["omega2"][i], j["omega2"])
+        # The linearised path's omega2 is complex (its imaginary parts, round-off, as the
+        # CLI's omega2_imag).
+        np.testing.assert_array_equal(r["omega2"][i].real, j["omega2"])
+        np.testing.assert_array_equal(r["omega2"][i].imag, j["omega2_imag"])
     with pytest.raises(ValueError, match=r"smoothing"):
         sphstab.dispersion(1.0, kernel="cubic-spline", spacing=1, smoothing="variable")
     with pytest.raises(ValueError, match=r"--density continuity"):

@@ -5,8 +5,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::{
-    Axes, Figure, PlotError, draw_err, draw_legend, kernel_colour, line_chart, plain, tick1,
-    titled_area,
+    Axes, Figure, PlotError, draw_err, draw_legend, kernel_colour, line_chart, tick1, titled_area,
 };
 use crate::kernel::KernelName;
 use crate::scheme::grad_h::Smoothing;
@@ -68,11 +67,14 @@ impl Figure for PairingFigure<'_> {
                 y: 0.0..ymax,
                 x_desc: "neighbour number h/Δx",
                 y_desc: "γ [c/h]",
-                x_fmt: &plain,
+                x_fmt: &tick1,
                 y_fmt: &tick1,
                 text: 12.0,
             };
-            let caption = format!("{lattice}, {smoothing} h");
+            let caption = match smoothing {
+                Smoothing::Fixed => format!("{lattice}, fixed h"),
+                Smoothing::GradH => format!("{lattice}, grad-h"),
+            };
             let mut chart = line_chart(area, &caption, 16.0, &axes, s, self.name())?;
             for k in KernelName::ALL {
                 let pts: Vec<(f64, f64)> = self

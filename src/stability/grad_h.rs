@@ -22,6 +22,9 @@
 //! At fixed h (Ω0 = 1, no h terms) this is `(1 + 2s) M₁ − s M₂` of
 //! [`super::dispersion::Modal`]. Units: D in c²/h², k in 1/Δx.
 
+// Index loops over the tensor components mirror the formulas (D_ab, s_a, C_ab).
+#![allow(clippy::needless_range_loop)]
+
 use super::dispersion::StabilityError;
 use super::linearised::check;
 use crate::kernel::Kernel;

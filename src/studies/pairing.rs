@@ -74,6 +74,7 @@ pub fn pairing(opts: &StudyOptions) -> Result<Study<PairingData>, StudyError> {
         agreement,
         1e-10,
     ));
+    checks.extend(solver_checks()?);
     Ok(Study {
         checks,
         data: PairingData {
@@ -165,6 +166,47 @@ fn closed_form_agreement() -> Result<f64, crate::stability::dispersion::Stabilit
         }
     }
     Ok(worst)
+}
+
+/// The solver with grad-h (each particle's h solved every step) against its analysis: the
+/// cubic chain's fastest mode at q = 0.5, s = 0.3 grows at the leapfrog rate predicted at the
+/// run's Δt (1e-4: the fit window ends at 1e-4 Δx); the jittered periodic square body keeps
+/// its momentum (1e-13 of Σm|v|, round-off of 50 steps).
+fn solver_checks() -> Result<Vec<Check>, StudyError> {
+    use crate::confirm::{ConfirmSpec, confirm};
+    use crate::paper::momentum::{MomentumSpec, run_momentum};
+    let spec = ConfirmSpec {
+        smoothing: Smoothing::GradH,
+        ..ConfirmSpec::fluid(KernelName::CubicSpline, LatticeName::Chain, 0.5, 16)
+    };
+    let r = confirm(&spec, 0.3).map_err(StudyError::failed("grad-h confirmation"))?;
+    let m = run_momentum(&MomentumSpec {
+        scheme: crate::scheme::shape::ShapeScheme::Sph,
+        dim: 2,
+        jitter: 0.2,
+        steps: 50,
+        seed: 1,
+        free: false,
+        diffusion: None,
+        transport: None,
+        smoothing: Smoothing::GradH,
+    })
+    .map_err(StudyError::failed("grad-h momentum"))?;
+    Ok(vec![
+        Check::relative(
+            "grad-h: the solver grows the cubic chain's fastest mode (q = 0.5, s = 0.3) at the \
+             analysis' leapfrog rate",
+            r.predicted_leapfrog_rate,
+            r.measured_growth_rate,
+            1e-4,
+        ),
+        Check::at_most(
+            "grad-h: momentum drift of the jittered periodic square body over 50 steps \
+             (relative to Σm|v|)",
+            m.relative_momentum_drift,
+            1e-13,
+        ),
+    ])
 }
 
 /// The B-splines pair on every cubic lattice with either smoothing; Wendland C4 and C6 pair

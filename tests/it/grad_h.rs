@@ -232,7 +232,8 @@ fn relative_difference(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3], dim: usize) -> f64 
 /// converges to 1e-14).
 #[test]
 fn the_linearisation_equals_the_closed_form_in_1d_2d_and_3d() {
-    let cases: [(LatticeName, &[KernelName], &[f64], &[Vec3]); 3] = [
+    type Case<'a> = (LatticeName, &'a [KernelName], &'a [f64], &'a [Vec3]);
+    let cases: [Case; 3] = [
         (
             LatticeName::Chain,
             &[
