@@ -430,3 +430,41 @@ pub fn diffusion_rates(
         .collect::<Result<_, _>>()?;
     Ok(blocks.concat())
 }
+
+/// Each particle's grad-h density ([`crate::scheme::grad_h::GradH::solve`] from the model's
+/// nominal h, over the current pairs, which cover the support at `H_RANGE h`).
+pub fn grad_h_densities(
+    p: &Particles,
+    pairs: &PairList,
+    model: &Model,
+    g: crate::scheme::grad_h::GradH,
+) -> Result<Vec<f64>, ShapeError> {
+    let links = super::simulation::links_of(p, &pairs.full());
+    let cloud = p.cloud(&links);
+    (0..p.len())
+        .into_par_iter()
+        .map(|i| {
+            g.solve(&model.kernel, &cloud, i, model.h)
+                .map(|(rho, _)| rho)
+        })
+        .collect()
+}
+
+/// The accelerations by the generic pair forces of the model's interaction
+/// ([`crate::scheme::forces`]), in blocks of particles.
+pub fn generic_acceleration(
+    p: &Particles,
+    nl: &PairList,
+    model: &Model,
+) -> Result<Vec<Vec3>, ShapeError> {
+    const BLOCK: usize = 256;
+    let links = super::simulation::links_of(p, &nl.full());
+    let cloud = p.cloud(&links);
+    let interaction = model.interaction();
+    let targets: Vec<usize> = (0..p.len()).collect();
+    let blocks: Vec<Vec<Vec3>> = targets
+        .par_chunks(BLOCK)
+        .map(|t| interaction.accelerations(&cloud, &p.rho, t))
+        .collect::<Result<_, _>>()?;
+    Ok(blocks.concat())
+}

@@ -16,7 +16,7 @@ use super::particles::{Domain, Particles};
 use super::rhs::{
     FluidAcceleration, Kinematics, KinematicsPass, Nothing, PairScalar, PairTensor,
     ScalarArtificialStress, SolidAcceleration, SummationDensity, TensorArtificialStress, Viscous,
-    diffusion_rates, summation_density, volumes,
+    diffusion_rates, generic_acceleration, grad_h_densities, summation_density, volumes,
 };
 use crate::integrator::IntegratorName;
 use crate::lattice::Vec3;
@@ -92,23 +92,6 @@ pub fn links_of(p: &Particles, nl: &NeighbourList) -> Vec<Vec<Link>> {
 }
 
 /// The accelerations from [`crate::scheme::forces`] at f64, in parallel blocks of particles.
-fn generic_acceleration(
-    p: &Particles,
-    nl: &PairList,
-    model: &Model,
-) -> Result<Vec<Vec3>, ShapeError> {
-    const BLOCK: usize = 256;
-    let links = links_of(p, &nl.full());
-    let cloud = p.cloud(&links);
-    let interaction = model.interaction();
-    let targets: Vec<usize> = (0..p.len()).collect();
-    let blocks: Vec<Vec<Vec3>> = targets
-        .par_chunks(BLOCK)
-        .map(|t| interaction.accelerations(&cloud, &p.rho, t))
-        .collect::<Result<_, _>>()?;
-    Ok(blocks.concat())
-}
-
 fn fluid_with<F: MomentumForm>(
     p: &Particles,
     nl: &PairList,
@@ -452,23 +435,16 @@ impl Simulation {
     }
 
     /// With grad-h, replaces the fixed-h summation density by each particle's own
-    /// ([`crate::scheme::grad_h::GradH::solve`], from the nominal h); nothing otherwise.
+    /// ([`super::rhs::grad_h_densities`]); nothing otherwise.
     pub(super) fn solve_grad_h(&mut self) -> Result<(), StepError> {
-        let Some(g) = self.model.grad_h else {
-            return Ok(());
-        };
-        let p = &self.particles;
-        let links = links_of(p, &self.verlet.list().full());
-        let cloud = p.cloud(&links);
-        let (kernel, h) = (&self.model.kernel, self.model.h);
-        let rho: Result<Vec<f64>, ShapeError> = (0..p.len())
-            .into_par_iter()
-            .map(|i| g.solve(kernel, &cloud, i, h).map(|(rho, _)| rho))
-            .collect();
-        self.particles.rho = rho.map_err(|source| StepError::Shape {
-            step: self.step,
-            source,
-        })?;
+        if let Some(g) = self.model.grad_h {
+            let (p, pairs) = (&self.particles, self.verlet.list());
+            self.particles.rho =
+                grad_h_densities(p, pairs, &self.model, g).map_err(|source| StepError::Shape {
+                    step: self.step,
+                    source,
+                })?;
+        }
         Ok(())
     }
 
