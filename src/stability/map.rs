@@ -206,9 +206,13 @@ fn row(
             }
         }
     }
-    Ok(best
-        .into_iter()
-        .zip(&spec.stresses)
+    Ok(cells(kernel, q, best, &spec.stresses))
+}
+
+/// The cells of a row from each stress's smallest ω² and its k.
+fn cells(kernel: &Kernel, q: f64, best: Vec<(f64, Vec3)>, stresses: &[f64]) -> Vec<MapCell> {
+    best.into_iter()
+        .zip(stresses)
         .map(|((w2, k), &s)| MapCell {
             kernel: kernel.name(),
             spacing: q,
@@ -217,7 +221,7 @@ fn row(
             omega2_min: w2,
             k,
         })
-        .collect())
+        .collect()
 }
 
 /// A row with grad-h: `D(k; s) = D(k; 0) + s (D(k; 1) − D(k; 0))` ([`GradHDispersion`] is
@@ -252,18 +256,7 @@ fn grad_h_row(
             }
         }
     }
-    Ok(best
-        .into_iter()
-        .zip(&spec.stresses)
-        .map(|((w2, k), &s)| MapCell {
-            kernel: kernel.name(),
-            spacing: q,
-            stress: s,
-            growth_rate: if w2.is_finite() { growth_rate(w2) } else { 0.0 },
-            omega2_min: w2,
-            k,
-        })
-        .collect())
+    Ok(cells(kernel, q, best, &spec.stresses))
 }
 
 /// A row with density diffusion: per stress, the state-space linearisation and its largest

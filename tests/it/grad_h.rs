@@ -44,6 +44,32 @@ fn jittered_block(n: usize, dx: f64, radius: f64) -> (Vec<[f64; 3]>, Vec<f64>, V
     (x, m, links)
 }
 
+/// `ρ_i = m_i W(0, h) + Σ_j m_j W(r_ij, h)` summed by hand with the f64 kernel (2D).
+fn hand_density(
+    kernel: &Kernel,
+    x: &[[f64; 3]],
+    m: &[f64],
+    links: &[Vec<Link>],
+    i: usize,
+    h: f64,
+) -> f64 {
+    links[i].iter().fold(m[i] * kernel.w_at(0.0, h), |acc, l| {
+        let j = l.j as usize;
+        let r = ((x[i][0] - x[j][0]).powi(2) + (x[i][1] - x[j][1]).powi(2)).sqrt();
+        acc + m[j] * kernel.w_at(r, h)
+    })
+}
+
+/// The 2D cloud of a block.
+fn cloud2<'a>(x: &'a [[f64; 3]], m: &'a [f64], links: &'a [Vec<Link>]) -> Cloud<'a, f64> {
+    Cloud {
+        dim: 2,
+        x,
+        m,
+        links,
+    }
+}
+
 fn continuum(kernel: &Kernel, eta: f64) -> Continuum {
     Continuum {
         kernel: kernel.clone(),
@@ -70,12 +96,7 @@ fn the_smoothing_length_solves_its_defining_equations_on_a_jittered_block() {
     let kernel = Kernel::new(KernelName::CubicSpline, 2).unwrap();
     let (dx, eta) = (0.8, 1.2);
     let (x, m, links) = jittered_block(8, dx, 2.0 * 2.0 * 1.0);
-    let cloud = Cloud {
-        dim: 2,
-        x: &x,
-        m: &m,
-        links: &links,
-    };
+    let cloud = cloud2(&x, &m, &links);
     let g = GradH { eta };
     let mut checked = 0;
     for i in [0, 9, 27, 36, 63] {
@@ -85,12 +106,7 @@ fn the_smoothing_length_solves_its_defining_equations_on_a_jittered_block() {
             (h - by_eta).abs() <= 1e-13 * h,
             "particle {i}: h {h} vs {by_eta}"
         );
-        let mut sum = m[i] * kernel.w_at(0.0, h);
-        for l in &links[i] {
-            let j = l.j as usize;
-            let r = ((x[i][0] - x[j][0]).powi(2) + (x[i][1] - x[j][1]).powi(2)).sqrt();
-            sum += m[j] * kernel.w_at(r, h);
-        }
+        let sum = hand_density(&kernel, &x, &m, &links, i, h);
         assert!(
             (rho - sum).abs() <= 1e-13 * rho,
             "particle {i}: ρ {rho} vs {sum}"
@@ -153,22 +169,11 @@ fn the_dual_solve_differentiates_the_smoothing_length_implicitly() {
 fn omega_is_one_plus_the_density_s_logarithmic_h_derivative_over_d() {
     let kernel = Kernel::new(KernelName::WendlandC2, 2).unwrap();
     let (x, m, links) = jittered_block(7, 0.7, 2.0 * 2.0);
-    let cloud = Cloud {
-        dim: 2,
-        x: &x,
-        m: &m,
-        links: &links,
-    };
+    let cloud = cloud2(&x, &m, &links);
     let g = GradH { eta: 1.3 };
     let i = 24;
     let (rho, h): (f64, f64) = g.solve(&kernel, &cloud, i, 1.0).unwrap();
-    let rho_at = |h: f64| {
-        links[i].iter().fold(m[i] * kernel.w_at(0.0, h), |acc, l| {
-            let j = l.j as usize;
-            let r = ((x[i][0] - x[j][0]).powi(2) + (x[i][1] - x[j][1]).powi(2)).sqrt();
-            acc + m[j] * kernel.w_at(r, h)
-        })
-    };
+    let rho_at = |h: f64| hand_density(&kernel, &x, &m, &links, i, h);
     let step = 1e-5;
     let drho_dh = (rho_at(h + step) - rho_at(h - step)) / (2.0 * step);
     let want = 1.0 + h / (2.0 * rho) * drho_dh;
@@ -186,12 +191,7 @@ fn omega_is_one_plus_the_density_s_logarithmic_h_derivative_over_d() {
 fn grad_h_forces_conserve_momentum() {
     let kernel = Kernel::new(KernelName::CubicSpline, 2).unwrap();
     let (x, m, links) = jittered_block(8, 0.8, 2.0 * 2.0);
-    let cloud = Cloud {
-        dim: 2,
-        x: &x,
-        m: &m,
-        links: &links,
-    };
+    let cloud = cloud2(&x, &m, &links);
     let c = continuum(&kernel, 1.2);
     let rho = c.densities(&cloud).unwrap();
     let all: Vec<usize> = (0..x.len()).collect();
