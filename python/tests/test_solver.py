@@ -80,6 +80,9 @@ def test_ctrl_c_stops_a_run_with_a_checkpoint(tmp_path):
     code = textwrap.dedent(
         f"""
         import os, signal, sphstab
+        # Python installs KeyboardInterrupt only where SIGINT is not ignored at startup (a
+        # background job of a shell without job control inherits SIG_IGN): install it here.
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         scene = {SCENE!r}
         scene["time"] = {{"dt": 0.02, "end": 2000.0}}
         def tick(done, total):

@@ -60,6 +60,9 @@ def test_ctrl_c_stops_a_long_map_with_keyboard_interrupt():
     code = textwrap.dedent(
         """
         import os, signal, time, numpy as np, sphstab
+        # Python installs KeyboardInterrupt only where SIGINT is not ignored at startup (a
+        # background job of a shell without job control inherits SIG_IGN): install it here.
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         sent = []
         def tick(done, total):
             if not sent:
