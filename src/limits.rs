@@ -27,6 +27,10 @@ pub const MAX_SOUND_SPEED: f64 = 1e6;
 pub const MAX_LENGTH: f64 = 1e9;
 /// Largest artificial-stress ε (as in scene files; Monaghan uses 0.2–0.3).
 pub const MAX_EPSILON: f64 = 10.0;
+/// The largest hourglass coefficient α of total Lagrangian SPH (Ganzenmüller 2015 uses
+/// α = 1 to 50; beyond 100 the penalty, not the material, sets the time step).
+pub const MAX_HOURGLASS: f64 = 100.0;
+
 /// Largest artificial-viscosity coefficient α or β (as in scene files; codes use α ≈ 0.01–1).
 pub const MAX_VISCOSITY: f64 = 10.0;
 /// Largest number of lattice sites within the interaction radius that an analysis sums over:

@@ -169,6 +169,9 @@ fn transport_of(conf: &Configuration, pb: f64) -> Result<TransportVelocity, CliE
         Interaction::Potential(_) => Err(CliError::BadInput(
             "--transport-velocity needs a fluid, not a pair potential".into(),
         )),
+        Interaction::TotalLagrangian(_) => Err(CliError::BadInput(
+            "--transport-velocity needs a fluid, not --scheme total-lagrangian's solid".into(),
+        )),
     }
 }
 

@@ -29,7 +29,7 @@ pub(super) struct Effects {
 fn takes_artificial_stress(scheme: ShapeScheme) -> bool {
     match scheme {
         ShapeScheme::Sph | ShapeScheme::Corrected => true,
-        ShapeScheme::Mls | ShapeScheme::SymmetrisedMls => false,
+        ShapeScheme::Mls | ShapeScheme::SymmetrisedMls | ShapeScheme::TotalLagrangian => false,
     }
 }
 

@@ -21,6 +21,7 @@ use super::grad_h::GradH;
 use super::mls::{Sample, gradient_correction, mls_gradients};
 use super::potential::Potential;
 use super::shape::{ShapeError, ShapeScheme};
+use super::total_lagrangian::TotalLagrangian;
 use super::{ArtificialStress, LinearEos, MomentumForm, MomentumName, Paper, Real, Symmetric};
 use crate::kernel::Kernel;
 use crate::lattice::Vec3;
@@ -80,6 +81,9 @@ pub enum Interaction {
     Continuum(Box<Continuum>),
     /// A pair potential.
     Potential(Potential),
+    /// Total Lagrangian SPH of an elastic solid: the cloud's links are its reference links
+    /// (with the current image shifts); densities are not used.
+    TotalLagrangian(Box<TotalLagrangian>),
 }
 
 impl Interaction {
@@ -90,6 +94,7 @@ impl Interaction {
         match self {
             Interaction::Continuum(c) => c.scheme.reach(),
             Interaction::Potential(_) => 1,
+            Interaction::TotalLagrangian(_) => ShapeScheme::TotalLagrangian.reach(),
         }
     }
 
@@ -106,6 +111,14 @@ impl Interaction {
             Interaction::Potential(p) => Ok(targets
                 .iter()
                 .map(|&i| potential_forces(p, cloud, i))
+                .collect()),
+            Interaction::TotalLagrangian(tl) => Ok(tl
+                .pair_forces(cloud, targets)
+                .into_iter()
+                .map(|pairs| Forces {
+                    pairs,
+                    own: [T::zero(); 3],
+                })
                 .collect()),
         }
     }
@@ -294,6 +307,11 @@ impl Continuum {
                 })
                 .collect(),
             ShapeScheme::SymmetrisedMls => self.symmetrised_forces(cloud, rho, &sigma, targets),
+            ShapeScheme::TotalLagrangian => Err(ShapeError::Unsupported(
+                "scheme total-lagrangian runs an elastic solid from its reference configuration \
+                 (Interaction::TotalLagrangian), not a fluid's stress"
+                    .into(),
+            )),
         }
     }
 

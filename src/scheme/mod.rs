@@ -10,6 +10,9 @@
 //!   (Gray, Monaghan & Swift 2001);
 //! - [`artificial_stress`]: Monaghan's (2000) artificial stress against the tensile
 //!   instability, in principal axes as in Gray, Monaghan & Swift (2001);
+//! - [`total_lagrangian`]: total Lagrangian SPH of an elastic solid (reference-configuration
+//!   kernels and corrected gradients, Hooke or Saint Venant–Kirchhoff, Ganzenmüller's hourglass
+//!   control);
 //! - [`transport`]: the transport-velocity formulation's drift correction (Adami, Hu &
 //!   Adams 2013);
 //! - [`shape`]: the shape-function schemes (SPH, corrected SPH, MLS, symmetrised MLS) and
@@ -29,6 +32,7 @@ pub mod grad_h;
 pub mod mls;
 pub mod potential;
 pub mod shape;
+pub mod total_lagrangian;
 pub mod transport;
 
 pub use artificial_stress::ArtificialStress;

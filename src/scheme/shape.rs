@@ -39,10 +39,15 @@ pub enum ShapeScheme {
     Mls,
     /// Moving least squares with symmetrised area vectors, the paper's EQ 15–16.
     SymmetrisedMls,
+    /// Total Lagrangian SPH of an elastic solid ([`super::total_lagrangian`]): kernels,
+    /// corrected gradients and neighbours fixed in the reference configuration, the first
+    /// Piola–Kirchhoff stress from the deformation gradient (conservative).
+    TotalLagrangian,
 }
 
 impl ShapeScheme {
-    /// Every scheme, in the order of the seed.
+    /// The seed's schemes, in its order (the fluid-stress schemes; total Lagrangian SPH,
+    /// which needs a solid's reference configuration, is not among them).
     pub const ALL: [ShapeScheme; 4] = [
         ShapeScheme::Sph,
         ShapeScheme::Corrected,
@@ -57,22 +62,30 @@ impl ShapeScheme {
             ShapeScheme::Corrected => "corrected",
             ShapeScheme::Mls => "mls",
             ShapeScheme::SymmetrisedMls => "symmetrised-mls",
+            ShapeScheme::TotalLagrangian => "total-lagrangian",
         }
     }
 
     /// How far, in interaction ranges R (or neighbour links), the acceleration of a particle
     /// reaches: through the neighbours' densities, 2; the symmetrised MLS needs `Â_JI`, built
-    /// at J from J's neighbours' volumes, 3.
+    /// at J from J's neighbours' volumes, 3; total Lagrangian SPH through the neighbours'
+    /// deformation gradients, 2.
     pub fn reach(self) -> usize {
         match self {
             ShapeScheme::SymmetrisedMls => 3,
-            _ => 2,
+            ShapeScheme::Sph
+            | ShapeScheme::Corrected
+            | ShapeScheme::Mls
+            | ShapeScheme::TotalLagrangian => 2,
         }
     }
 
     /// True for the schemes whose pair forces are antisymmetric on any particle set.
     pub fn conserves_momentum(self) -> bool {
-        matches!(self, ShapeScheme::Sph | ShapeScheme::SymmetrisedMls)
+        matches!(
+            self,
+            ShapeScheme::Sph | ShapeScheme::SymmetrisedMls | ShapeScheme::TotalLagrangian
+        )
     }
 }
 

@@ -127,7 +127,7 @@ pub fn jacobian_columns(
     let base_cloud = Cloud { dim, x, m, links };
     let base_rho: Vec<f64> = match inter {
         Interaction::Continuum(c) => c.densities(&base_cloud)?,
-        Interaction::Potential(_) => Vec::new(),
+        Interaction::Potential(_) | Interaction::TotalLagrangian(_) => Vec::new(),
     };
     (0..n * dim)
         .into_par_iter()
@@ -135,7 +135,7 @@ pub fn jacobian_columns(
             let (j, b) = (col / dim, col % dim);
             let continuum = match inter {
                 Interaction::Continuum(c) => Some(&**c),
-                Interaction::Potential(_) => None,
+                Interaction::Potential(_) | Interaction::TotalLagrangian(_) => None,
             };
             let (xd, rho) = seeded(continuum, &base_rho, &base_cloud, j, b)?;
             let cloud = Cloud {

@@ -158,6 +158,20 @@ pub enum StabilityError {
          eta in [0.5, 4])"
     )]
     BadEta { eta: f64, lo: f64, hi: f64 },
+    /// A stress that the total Lagrangian scheme's law cannot reach by an isotropic stretch.
+    #[error(
+        "stress {stress} is out of range for {law} under an isotropic stretch (expected \
+         {lo:.4} <= s <= {hi:.4} in units of the P-wave modulus)"
+    )]
+    BadStretch {
+        stress: f64,
+        law: &'static str,
+        lo: f64,
+        hi: f64,
+    },
+    /// An elastic constant or hourglass coefficient out of range (the message names it).
+    #[error("{0}")]
+    BadMaterial(String),
     /// A wavevector with the wrong number of components or a non-finite one.
     #[error("wavevector {k:?} is invalid for a {dim}D lattice (expected {dim} finite components)")]
     BadWavevector { k: Vec<f64>, dim: usize },

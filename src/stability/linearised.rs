@@ -34,12 +34,14 @@ use num_dual::Dual64;
 use rayon::prelude::*;
 
 use super::dispersion::{StabilityError, sin_cos_pi};
+use super::total_lagrangian::{TotalLagrangianChoice, analysis_material, background_stretch};
 use crate::kernel::Kernel;
 use crate::lattice::{Lattice, Mat3, Vec3, dot, norm};
 use crate::scheme::forces::{Cloud, Continuum, Interaction, Link};
 use crate::scheme::grad_h::{GradH, Smoothing};
 use crate::scheme::potential::Potential;
 use crate::scheme::shape::ShapeScheme;
+use crate::scheme::total_lagrangian::{Reference, TotalLagrangian};
 use crate::scheme::{ArtificialStress, LinearEos, MomentumName};
 
 /// A complex `dim × dim` matrix stored 3 × 3.
@@ -184,7 +186,8 @@ impl LinearisedDispersion {
         let blocks = jacobian(
             &Interaction::Continuum(Box::new(continuum)),
             &patch,
-            spacing,
+            &x,
+            &m,
             dim,
             reach,
         )?;
@@ -207,10 +210,12 @@ impl LinearisedDispersion {
         check(lattice, lattice.dim(), spacing)?;
         let dim = lattice.dim();
         let patch = Patch::new(lattice, spacing, potential.cutoff, potential.cutoff);
+        let x: Vec<[f64; 3]> = patch.sites.iter().map(|r| r.map(|c| c * spacing)).collect();
         let blocks = jacobian(
             &Interaction::Potential(potential),
             &patch,
-            spacing,
+            &x,
+            &vec![1.0; x.len()],
             dim,
             potential.cutoff,
         )?;
@@ -218,6 +223,60 @@ impl LinearisedDispersion {
             dim,
             mass: 1.0,
             rho0: 1.0 / spacing.powi(dim as i32),
+            neighbours: patch.links[0].len(),
+            blocks,
+        })
+    }
+
+    /// Linearises total Lagrangian SPH ([`crate::scheme::total_lagrangian`]) with `kernel`
+    /// (h = 1 in the reference configuration) on `lattice` at reference spacing `q = ΔX/h`,
+    /// about the isotropic stretch whose Cauchy stress is `s` (units of the P-wave modulus,
+    /// [`super::total_lagrangian`]): the reference links are the lattice's within the support,
+    /// the positions `λ X`. Masses `m = q^d` (ρ_ref = 1); `rho0` reports ρ_ref.
+    pub fn total_lagrangian(
+        kernel: &Kernel,
+        lattice: &Lattice,
+        spacing: f64,
+        stress: f64,
+        choice: TotalLagrangianChoice,
+    ) -> Result<Self, StabilityError> {
+        check(lattice, kernel.dim(), spacing)?;
+        super::total_lagrangian::check_choice(&choice)?;
+        let dim = lattice.dim();
+        let material = analysis_material(dim, choice.poisson_ratio);
+        let stretch = background_stretch(choice.law, dim, &material, stress)?;
+        let volume = spacing.powi(dim as i32);
+        let reach = ShapeScheme::TotalLagrangian.reach() as f64 * kernel.support();
+        let patch = Patch::new(lattice, spacing, reach, kernel.support());
+        let x_ref: Vec<[f64; 3]> = patch.sites.iter().map(|r| r.map(|c| c * spacing)).collect();
+        let m = vec![volume; x_ref.len()];
+        let reference = Reference::new(
+            dim,
+            x_ref.clone(),
+            m.clone(),
+            patch.links.clone(),
+            kernel,
+            1.0,
+        )?;
+        let tl = TotalLagrangian {
+            elastic: material,
+            law: choice.law,
+            hourglass: choice.hourglass,
+            reference: std::sync::Arc::new(reference),
+        };
+        let x: Vec<[f64; 3]> = x_ref.iter().map(|p| p.map(|c| c * stretch)).collect();
+        let blocks = jacobian(
+            &Interaction::TotalLagrangian(Box::new(tl)),
+            &patch,
+            &x,
+            &m,
+            dim,
+            reach * stretch,
+        )?;
+        Ok(LinearisedDispersion {
+            dim,
+            mass: volume,
+            rho0: 1.0,
             neighbours: patch.links[0].len(),
             blocks,
         })
@@ -318,39 +377,37 @@ pub(super) fn check(lattice: &Lattice, dim: usize, spacing: f64) -> Result<(), S
     Ok(())
 }
 
-/// `J_0j` for every site `j ≠ 0` within `reach`, one dual evaluation per column.
-fn jacobian(
+/// `J_0j` for every site `j ≠ 0` within `reach` of the origin, one dual evaluation per
+/// column, about the positions `x0` (the patch's sites, or a stretched image of them) with
+/// masses `m`.
+pub(super) fn jacobian(
     interaction: &Interaction,
     patch: &Patch,
-    spacing: f64,
+    x0: &[[f64; 3]],
+    m: &[f64],
     dim: usize,
     reach: f64,
 ) -> Result<Vec<Block>, StabilityError> {
-    let x0: Vec<[f64; 3]> = patch.sites.iter().map(|r| r.map(|c| c * spacing)).collect();
-    let m = vec![spacing.powi(dim as i32); x0.len()];
-    let m = match interaction {
-        Interaction::Potential(_) => vec![1.0; x0.len()],
-        Interaction::Continuum(_) => m,
-    };
     // The acceleration of the origin depends on the densities within one interaction range
     // less than the reach; the others (truncated at the patch's edge, where a grad-h solve
     // may have no root) are summed at fixed h and never read.
-    let inner = match interaction {
-        Interaction::Continuum(c) => reach - c.kernel.support() * c.h,
-        Interaction::Potential(_) => 0.0,
+    let continuum = match interaction {
+        Interaction::Continuum(c) => Some(&**c),
+        Interaction::Potential(_) | Interaction::TotalLagrangian(_) => None,
     };
+    let inner = continuum.map_or(0.0, |c| reach - c.kernel.support() * c.h);
     let needed = |k: usize| norm(&x0[k]) < inner * (1.0 + 1e-12) + 1e-12;
-    let base_rho: Vec<f64> = match interaction {
-        Interaction::Continuum(c) => {
+    let base_rho: Vec<f64> = match continuum {
+        Some(c) => {
             let cloud = Cloud {
                 dim,
-                x: &x0,
-                m: &m,
+                x: x0,
+                m,
                 links: &patch.links,
             };
             let fixed = Continuum {
                 grad_h: None,
-                ..(**c).clone()
+                ..c.clone()
             };
             (0..x0.len())
                 .map(|k| {
@@ -362,7 +419,7 @@ fn jacobian(
                 })
                 .collect::<Result<_, _>>()?
         }
-        Interaction::Potential(_) => Vec::new(),
+        None => Vec::new(),
     };
     let columns: Vec<(usize, usize)> = (1..x0.len())
         .filter(|&j| norm(&x0[j]) < reach * (1.0 + 1e-12))
@@ -377,12 +434,12 @@ fn jacobian(
             let cloud = Cloud {
                 dim,
                 x: &x,
-                m: &m,
+                m,
                 links: &patch.links,
             };
             // Moving x_j changes the densities of j and of its neighbours only.
             let mut rho: Vec<Dual64> = base_rho.iter().map(|&r| Dual64::new(r, 0.0)).collect();
-            if let Interaction::Continuum(c) = interaction {
+            if let Some(c) = continuum {
                 for k in std::iter::once(j).chain(patch.links[j].iter().map(|l| l.j as usize)) {
                     if needed(k) {
                         rho[k] = c.density_of(&cloud, k)?;

@@ -32,4 +32,5 @@ pub mod state_space;
 pub mod sweep;
 pub mod symbolic;
 pub mod timestep;
+pub mod total_lagrangian;
 pub mod transport;

@@ -38,5 +38,6 @@ mod solver;
 mod solver_integrators;
 mod sparse_modes;
 mod stability;
+mod total_lagrangian;
 mod transport_velocity;
 mod wendland;
