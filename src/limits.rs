@@ -154,6 +154,20 @@ pub fn eta(s: &str) -> Result<f64, String> {
     )
 }
 
+/// Parses the hourglass coefficient α of total Lagrangian SPH in [0, [`MAX_HOURGLASS`]].
+pub fn hourglass(s: &str) -> Result<f64, String> {
+    ranged(
+        s,
+        |x| (0.0..=MAX_HOURGLASS).contains(&x),
+        "a finite number in [0, 100] (0: no hourglass control)",
+    )
+}
+
+/// Parses Poisson's ratio ν in (−1, ½).
+pub fn poisson_ratio(s: &str) -> Result<f64, String> {
+    ranged(s, |x| x > -1.0 && x < 0.5, "a finite number in (-1, 0.5)")
+}
+
 /// Largest δ of δ-SPH density diffusion accepted (DualSPHysics uses 0.1; above 1 the
 /// diffusion outruns the sound speed on the scale h).
 pub const MAX_DENSITY_DIFFUSION: f64 = 1.0;

@@ -125,6 +125,7 @@ pub fn dispersion<'py>(
             sphstab::limits::background_pressure,
         )?,
         smoothing: choice("smoothing", smoothing)?,
+        total_lagrangian: sphstab::stability::total_lagrangian::TotalLagrangianChoice::default(),
     };
     let method = template
         .checked_method(maybe_choice::<Method>("method", method)?, false)

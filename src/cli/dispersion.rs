@@ -1,9 +1,9 @@
 //! `sphstab dispersion`: ω² of every branch at one wavevector, and an integrator's amplification.
 
 use super::args::{
-    ArtificialStressArg, FormulaFormat, SmoothingArgs, Wavevector, artificial_stress,
-    background_pressure, density_diffusion, integrator_name, kernel_file, kernel_name,
-    lattice_name, spacing, stress, time_step, viscosity, wavevector,
+    ArtificialStressArg, FormulaFormat, SmoothingArgs, TotalLagrangianArgs, Wavevector,
+    artificial_stress, background_pressure, density_diffusion, integrator_name, kernel_file,
+    kernel_name, lattice_name, spacing, stress, time_step, viscosity, wavevector,
 };
 use super::{CliError, to_json};
 use crate::integrator::IntegratorName;
@@ -34,6 +34,12 @@ use crate::stability::symbolic::chain_dispersion;
 /// symmetrised-mls), to --artificial-stress EPS[:N], and to pair-potential chains
 /// (--potential lennard-jones|gravity, spacing in units of the potential's equilibrium
 /// spacing). It agrees with the closed form to ~1e-14 where both exist.
+///
+/// --scheme total-lagrangian analyses total Lagrangian SPH of an elastic solid (kernels,
+/// corrected gradients and neighbours in the reference configuration, P from F by
+/// --constitutive, --hourglass C): --spacing is the reference spacing, --stress the Cauchy
+/// stress of the isotropic stretch it needs (units of the P-wave modulus), and each branch is
+/// named growing, neutral (a zero-energy mode) or oscillating.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Kernel name (not with --potential).
@@ -116,6 +122,8 @@ pub struct Args {
     pub transport_velocity: Option<f64>,
     #[command(flatten)]
     pub smoothing: SmoothingArgs,
+    #[command(flatten)]
+    pub total_lagrangian: TotalLagrangianArgs,
 }
 
 /// Runs `sphstab dispersion`.
@@ -175,6 +183,7 @@ pub fn run(a: &Args) -> Result<(), CliError> {
         }),
         transport: a.transport_velocity,
         smoothing: a.smoothing.smoothing,
+        total_lagrangian: a.total_lagrangian.choice(a.scheme)?,
     };
     let method = point.checked_method(a.method, a.symbolic)?;
     if let (Some(kernel), true) = (&kernel, a.symbolic) {
@@ -223,6 +232,19 @@ fn text(r: &DispersionReport) -> String {
         list(&r.omega2),
         r.growth_rate
     );
+    if let (Some(law), Some(stretch), Some(c)) = (r.constitutive, r.stretch, r.hourglass) {
+        let nu = r
+            .poisson_ratio
+            .map_or(String::new(), |nu| format!(", poisson ratio {nu}"));
+        out += &format!(
+            "\ntotal Lagrangian: {law}{nu}, stretch λ = {stretch:.12}, hourglass C = {c} \
+             (rho0 and m are the reference configuration's)"
+        );
+    }
+    if let Some(kinds) = &r.mode_kind {
+        let names: Vec<&str> = kinds.iter().map(|k| k.as_str()).collect();
+        out += &format!("\nmodes = [{}]", names.join(", "));
+    }
     if let Some(eta) = r.eta {
         out += &format!("\nsmoothing = grad-h, eta = {eta:.12} (h_i = eta (m/rho_i)^(1/d))");
     }

@@ -17,7 +17,7 @@ use crate::scheme::{
     TransportVelocity,
 };
 use crate::solver::lattice_block::Mode;
-use crate::solver::model::{Model, StepError};
+use crate::solver::model::{Model, StepError, TotalLagrangianModel};
 use crate::solver::particles::{Domain, Particles};
 use crate::solver::simulation::{Simulation, seed_integrated_fields};
 use crate::stability::dispersion::LatticeDispersion;
@@ -94,6 +94,10 @@ pub struct Scene {
     pub transport_velocity: Option<f64>,
     /// Variable smoothing lengths with grad-h terms, if named.
     pub grad_h: Option<crate::scheme::grad_h::GradH>,
+    /// Total Lagrangian SPH's hourglass coefficient (0: none; scheme total-lagrangian only).
+    pub hourglass: f64,
+    /// Total Lagrangian SPH's law (scheme total-lagrangian only).
+    pub constitutive: crate::scheme::total_lagrangian::Constitutive,
     /// Body force per unit mass, if named.
     pub body_force: Option<[f64; 3]>,
     /// The time integrator.
@@ -153,6 +157,16 @@ impl Scene {
             Material::Fluid { sound_speed } => (sound_speed, None),
             Material::Solid(e) => (e.bulk_sound_speed(dim, rho0), Some(e)),
         };
+        let total_lagrangian = match (self.scheme, elastic) {
+            (ShapeScheme::TotalLagrangian, Some(elastic)) => Some(TotalLagrangianModel {
+                elastic,
+                law: self.constitutive,
+                hourglass: self.hourglass,
+                reference: None,
+            }),
+            _ => None,
+        };
+        let elastic = elastic.filter(|_| total_lagrangian.is_none());
         let mut model = Model {
             kernel: self.kernel(),
             h: self.h(),
@@ -180,6 +194,7 @@ impl Scene {
             potential: None,
             integrator: self.integrator,
             grad_h: self.grad_h,
+            total_lagrangian,
         };
         let c = model.sound_speed();
         model.eos.sigma0 = self.stress * rho0 * c * c;

@@ -9,6 +9,7 @@ use crate::lattice::Vec3;
 use crate::scheme::continuity::DEFAULT_DELTA;
 use crate::scheme::grad_h::{DEFAULT_ETA, GradH, Smoothing};
 use crate::scheme::shape::ShapeScheme;
+use crate::scheme::total_lagrangian::Constitutive;
 use crate::scheme::{ArtificialViscosity, DensityDiffusion, DensityForm, MomentumName};
 
 /// The `[effects]` keys.
@@ -22,6 +23,8 @@ pub(super) struct Effects {
     pub(super) density_diffusion: Option<DensityDiffusion>,
     pub(super) transport_velocity: Option<f64>,
     pub(super) grad_h: Option<GradH>,
+    pub(super) hourglass: f64,
+    pub(super) constitutive: Constitutive,
     pub(super) body_force: Option<Vec3>,
 }
 
@@ -177,6 +180,14 @@ impl Validator<'_> {
                 let sch = *v.get_ref();
                 let clash = if sch == ShapeScheme::Sph {
                     None
+                } else if sch == ShapeScheme::TotalLagrangian {
+                    total_lagrangian_clash(
+                        solid,
+                        viscosity.is_some(),
+                        artificial_stress.is_some(),
+                        xsph.is_some(),
+                        fx.smoothing.is_some(),
+                    )
                 } else if solid {
                     Some("a solid takes scheme sph only")
                 } else if viscosity.is_some() {
@@ -205,8 +216,11 @@ impl Validator<'_> {
                 format!("effects.smoothing = \"grad-h\" takes no {what} (they assume one fixed h)"),
             ));
         }
+        let (hourglass, constitutive) = self.total_lagrangian(fx, scheme)?;
         Ok(Effects {
             grad_h,
+            hourglass,
+            constitutive,
             density_form,
             density_diffusion,
             transport_velocity,
@@ -220,7 +234,66 @@ impl Validator<'_> {
     }
 }
 
+/// Why scheme total-lagrangian cannot run with the other effects named, if it cannot.
+fn total_lagrangian_clash(
+    solid: bool,
+    viscosity: bool,
+    artificial_stress: bool,
+    xsph: bool,
+    smoothing: bool,
+) -> Option<&'static str> {
+    if !solid {
+        Some("total Lagrangian SPH needs an elastic solid (material kind = \"solid\")")
+    } else if viscosity || artificial_stress || xsph || smoothing {
+        Some(
+            "total Lagrangian SPH takes no effects.viscosity, artificial_stress, xsph or \
+             smoothing (effects.hourglass is its stabilisation)",
+        )
+    } else {
+        None
+    }
+}
+
 impl Validator<'_> {
+    /// `effects.hourglass` (α in [0, 100], default 0) and `effects.constitutive` (default
+    /// saint-venant-kirchhoff): scheme total-lagrangian only.
+    fn total_lagrangian(
+        &self,
+        fx: &EffectsSection,
+        scheme: ShapeScheme,
+    ) -> Result<(f64, Constitutive), SceneError> {
+        if scheme != ShapeScheme::TotalLagrangian {
+            if let Some(h) = &fx.hourglass {
+                return Err(self.at(
+                    h.span(),
+                    "effects.hourglass applies to effects.scheme = \"total-lagrangian\"".into(),
+                ));
+            }
+            if let Some(c) = &fx.constitutive {
+                return Err(self.at(
+                    c.span(),
+                    "effects.constitutive applies to effects.scheme = \"total-lagrangian\"".into(),
+                ));
+            }
+            return Ok((0.0, Constitutive::default()));
+        }
+        let hourglass = match &fx.hourglass {
+            None => 0.0,
+            Some(h) => self.number(
+                h,
+                "effects.hourglass",
+                |x| (0.0..=crate::limits::MAX_HOURGLASS).contains(&x),
+                "a number in [0, 100] (0: no hourglass control)",
+            )?,
+        };
+        Ok((
+            hourglass,
+            fx.constitutive
+                .as_ref()
+                .map_or(Constitutive::default(), |c| *c.get_ref()),
+        ))
+    }
+
     /// `effects.smoothing` (fixed or grad-h) and `effects.eta` (grad-h only, default 1.2):
     /// grad-h runs a fluid with summation density, scheme sph, the symmetric form and no
     /// artificial viscosity.

@@ -233,6 +233,8 @@ impl Validator<'_> {
             density_diffusion: fx.density_diffusion,
             transport_velocity: fx.transport_velocity,
             grad_h: fx.grad_h,
+            hourglass: fx.hourglass,
+            constitutive: fx.constitutive,
             body_force: fx.body_force,
             integrator,
             step,

@@ -106,6 +106,8 @@ pub struct EffectsSection {
     pub transport_velocity: Option<Spanned<f64>>,
     pub smoothing: Option<Spanned<Smoothing>>,
     pub eta: Option<Spanned<f64>>,
+    pub hourglass: Option<Spanned<f64>>,
+    pub constitutive: Option<Spanned<crate::scheme::total_lagrangian::Constitutive>>,
     pub body_force: Option<Spanned<Vec<f64>>>,
 }
 

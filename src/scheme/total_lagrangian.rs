@@ -125,6 +125,30 @@ impl Constitutive {
         }
     }
 
+    /// The strain energy per unit reference volume, `Ψ = λ/2 (tr E)² + μ E:E` (SVK, with the
+    /// Green–Lagrange E) or the same of the small strain ε (Hooke); `E ε²/2` with the bar's
+    /// strain in 1D. `P = ∂Ψ/∂F` ([`Self::pk1`]).
+    pub fn energy_density(self, dim: usize, material: &Elastic, f: &Tensor<f64>) -> f64 {
+        let strain = |a: usize, b: usize| match self {
+            Constitutive::Hooke => 0.5 * (f[a][b] + f[b][a]) - if a == b { 1.0 } else { 0.0 },
+            Constitutive::SaintVenantKirchhoff => {
+                0.5 * ((0..dim).map(|c| f[c][a] * f[c][b]).sum::<f64>()
+                    - if a == b { 1.0 } else { 0.0 })
+            }
+        };
+        if dim == 1 {
+            let e = strain(0, 0);
+            return 0.5 * material.youngs_modulus * e * e;
+        }
+        let (lambda, mu) = lame(material);
+        let trace: f64 = (0..dim).map(|a| strain(a, a)).sum();
+        let ee: f64 = (0..dim)
+            .flat_map(|a| (0..dim).map(move |b| (a, b)))
+            .map(|(a, b)| strain(a, b).powi(2))
+            .sum();
+        0.5 * lambda * trace * trace + mu * ee
+    }
+
     /// The Cauchy stress `σ = J⁻¹ P Fᵀ` of the isotropic stretch `F = λ I` (in 2D the in-plane
     /// one, `F_zz = 1`), one of its equal diagonal entries: with the modulus
     /// `M_d = d λ_L + 2μ` (E in 1D), SVK gives `λ^{2−d} M_d (λ² − 1)/2` and Hooke

@@ -1,6 +1,9 @@
 //! What a simulation computes: the kernel, the material (fluid, or elastic solid) and the
 //! effects a scene names. Anything not named here is not computed at all.
 
+use std::sync::Arc;
+
+use super::particles::Domain;
 use crate::integrator::IntegratorName;
 use crate::kernel::Kernel;
 use crate::lattice::Vec3;
@@ -8,6 +11,7 @@ use crate::scheme::forces::{Continuum, Interaction};
 use crate::scheme::grad_h::GradH;
 use crate::scheme::potential::Potential;
 use crate::scheme::shape::{ShapeError, ShapeScheme};
+use crate::scheme::total_lagrangian::{Constitutive, Reference, TotalLagrangian};
 use crate::scheme::{
     ArtificialStress, ArtificialViscosity, DensityDiffusion, DensityForm, Elastic, LinearEos,
     MomentumName, TransportVelocity,
@@ -54,6 +58,41 @@ pub struct Model {
     /// a fluid with summation density and scheme sph; `h` is then the nominal smoothing
     /// length, and the neighbour search covers [`crate::scheme::grad_h::H_RANGE`]` h`).
     pub grad_h: Option<GradH>,
+    /// Total Lagrangian SPH of an elastic solid, if named (scheme `total-lagrangian`; then
+    /// `elastic` is `None`: the solid's constants are here, and no stress rate is integrated).
+    pub total_lagrangian: Option<TotalLagrangianModel>,
+}
+
+/// Total Lagrangian SPH in the solver ([`crate::scheme::total_lagrangian`]).
+#[derive(Clone, Debug)]
+pub struct TotalLagrangianModel {
+    /// The elastic constants.
+    pub elastic: Elastic,
+    /// The law that gives P from F.
+    pub law: Constitutive,
+    /// Ganzenmüller's hourglass coefficient α (0: none).
+    pub hourglass: f64,
+    /// The reference configuration and the box the current positions live in: taken by
+    /// [`super::simulation::Simulation::new`] from the particles at t = 0 and their box when
+    /// `None` (a caller may give a stretched body its own unstretched reference).
+    pub reference: Option<(Arc<Reference>, Domain)>,
+}
+
+impl TotalLagrangianModel {
+    /// The scheme over the reference (`None` before it is set).
+    pub fn scheme(&self) -> Option<(TotalLagrangian, &Domain)> {
+        self.reference.as_ref().map(|(r, d)| {
+            (
+                TotalLagrangian {
+                    elastic: self.elastic,
+                    law: self.law,
+                    hourglass: self.hourglass,
+                    reference: r.clone(),
+                },
+                d,
+            )
+        })
+    }
 }
 
 impl Model {
@@ -77,6 +116,7 @@ impl Model {
             potential: None,
             integrator: IntegratorName::KickDriftKick,
             grad_h: None,
+            total_lagrangian: None,
         }
     }
 
@@ -157,6 +197,9 @@ impl Model {
                     .into(),
             ));
         }
+        if self.scheme == ShapeScheme::TotalLagrangian || self.total_lagrangian.is_some() {
+            return self.check_total_lagrangian();
+        }
         if !self.generic_forces() {
             return Ok(());
         }
@@ -189,6 +232,33 @@ impl Model {
         Ok(())
     }
 
+    /// Total Lagrangian SPH needs its solid (and scheme `total-lagrangian`), and takes none of
+    /// the fluid's or the Eulerian solid's effects.
+    fn check_total_lagrangian(&self) -> Result<(), ShapeError> {
+        if self.scheme != ShapeScheme::TotalLagrangian || self.total_lagrangian.is_none() {
+            return Err(ShapeError::Unsupported(
+                "scheme total-lagrangian needs an elastic solid (material kind = \"solid\")".into(),
+            ));
+        }
+        let clash = [
+            (self.elastic.is_some(), "the Eulerian solid's stress rate"),
+            (self.viscosity.is_some(), "artificial viscosity"),
+            (self.artificial_stress.is_some(), "artificial stress"),
+            (self.xsph.is_some(), "XSPH"),
+            (self.density_diffusion.is_some(), "density diffusion"),
+            (self.transport_velocity.is_some(), "the transport velocity"),
+            (self.grad_h.is_some(), "grad-h"),
+            (self.potential.is_some(), "a pair potential"),
+        ];
+        match clash.iter().find(|c| c.0) {
+            Some((_, what)) => Err(ShapeError::Unsupported(format!(
+                "scheme total-lagrangian takes no {what} (its kernels are fixed in the reference \
+                 configuration; --hourglass is its stabilisation)"
+            ))),
+            None => Ok(()),
+        }
+    }
+
     /// The sound speed in the artificial viscosity: the equation of state's c (for a solid the
     /// bulk sound speed, as in Gray, Monaghan & Swift), the bar speed `sqrt(E/ρ0)` in 1D.
     pub fn sound_speed(&self) -> f64 {
@@ -200,9 +270,10 @@ impl Model {
 
     /// The fastest signal for the CFL step: c of a fluid, the P-wave (or bar) speed of a solid.
     pub fn wave_speed(&self) -> f64 {
-        match self.elastic {
-            Some(e) => e.wave_speed(self.kernel.dim(), self.eos.rho0),
-            None => self.eos.c,
+        match (self.elastic, &self.total_lagrangian) {
+            (Some(e), _) => e.wave_speed(self.kernel.dim(), self.eos.rho0),
+            (None, Some(tl)) => tl.elastic.wave_speed(self.kernel.dim(), self.eos.rho0),
+            (None, None) => self.eos.c,
         }
     }
 }

@@ -15,12 +15,16 @@ use std::marker::PhantomData;
 
 use rayon::prelude::*;
 
-use super::model::Model;
+use std::sync::Arc;
+
+use super::model::{Model, TotalLagrangianModel};
 use super::neighbours::{Neighbour, NeighbourList, PairList};
 use super::pair_sum::{PairPass, gather_sum};
-use super::particles::Particles;
+use super::particles::{Domain, Particles};
 use crate::lattice::Vec3;
+use crate::scheme::forces::Link;
 use crate::scheme::shape::ShapeError;
+use crate::scheme::total_lagrangian::Reference;
 use crate::scheme::{ArtificialStress, ArtificialViscosity, DensityDiffusion, Mat3, MomentumForm};
 
 /// `ρ_i = m_i W(0) + Σ_j m_j W(r_ij)`: the pair adds `m_j W_ij` to `i` and `m_i W_ij` to `j`.
@@ -467,4 +471,87 @@ pub fn generic_acceleration(
         .map(|t| interaction.accelerations(&cloud, &p.rho, t))
         .collect::<Result<_, _>>()?;
     Ok(blocks.concat())
+}
+
+/// The reference configuration of total Lagrangian SPH from the particles at t = 0 (positions,
+/// volumes `m/ρ_ref` with ρ_ref the equation of state's ρ0, the current neighbour pairs as
+/// links) and their box.
+pub fn total_lagrangian_reference(
+    p: &Particles,
+    pairs: &PairList,
+    domain: &Domain,
+    model: &Model,
+) -> Result<(Arc<Reference>, Domain), ShapeError> {
+    let links = super::simulation::links_of(p, &pairs.full());
+    let volume = p.m.iter().map(|m| m / model.eos.rho0).collect();
+    let reference = Reference::new(p.dim, p.x.clone(), volume, links, &model.kernel, model.h)?;
+    Ok((Arc::new(reference), domain.clone()))
+}
+
+/// The reference links with the current image shifts (minimum image in the current box).
+fn current_links(p: &Particles, reference: &Reference, domain: &Domain) -> Vec<Vec<Link>> {
+    reference
+        .links
+        .par_iter()
+        .enumerate()
+        .map(|(i, row)| {
+            row.iter()
+                .map(|l| {
+                    let j = l.j as usize;
+                    let d = domain.separation(&p.x[i], &p.x[j]);
+                    Link {
+                        j: l.j,
+                        shift: std::array::from_fn(|c| d[c] - (p.x[i][c] - p.x[j][c])),
+                    }
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The accelerations of total Lagrangian SPH ([`crate::scheme::total_lagrangian`]): every
+/// particle's `(F, P B)` once, then the pair forces, in parallel.
+pub fn total_lagrangian_acceleration(
+    p: &Particles,
+    tl: &TotalLagrangianModel,
+) -> Result<Vec<Vec3>, ShapeError> {
+    let (scheme, domain) = tl.scheme().ok_or_else(|| {
+        ShapeError::Unsupported("total Lagrangian SPH has no reference configuration".into())
+    })?;
+    let links = current_links(p, &scheme.reference, domain);
+    let cloud = p.cloud(&links);
+    let state: Vec<_> = (0..p.len())
+        .into_par_iter()
+        .map(|k| scheme.gradient_and_stress(&cloud, k))
+        .collect();
+    Ok((0..p.len())
+        .into_par_iter()
+        .map(|i| {
+            let f = scheme.forces_of(&cloud, i, &|k| &state[k]);
+            let mut a = [0.0; 3];
+            for fk in &f {
+                for c in 0..3 {
+                    a[c] += fk[c];
+                }
+            }
+            a.map(|c| c / p.m[i])
+        })
+        .collect())
+}
+
+/// The elastic energy `Σ_i V_i Ψ(F_i)` of total Lagrangian SPH (the hourglass penalty's not
+/// included; 0 before the reference is set).
+pub fn total_lagrangian_energy(p: &Particles, tl: &TotalLagrangianModel) -> f64 {
+    let Some((scheme, domain)) = tl.scheme() else {
+        return 0.0;
+    };
+    let links = current_links(p, &scheme.reference, domain);
+    let cloud = p.cloud(&links);
+    (0..p.len())
+        .into_par_iter()
+        .map(|i| {
+            let f = scheme.deformation_gradient(&cloud, i);
+            scheme.reference.volume[i] * tl.law.energy_density(p.dim, &tl.elastic, &f)
+        })
+        .sum()
 }

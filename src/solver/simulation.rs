@@ -9,14 +9,15 @@
 
 use rayon::prelude::*;
 
-use super::model::{COINCIDENT, EffectCounts, Model, NonFinite, StepError};
+use super::model::{COINCIDENT, EffectCounts, Model, NonFinite, StepError, TotalLagrangianModel};
 use super::neighbours::{NeighbourList, PairList, VerletList};
 use super::pair_sum::symmetric_sum;
 use super::particles::{Domain, Particles};
 use super::rhs::{
     FluidAcceleration, Kinematics, KinematicsPass, Nothing, PairScalar, PairTensor,
     ScalarArtificialStress, SolidAcceleration, SummationDensity, TensorArtificialStress, Viscous,
-    diffusion_rates, generic_acceleration, grad_h_densities, summation_density, volumes,
+    diffusion_rates, generic_acceleration, grad_h_densities, summation_density,
+    total_lagrangian_acceleration, total_lagrangian_energy, total_lagrangian_reference, volumes,
 };
 use crate::integrator::IntegratorName;
 use crate::lattice::Vec3;
@@ -34,6 +35,11 @@ pub fn acceleration(
     counts: &mut EffectCounts,
 ) -> Result<Vec<Vec3>, ShapeError> {
     counts.momentum += 1;
+    if let Some(tl) = &model.total_lagrangian {
+        let mut a = total_lagrangian_acceleration(p, tl)?;
+        add_body_force(&mut a, model, counts);
+        return Ok(a);
+    }
     if model.generic_forces() {
         counts.artificial_stress += u64::from(model.artificial_stress.is_some());
         let mut a = generic_acceleration(p, nl, model)?;
@@ -348,6 +354,17 @@ impl Simulation {
             sim.sum_density()?;
         }
         sim.check_separation()?;
+        if let Some(tl) = &sim.model.total_lagrangian
+            && tl.reference.is_none()
+        {
+            let (p, pairs) = (&sim.particles, sim.verlet.list());
+            let reference = total_lagrangian_reference(p, pairs, &sim.domain, &sim.model)
+                .map_err(|source| StepError::Shape { step: 0, source })?;
+            sim.model.total_lagrangian = Some(TotalLagrangianModel {
+                reference: Some(reference),
+                ..tl.clone()
+            });
+        }
         sim.update_forces()?;
         sim.check()?;
         Ok(sim)
@@ -716,9 +733,13 @@ impl Simulation {
     }
 
     /// Internal energy: `Σ m e(ρ)` of the linear equation of state, plus for a solid the
-    /// deviatoric elastic energy `Σ (m/ρ) S:S/(4G)` (`S²/(2E)` in 1D).
+    /// deviatoric elastic energy `Σ (m/ρ) S:S/(4G)` (`S²/(2E)` in 1D); for total Lagrangian
+    /// SPH the strain energy `Σ V Ψ(F)`.
     pub fn internal_energy(&self) -> f64 {
         let p = &self.particles;
+        if let Some(tl) = &self.model.total_lagrangian {
+            return total_lagrangian_energy(p, tl);
+        }
         let eos: f64 = p
             .rho
             .iter()

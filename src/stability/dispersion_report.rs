@@ -10,6 +10,7 @@ use super::integrators::{amplification_moduli, stable_dt, stable_dt_damped, stat
 use super::linearised::{LinearisedDispersion, SchemeChoice};
 use super::state_space::StateSpaceDispersion;
 use super::symbolic::ChainDispersion;
+use super::total_lagrangian::{ModeKind, TotalLagrangianChoice, TotalLagrangianDispersion};
 use super::transport::transport_modes;
 use crate::integrator::IntegratorName;
 use crate::kernel::Kernel;
@@ -17,6 +18,7 @@ use crate::lattice::Lattice;
 use crate::scheme::grad_h::Smoothing;
 use crate::scheme::potential::{Potential, PotentialName};
 use crate::scheme::shape::ShapeScheme;
+use crate::scheme::total_lagrangian::Constitutive;
 use crate::scheme::{DensityDiffusion, DiffusionForm, MomentumName};
 
 /// How D(k) is obtained.
@@ -98,6 +100,9 @@ pub struct DispersionPoint<'a> {
     /// Fixed h, or grad-h (the lattice's h is its own, with η = (ρ0/m)^{1/d}; linearised
     /// only, [`super::grad_h`] is its closed form).
     pub smoothing: Smoothing,
+    /// The law, ν and hourglass coefficient of scheme total-lagrangian (ignored otherwise;
+    /// `stress` is then the Cauchy stress of the stretched body, [`super::total_lagrangian`]).
+    pub total_lagrangian: TotalLagrangianChoice,
 }
 
 impl Subject<'_> {
@@ -127,6 +132,36 @@ impl DispersionPoint<'_> {
         symbolic: bool,
     ) -> Result<Method, crate::limits::LimitError> {
         use crate::limits::{LimitError, check_dimension, check_neighbours};
+        if let Subject::Kernel {
+            scheme: ShapeScheme::TotalLagrangian,
+            artificial_stress,
+            ..
+        } = self.subject
+        {
+            let clash = if artificial_stress.is_some() {
+                Some("--artificial-stress")
+            } else if self.viscosity.is_some() {
+                Some("--viscosity")
+            } else if self.diffusion.is_some() || self.density != Density::Summation {
+                Some("--density continuity or --density-diffusion")
+            } else if self.transport.is_some() {
+                Some("--transport-velocity")
+            } else if self.smoothing != Smoothing::Fixed {
+                Some("--smoothing grad-h")
+            } else if self.form != Form::Symmetric {
+                Some("--form paper")
+            } else if self.dt.is_some() || symbolic {
+                Some("--dt or --symbolic")
+            } else {
+                None
+            };
+            if let Some(what) = clash {
+                return Err(LimitError(format!(
+                    "--scheme total-lagrangian (an elastic solid, no density equation) does not \
+                     take {what}"
+                )));
+            }
+        }
         let exists = Method::closed_form_exists(&self.subject)
             && self.diffusion.is_none()
             && self.smoothing == Smoothing::Fixed;
@@ -230,12 +265,13 @@ impl DispersionPoint<'_> {
 }
 
 impl Method {
-    /// Whether the closed form exists for `subject`: SPH without artificial stress.
+    /// Whether the closed form exists for `subject`: SPH without artificial stress, and
+    /// total Lagrangian SPH ([`super::total_lagrangian`]).
     pub fn closed_form_exists(subject: &Subject<'_>) -> bool {
         matches!(
             subject,
             Subject::Kernel {
-                scheme: ShapeScheme::Sph,
+                scheme: ShapeScheme::Sph | ShapeScheme::TotalLagrangian,
                 artificial_stress: None,
                 ..
             }
@@ -306,6 +342,22 @@ pub struct DispersionReport {
     /// density diffusion, each of the `2d + 1` modes of [`StateSpaceDispersion`].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub damping_rate: Option<Vec<f64>>,
+    /// What becomes of each branch of ω² (linearised, and total Lagrangian SPH): growing
+    /// (ω² < 0 or complex), neutral (ω² = 0 to round-off: a zero-energy mode) or oscillating.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mode_kind: Option<Vec<ModeKind>>,
+    /// Total Lagrangian SPH: the background stretch λ (F0 = λ I) that gives the stress.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stretch: Option<f64>,
+    /// Total Lagrangian SPH: the law.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub constitutive: Option<Constitutive>,
+    /// Total Lagrangian SPH: Poisson's ratio (2D and 3D).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub poisson_ratio: Option<f64>,
+    /// Total Lagrangian SPH: the hourglass coefficient (0: none).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hourglass: Option<f64>,
     /// With viscosity: `|Im λ|` of the same modes (c/h).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub frequency: Option<Vec<f64>>,
@@ -380,7 +432,61 @@ pub fn dispersion_report(
         damping_rate: None,
         frequency: None,
         stable_dt_damped: None,
+        mode_kind: None,
+        stretch: None,
+        constitutive: None,
+        poisson_ratio: None,
+        hourglass: None,
     };
+    if let (ShapeScheme::TotalLagrangian, Some(kernel)) = (scheme, kernel) {
+        let c = p.total_lagrangian;
+        let tl = TotalLagrangianDispersion::new(kernel, p.lattice, p.spacing, p.stress, c)?;
+        let (w2, imag, floor) = match method {
+            Method::ClosedForm => (tl.omega2(&kv), None, tl.omega2_roundoff()),
+            Method::Linearised => {
+                let lin = LinearisedDispersion::total_lagrangian(
+                    kernel, p.lattice, p.spacing, p.stress, c,
+                )?;
+                let w = lin.omega2(&kv)?;
+                (
+                    w.iter().map(|w| w.re).collect::<Vec<_>>(),
+                    Some(w.iter().map(|w| w.im).collect::<Vec<_>>()),
+                    lin.omega2_roundoff(),
+                )
+            }
+        };
+        let kinds: Vec<ModeKind> = w2
+            .iter()
+            .enumerate()
+            .map(|(i, &re)| ModeKind::of(re, imag.as_ref().map_or(0.0, |v| v[i]), floor))
+            .collect();
+        let growth = w2
+            .iter()
+            .zip(&kinds)
+            .filter(|(_, k)| **k == ModeKind::Growing)
+            .map(|(&re, _)| (-re).max(0.0).sqrt())
+            .fold(0.0, f64::max);
+        let dim = p.lattice.dim();
+        let volume = p.spacing.powi(dim as i32);
+        let neighbours = p
+            .lattice
+            .half_shell(kernel.support() / p.spacing * (1.0 + 1e-12) + 1e-12)
+            .iter()
+            .filter(|r| crate::lattice::norm(r) * p.spacing < kernel.support())
+            .count()
+            * 2;
+        return Ok(DispersionReport {
+            omega2: w2,
+            omega2_imag: imag,
+            growth_rate: growth,
+            mode_kind: Some(kinds),
+            stretch: Some(tl.stretch()),
+            constitutive: Some(c.law),
+            poisson_ratio: (dim > 1).then_some(c.poisson_ratio),
+            hourglass: Some(c.hourglass),
+            ..base(1.0, volume, neighbours)
+        });
+    }
     match (method, kernel) {
         (Method::ClosedForm, Some(kernel)) if Method::closed_form_exists(&p.subject) => {
             let disp = LatticeDispersion::new(kernel, p.lattice, p.spacing)?;
@@ -464,8 +570,12 @@ pub fn dispersion_report(
                 ),
                 _ => None,
             };
+            let floor = lin.omega2_roundoff();
             Ok(DispersionReport {
                 method: Method::Linearised,
+                mode_kind: diffused
+                    .is_none()
+                    .then(|| w2.iter().map(|w| ModeKind::of(w.re, w.im, floor)).collect()),
                 growth_rate: match &diffused {
                     Some(m) => m.first().map_or(0.0, |m| (-m.damping_rate).max(0.0)),
                     None => lin.growth_rate(&w2),

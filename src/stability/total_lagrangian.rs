@@ -322,6 +322,29 @@ impl TotalLagrangianDispersion {
         d
     }
 
+    /// The round-off level of ω²: a hundred ulps (1e-13) of the largest magnitude the terms
+    /// of `D(k)` can take, `(|c_∥| + |c_⊥|) Γ² + α E V Σ_j W/|R_j|² (4 + Γ |R_j|)` with
+    /// `Γ = Σ_j V |W'| max|B|` the bound of `|γ|`, so that ω² below it (a zero-energy mode
+    /// whose γ vanishes to round-off) counts as zero.
+    pub fn omega2_roundoff(&self) -> f64 {
+        let b = self
+            .correction
+            .iter()
+            .flatten()
+            .fold(0.0f64, |m, x| m.max(x.abs()));
+        let gamma: f64 = self
+            .half
+            .iter()
+            .map(|s| 2.0 * self.volume * s.dw.abs() * b * self.dim as f64)
+            .sum();
+        let hourglass: f64 = self
+            .half
+            .iter()
+            .map(|s| 2.0 * self.hourglass * s.w / (s.dist * s.dist) * (4.0 + gamma * s.dist))
+            .sum();
+        1e-13 * ((self.moduli.0.abs() + self.moduli.1.abs()) * gamma * gamma + hourglass)
+    }
+
     /// The eigenvalues ω² of `D(k)`, ascending.
     pub fn omega2(&self, k: &Vec3) -> Vec<f64> {
         let mut w = eigenvalues_small(&self.matrix(k), self.dim)[..self.dim].to_vec();
