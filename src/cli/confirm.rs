@@ -1,14 +1,15 @@
 //! `sphstab confirm`: the analysis' growth rate (and onset) against the solver's.
 
 use super::args::{
-    ArtificialStressArg, Sweep, Wavevector, artificial_stress, background_pressure,
-    check_dimension, density_diffusion, integrator_name, kernel_file, kernel_name, lattice_name,
-    spacing, stress, stress_sweep, time_step, wavevector,
+    ArtificialStressArg, Sweep, TotalLagrangianArgs, Wavevector, artificial_stress,
+    background_pressure, check_dimension, density_diffusion, integrator_name, kernel_file,
+    kernel_name, lattice_name, spacing, stress, stress_sweep, time_step, wavevector,
 };
 use super::dispersion::{Density, Form};
 use super::{CliError, to_json};
 use crate::confirm::damping::{Damped, DampingSpec, confirm_damping};
 use crate::confirm::step_limit::{StepLimitSpec, confirm_step_limit};
+use crate::confirm::total_lagrangian::{TotalLagrangianSpec, confirm_total_lagrangian};
 use crate::confirm::{ConfirmError, ConfirmResult, ConfirmSpec, confirm, sweep_stress};
 use crate::integrator::IntegratorName;
 use crate::kernel::KernelName;
@@ -111,6 +112,8 @@ pub struct Args {
     /// the transport state space's at the run's Δt.
     #[arg(long, value_name = "PB", value_parser = background_pressure, conflicts_with_all = ["density_diffusion", "step_limit", "scheme", "artificial_stress", "material"])]
     pub transport_velocity: Option<f64>,
+    #[command(flatten)]
+    pub total_lagrangian: TotalLagrangianArgs,
     /// Output format.
     #[arg(long, value_enum, default_value_t = super::args::TableFormat::Table)]
     pub format: super::args::TableFormat,
@@ -236,11 +239,98 @@ fn damping(a: &Args, scheme: Damped, json: bool) -> Result<(), CliError> {
     Ok(())
 }
 
+/// `confirm --scheme total-lagrangian`: a stretched periodic block's seeded mode against the
+/// analysis, beside Eulerian SPH's growth at the same point.
+fn total_lagrangian(a: &Args, json: bool) -> Result<(), CliError> {
+    let clash = [
+        (a.sweep_stress.is_some(), "--sweep-stress"),
+        (a.step_limit, "--step-limit"),
+        (a.density_diffusion.is_some(), "--density-diffusion"),
+        (a.transport_velocity.is_some(), "--transport-velocity"),
+        (a.wave.is_some(), "--wave"),
+        (a.artificial_stress.is_some(), "--artificial-stress"),
+        (a.material == ConfirmMaterial::Bar, "--material bar"),
+        (a.smoothing == Smoothing::GradH, "--smoothing grad-h"),
+        (
+            a.integrator != IntegratorName::KickDriftKick,
+            "--integrator",
+        ),
+    ];
+    if let Some((_, flag)) = clash.iter().find(|c| c.0) {
+        return Err(CliError::BadInput(format!(
+            "--scheme total-lagrangian confirms one seeded mode of a stretched block with the \
+             kick-drift-kick step: not with {flag}"
+        )));
+    }
+    let r = confirm_total_lagrangian(&TotalLagrangianSpec {
+        kernel: a.kernel(),
+        lattice: a.lattice,
+        spacing: a.spacing,
+        cells: a.cells as usize,
+        stress: a.stress,
+        choice: a.total_lagrangian.choice(a.scheme)?,
+        mode: a
+            .mode
+            .as_ref()
+            .map(|m| std::array::from_fn(|i| m.0.get(i).copied().unwrap_or(0.0))),
+        dt: a.dt,
+    })
+    .map_err(|e| match e {
+        ConfirmError::Lattice(l) => CliError::BadInput(format!(
+            "--scheme total-lagrangian is confirmed on --lattice chain or square (got {l})"
+        )),
+        e => bad(e),
+    })?;
+    if json {
+        println!("{}", to_json(&r));
+        return Ok(());
+    }
+    let opt = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.8}"));
+    println!(
+        "{:>20} {:>12} {:>12} {:>13} {:>13} {:>10} {:>12} {:>12} {:>10}",
+        "k (1/ΔX)",
+        "mode",
+        "ω²",
+        "ω̃ predicted",
+        "ω̃ measured",
+        "rel. err",
+        "|ΔA|/A0",
+        "γ Eulerian",
+        "|ΔP|/Σm|v|"
+    );
+    let k: Vec<String> = r.k[..a.lattice.dim()]
+        .iter()
+        .map(|c| format!("{c:.4}"))
+        .collect();
+    println!(
+        "{:>20} {:>12} {:>12.4e} {:>13} {:>13} {:>10} {:>12} {:>12.6} {:>10.1e}",
+        k.join(","),
+        r.mode_kind.as_str(),
+        r.omega2,
+        opt(r.predicted_frequency),
+        opt(r.measured_frequency),
+        r.relative_error.map_or("-".into(), |e| format!("{e:.1e}")),
+        r.amplitude_change
+            .map_or("-".into(), |e| format!("{e:.1e}")),
+        r.eulerian_growth_rate,
+        r.momentum_drift
+    );
+    println!(
+        "stretch λ = {:.10}, Δt = {}, {} steps, {} particles",
+        r.stretch, r.dt, r.steps, r.particles
+    );
+    Ok(())
+}
+
 /// Runs `sphstab confirm`.
 pub fn run(a: &Args) -> Result<(), CliError> {
     if let Some(m) = &a.mode {
         check_dimension("--mode", m, a.lattice)?;
     }
+    if a.scheme == ShapeScheme::TotalLagrangian {
+        return total_lagrangian(a, a.format == super::args::TableFormat::Json);
+    }
+    a.total_lagrangian.choice(a.scheme)?;
     let spec = ConfirmSpec {
         kernel: a.kernel(),
         lattice: a.lattice,

@@ -13,6 +13,7 @@
 
 pub mod damping;
 pub mod step_limit;
+pub mod total_lagrangian;
 
 use rayon::prelude::*;
 use serde::Serialize;
