@@ -45,7 +45,7 @@ impl Figure for RingsFigure<'_> {
         let e = draw_err(self.name());
         let root = titled_area(
             root,
-            "rubber rings colliding (Gray, Monaghan & Swift 2001): tension clumps them without artificial stress",
+            "rubber rings colliding (Gray, Monaghan & Swift 2001): tension clumps them without artificial stress, not with total Lagrangian SPH",
             15.0,
             s,
             self.name(),
@@ -55,7 +55,11 @@ impl Figure for RingsFigure<'_> {
             (root.dim_in_pixel().1 as f64 * rows * 200.0 / (rows * 200.0 + 320.0)) as u32,
         );
         let frame_rows = top.split_evenly((self.runs.len().max(1), 1));
-        let colours = [RGBColor(0, 114, 178), RGBColor(213, 94, 0)];
+        let colours = [
+            RGBColor(0, 114, 178),
+            RGBColor(213, 94, 0),
+            RGBColor(0, 158, 115),
+        ];
         for ((run, area), colour) in self.runs.iter().zip(&frame_rows).zip(colours) {
             let cells = area.split_evenly((1, run.frames.len().max(1)));
             let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);

@@ -238,6 +238,10 @@ pub struct Reference {
     grad_w: Vec<Vec<[f64; 3]>>,
     /// `B_i`.
     correction: Vec<Tensor<f64>>,
+    /// The body of each particle: the connected components of the reference links.
+    pub body: Vec<u32>,
+    /// The number of bodies.
+    pub bodies: usize,
 }
 
 impl Reference {
@@ -294,6 +298,7 @@ impl Reference {
             w.push(wi);
             grad_w.push(gi);
         }
+        let (body, bodies) = components(&links);
         Ok(Reference {
             dim,
             x,
@@ -303,6 +308,8 @@ impl Reference {
             w,
             grad_w,
             correction,
+            body,
+            bodies,
         })
     }
 
@@ -320,6 +327,53 @@ impl Reference {
     pub fn correction(&self, i: usize) -> &Tensor<f64> {
         &self.correction[i]
     }
+}
+
+/// The connected components of the link graph (a body id per particle) and their number.
+fn components(links: &[Vec<Link>]) -> (Vec<u32>, usize) {
+    let mut body = vec![u32::MAX; links.len()];
+    let mut count = 0u32;
+    for start in 0..links.len() {
+        if body[start] != u32::MAX {
+            continue;
+        }
+        body[start] = count;
+        let mut stack = vec![start];
+        while let Some(i) = stack.pop() {
+            for l in &links[i] {
+                let j = l.j as usize;
+                if body[j] == u32::MAX {
+                    body[j] = count;
+                    stack.push(j);
+                }
+            }
+        }
+        count += 1;
+    }
+    (body, count as usize)
+}
+
+/// The contact force on particle i from particle j of another body, `x_ij = x_i − x_j` at
+/// distance `r`: bodies meet only through it, since their particles share no reference link.
+/// A Hertzian penalty (as LAMMPS' SMD package's `smd/hertz`, simplified):
+/// `f = E d^{d−1} (1 − r/d)^{3/2} x̂_ij` for `r < d`, with the contact diameter
+/// `d = (V_i^{1/d} + V_j^{1/d})/2` (the reference spacing) and E Young's modulus; zero
+/// beyond. Antisymmetric, so it keeps momentum.
+pub fn contact_force(
+    dim: usize,
+    material: &Elastic,
+    xij: &[f64; 3],
+    r: f64,
+    vi: f64,
+    vj: f64,
+) -> [f64; 3] {
+    let inv = 1.0 / dim as f64;
+    let d = 0.5 * (vi.powf(inv) + vj.powf(inv));
+    if r >= d || r <= 0.0 {
+        return [0.0; 3];
+    }
+    let f = material.youngs_modulus * d.powi(dim as i32 - 1) * (1.0 - r / d).powf(1.5) / r;
+    xij.map(|c| c * f)
 }
 
 /// The total Lagrangian scheme: material, law, hourglass coefficient and reference.

@@ -24,7 +24,7 @@ use super::particles::{Domain, Particles};
 use crate::lattice::Vec3;
 use crate::scheme::forces::Link;
 use crate::scheme::shape::ShapeError;
-use crate::scheme::total_lagrangian::Reference;
+use crate::scheme::total_lagrangian::{Reference, contact_force};
 use crate::scheme::{ArtificialStress, ArtificialViscosity, DensityDiffusion, Mat3, MomentumForm};
 
 /// `ρ_i = m_i W(0) + Σ_j m_j W(r_ij)`: the pair adds `m_j W_ij` to `i` and `m_i W_ij` to `j`.
@@ -513,6 +513,7 @@ fn current_links(p: &Particles, reference: &Reference, domain: &Domain) -> Vec<V
 /// particle's `(F, P B)` once, then the pair forces, in parallel.
 pub fn total_lagrangian_acceleration(
     p: &Particles,
+    pairs: &PairList,
     tl: &TotalLagrangianModel,
 ) -> Result<Vec<Vec3>, ShapeError> {
     let (scheme, domain) = tl.scheme().ok_or_else(|| {
@@ -524,7 +525,7 @@ pub fn total_lagrangian_acceleration(
         .into_par_iter()
         .map(|k| scheme.gradient_and_stress(&cloud, k))
         .collect();
-    Ok((0..p.len())
+    let mut force: Vec<Vec3> = (0..p.len())
         .into_par_iter()
         .map(|i| {
             let f = scheme.forces_of(&cloud, i, &|k| &state[k]);
@@ -534,8 +535,30 @@ pub fn total_lagrangian_acceleration(
                     a[c] += fk[c];
                 }
             }
-            a.map(|c| c / p.m[i])
+            a
         })
+        .collect();
+    let r = &scheme.reference;
+    if r.bodies > 1 {
+        for i in 0..p.len() {
+            for n in pairs.of(i) {
+                let j = n.j as usize;
+                if r.body[i] == r.body[j] {
+                    continue;
+                }
+                let dist = n.r2().sqrt();
+                let f = contact_force(p.dim, &tl.elastic, &n.dx, dist, r.volume[i], r.volume[j]);
+                for c in 0..3 {
+                    force[i][c] += f[c];
+                    force[j][c] -= f[c];
+                }
+            }
+        }
+    }
+    Ok(force
+        .into_iter()
+        .zip(&p.m)
+        .map(|(f, m)| f.map(|c| c / m))
         .collect())
 }
 

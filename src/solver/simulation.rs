@@ -36,7 +36,7 @@ pub fn acceleration(
 ) -> Result<Vec<Vec3>, ShapeError> {
     counts.momentum += 1;
     if let Some(tl) = &model.total_lagrangian {
-        let mut a = total_lagrangian_acceleration(p, tl)?;
+        let mut a = total_lagrangian_acceleration(p, nl, tl)?;
         add_body_force(&mut a, model, counts);
         return Ok(a);
     }

@@ -18,6 +18,8 @@
 //! - [`diffusion`]: δ-SPH density diffusion: damping, its long-wave limits, the solver's
 //!   damping, and what it does in tension;
 //! - [`transport`]: the transport-velocity formulation against the tensile instability;
+//! - [`total_lagrangian`]: total Lagrangian SPH against Eulerian SPH, with and without
+//!   hourglass control;
 //! - [`cost`]: the work-precision studies of `sphstab cost`;
 //! - [`choose`]: the chart to choose by of `sphstab choose`;
 //! - [`check`]: the verification rows; [`report`]: the REPORT.md document; [`manifest`]: the
@@ -48,6 +50,7 @@ pub mod rings;
 pub mod scheme_maps;
 pub mod step_limit;
 pub mod three_particles;
+pub mod total_lagrangian;
 pub mod transport;
 
 use std::path::{Path, PathBuf};
@@ -182,11 +185,13 @@ pub enum StudyName {
     DensityDiffusion,
     /// [`transport::transport`].
     TransportVelocity,
+    /// [`total_lagrangian::total_lagrangian`].
+    TotalLagrangian,
 }
 
 impl StudyName {
     /// Every study, in the order of the report.
-    pub const ALL: [StudyName; 21] = [
+    pub const ALL: [StudyName; 22] = [
         StudyName::Kernels,
         StudyName::ChainMap,
         StudyName::SquareMap,
@@ -208,6 +213,7 @@ impl StudyName {
         StudyName::ChooseChart,
         StudyName::DensityDiffusion,
         StudyName::TransportVelocity,
+        StudyName::TotalLagrangian,
     ];
 
     /// The study's name in the report's first column.
@@ -234,6 +240,7 @@ impl StudyName {
             StudyName::ChooseChart => "choice chart",
             StudyName::DensityDiffusion => "δ-SPH density diffusion",
             StudyName::TransportVelocity => "transport velocity",
+            StudyName::TotalLagrangian => "total Lagrangian SPH",
         }
     }
 }
@@ -281,6 +288,7 @@ pub fn run(
         StudyName::ChooseChart => done(choose::choose_chart(opts)?, out),
         StudyName::DensityDiffusion => done(diffusion::diffusion(opts)?, out),
         StudyName::TransportVelocity => done(transport::transport(opts)?, out),
+        StudyName::TotalLagrangian => done(total_lagrangian::total_lagrangian(opts)?, out),
     }
 }
 
