@@ -239,6 +239,7 @@ pub fn growth_map<'py>(
         diffusion: None,
         transport: None,
         smoothing: sphstab::scheme::grad_h::Smoothing::Fixed,
+        total_lagrangian: None,
     };
     spec.check_inputs().map_err(limit)?;
     let cells = progress::run(py, progress, |p| {

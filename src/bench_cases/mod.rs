@@ -33,6 +33,7 @@ pub fn reference_maps() -> [(&'static str, MapSpec); 2] {
                 diffusion: None,
                 transport: None,
                 smoothing: crate::scheme::grad_h::Smoothing::Fixed,
+                total_lagrangian: None,
             },
         ),
         (
@@ -47,6 +48,7 @@ pub fn reference_maps() -> [(&'static str, MapSpec); 2] {
                 diffusion: None,
                 transport: None,
                 smoothing: crate::scheme::grad_h::Smoothing::Fixed,
+                total_lagrangian: None,
             },
         ),
     ]

@@ -92,6 +92,14 @@ pub struct Args {
     /// spacing's lattice with its own η = (ρ0/m)^{1/d}, by grad-h's closed form D(k)).
     #[arg(long, value_enum, default_value_t = Smoothing::Fixed, conflicts_with_all = ["density_diffusion", "transport_velocity"])]
     pub smoothing: Smoothing,
+    /// Map Eulerian SPH (sph, the default) or total Lagrangian SPH of an elastic solid
+    /// (total-lagrangian: its closed form D(k) = Q(γ(k)) + D_HG(k); the stress is the Cauchy
+    /// stress of the stretched body in units of the P-wave modulus, and zero-energy modes
+    /// count as ω² = 0).
+    #[arg(long, value_enum, default_value_t = crate::scheme::shape::ShapeScheme::Sph)]
+    pub scheme: crate::scheme::shape::ShapeScheme,
+    #[command(flatten)]
+    pub total_lagrangian: super::args::TotalLagrangianArgs,
     /// The step Δt in (0, 1e6] (units h/c) of the transport velocity's correction.
     #[arg(long, value_parser = time_step, requires = "transport_velocity")]
     pub dt: Option<f64>,
@@ -109,9 +117,22 @@ impl Args {
         out
     }
 
-    /// The sweep the arguments describe.
-    pub fn sweep(&self) -> MapSweep {
-        MapSweep {
+    /// The sweep the arguments describe, or the one-line refusal of a scheme the map does not
+    /// take.
+    pub fn sweep(&self) -> Result<MapSweep, CliError> {
+        use crate::scheme::shape::ShapeScheme;
+        let choice = self.total_lagrangian.choice(self.scheme)?;
+        let total_lagrangian = match self.scheme {
+            ShapeScheme::Sph => None,
+            ShapeScheme::TotalLagrangian => Some(choice),
+            other => {
+                return Err(CliError::BadInput(format!(
+                    "map takes --scheme sph or total-lagrangian (got {other}; the chain maps of \
+                     the other schemes are the `reproduce` study \"scheme maps\")"
+                )));
+            }
+        };
+        Ok(MapSweep {
             kernels: self.kernels(),
             lattice: self.lattice,
             spacing: self.spacing,
@@ -124,7 +145,8 @@ impl Args {
             }),
             transport: self.transport_velocity.zip(self.dt),
             smoothing: self.smoothing,
-        }
+            total_lagrangian,
+        })
     }
 }
 
@@ -148,7 +170,7 @@ pub fn compute(spec: &MapSpec) -> Result<Vec<MapCell>, CliError> {
 
 /// Runs `sphstab map`.
 pub fn run(a: &Args) -> Result<(), CliError> {
-    let sweep = a.sweep();
+    let sweep = a.sweep()?;
     sweep.spec().check_inputs()?;
     if let Some(shard) = a.shard {
         if a.plot.is_some() {

@@ -124,8 +124,13 @@ impl Figure for MapFigure<'_> {
     ) -> Result<(), PlotError> {
         let e = draw_err(self.name());
         let title = format!(
-            "{} lattice: growth rate γ, max over k ({} branches); grey = stable",
+            "{} lattice{}: growth rate γ, max over k ({} branches); grey = stable",
             self.spec.lattice,
+            if self.spec.total_lagrangian.is_some() {
+                ", total Lagrangian SPH (stress of the stretched solid)"
+            } else {
+                ""
+            },
             format!("{:?}", self.spec.branch).to_lowercase()
         );
         let root = titled_area(root, &title, 16.0, s, self.name())?;
@@ -233,8 +238,18 @@ impl MapFigure<'_> {
         let k = Kernel::new(kernel, self.spec.lattice.dim()).expect("dimension 1..=3");
         let dash = RGBColor(220, 30, 30).stroke_width((2.0 * s) as u32);
         let (q0, q1) = (qe[0], qe[qe.len() - 1]);
+        // Eulerian SPH's criterion only: total Lagrangian SPH has no kernel in the current
+        // configuration.
         let mut lines = vec![vec![(q0, 0.0), (q1, 0.0)]];
-        for r in k.exact(2).roots() {
+        if self.spec.total_lagrangian.is_some() {
+            lines.clear();
+        }
+        for r in k
+            .exact(2)
+            .roots()
+            .into_iter()
+            .filter(|_| self.spec.total_lagrangian.is_none())
+        {
             let q = r.value();
             if q > q0 && q < q1 {
                 lines.push(vec![(q, se[0]), (q, se[se.len() - 1])]);

@@ -161,7 +161,8 @@ pub enum StabilityError {
     /// A stress that the total Lagrangian scheme's law cannot reach by an isotropic stretch.
     #[error(
         "stress {stress} is out of range for {law} under an isotropic stretch (expected \
-         {lo:.4} <= s <= {hi:.4} in units of the P-wave modulus)"
+         {lo:.4} <= s{} in units of the P-wave modulus)",
+        if *hi < 1e6 { format!(" <= {hi:.4}") } else { String::new() }
     )]
     BadStretch {
         stress: f64,

@@ -13,6 +13,7 @@ use super::ksamples::k_samples;
 use super::linearised::SchemeChoice;
 use super::shard::ShardError;
 use super::state_space::StateSpaceDispersion;
+use super::total_lagrangian::{TotalLagrangianChoice, TotalLagrangianDispersion};
 use super::transport::transport_modes;
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{Lattice, LatticeName, Vec3};
@@ -66,6 +67,10 @@ pub struct MapSpec {
     pub transport: Option<(f64, f64)>,
     /// Fixed h, or grad-h: each lattice with its own η ([`super::grad_h`]'s closed form).
     pub smoothing: Smoothing,
+    /// Total Lagrangian SPH instead of Eulerian SPH, if given ([`super::total_lagrangian`]'s
+    /// closed form; the stress is the stretched body's, and zero-energy modes count as
+    /// ω² = 0).
+    pub total_lagrangian: Option<TotalLagrangianChoice>,
 }
 
 impl MapSpec {
@@ -99,6 +104,21 @@ impl MapSpec {
                  on every branch: use --branch all, without --density-diffusion"
                     .into(),
             ));
+        }
+        if self.total_lagrangian.is_some()
+            && (self.transport.is_some()
+                || self.diffusion.is_some()
+                || self.smoothing == Smoothing::GradH)
+        {
+            return Err(LimitError(
+                "--scheme total-lagrangian maps the elastic solid: not with --transport-velocity, \
+                 --density-diffusion or --smoothing grad-h"
+                    .into(),
+            ));
+        }
+        if let Some(c) = &self.total_lagrangian {
+            crate::stability::total_lagrangian::check_choice(c)
+                .map_err(|e| LimitError(e.to_string()))?;
         }
         if self.smoothing == Smoothing::GradH
             && (self.transport.is_some() || self.diffusion.is_some())
@@ -159,6 +179,9 @@ fn row(
     }
     if spec.smoothing == Smoothing::GradH {
         return grad_h_row(kernel, lattice, q, ks, spec);
+    }
+    if let Some(choice) = spec.total_lagrangian {
+        return total_lagrangian_row(kernel, lattice, q, ks, spec, choice);
     }
     let disp = LatticeDispersion::new(kernel, lattice, q)?;
     let mut scratch = Scratch::default();
@@ -256,6 +279,39 @@ fn grad_h_row(
             }
         }
     }
+    Ok(cells(kernel, q, best, &spec.stresses))
+}
+
+/// A row of total Lagrangian SPH: per stress the closed form's smallest ω² over the
+/// k-samples and kept branches, ω² within the round-off of zero (the zero-energy modes) taken
+/// as zero.
+fn total_lagrangian_row(
+    kernel: &Kernel,
+    lattice: &Lattice,
+    q: f64,
+    ks: &[Vec3],
+    spec: &MapSpec,
+    choice: TotalLagrangianChoice,
+) -> Result<Vec<MapCell>, StabilityError> {
+    let dim = lattice.dim();
+    let best = spec
+        .stresses
+        .iter()
+        .map(|&s| {
+            let tl = TotalLagrangianDispersion::new(kernel, lattice, q, s, choice)?;
+            let floor = tl.omega2_roundoff();
+            let mut cell = (f64::INFINITY, [0.0; 3]);
+            for k in ks {
+                if let Some(w2) = min_eigenvalue(&tl.matrix(k), dim, k, spec.branch) {
+                    let w2 = if w2.abs() <= floor { 0.0 } else { w2 };
+                    if w2 < cell.0 {
+                        cell = (w2, *k);
+                    }
+                }
+            }
+            Ok(cell)
+        })
+        .collect::<Result<Vec<_>, StabilityError>>()?;
     Ok(cells(kernel, q, best, &spec.stresses))
 }
 

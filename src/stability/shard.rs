@@ -22,6 +22,8 @@
 //! can check that the parts are of one map and rebuild the spec (for the figure).
 
 use crate::scheme::grad_h::Smoothing;
+use crate::scheme::total_lagrangian::Constitutive;
+use crate::stability::total_lagrangian::TotalLagrangianChoice;
 use std::fmt::Write as _;
 use std::ops::Range;
 use std::str::FromStr;
@@ -221,15 +223,22 @@ pub struct MapSweep {
     pub transport: Option<(f64, f64)>,
     /// Fixed h or grad-h.
     pub smoothing: Smoothing,
+    /// Total Lagrangian SPH, if mapped.
+    pub total_lagrangian: Option<TotalLagrangianChoice>,
 }
 
-/// The optional flags after [`SPEC_FLAGS`], in this order, each pair present or absent.
-const OPTIONAL_FLAGS: [&str; 5] = [
+/// The optional flags after [`SPEC_FLAGS`], in this order, each pair present or absent (the
+/// last four together).
+const OPTIONAL_FLAGS: [&str; 9] = [
     "--density-diffusion",
     "--diffusion-form",
     "--transport-velocity",
     "--dt",
     "--smoothing",
+    "--scheme",
+    "--hourglass",
+    "--constitutive",
+    "--poisson-ratio",
 ];
 
 const SPEC_FLAGS: [&str; 6] = [
@@ -254,6 +263,7 @@ impl MapSweep {
             diffusion: self.diffusion,
             transport: self.transport,
             smoothing: self.smoothing,
+            total_lagrangian: self.total_lagrangian,
         }
     }
 
@@ -281,6 +291,12 @@ impl MapSweep {
         if self.smoothing == Smoothing::GradH {
             optional += &format!(" {} {}", f[4], self.smoothing);
         }
+        if let Some(c) = &self.total_lagrangian {
+            optional += &format!(
+                " {} total-lagrangian {} {:?} {} {} {} {:?}",
+                f[5], f[6], c.hourglass, f[7], c.law, f[8], c.poisson_ratio
+            );
+        }
         format!(
             "--kernel {} --lattice {} --spacing {} --stress {} --k-samples {} --branch {}",
             kernels.join(","),
@@ -304,7 +320,7 @@ impl MapSweep {
         if tokens.len() != n || tokens.iter().step_by(2).ne(SPEC_FLAGS.iter()) {
             return Err(ShardError::SpecFlags);
         }
-        let (diffusion, transport, smoothing) =
+        let (diffusion, transport, smoothing, total_lagrangian) =
             parse_optional(extra).ok_or(ShardError::SpecFlags)?;
         let v = |i: usize| tokens[2 * i + 1];
         let kernels = v(0)
@@ -333,6 +349,7 @@ impl MapSweep {
             diffusion,
             transport,
             smoothing,
+            total_lagrangian,
         };
         let canonical = sweep.text();
         if canonical != text {
@@ -343,8 +360,13 @@ impl MapSweep {
 }
 
 /// A sweep's optional parts: δ-SPH's diffusion, the transport velocity's `(p_b, Δt)` and the
-/// smoothing.
-type Optional = (Option<DensityDiffusion>, Option<(f64, f64)>, Smoothing);
+/// smoothing, total Lagrangian SPH's parameters.
+type Optional = (
+    Option<DensityDiffusion>,
+    Option<(f64, f64)>,
+    Smoothing,
+    Option<TotalLagrangianChoice>,
+);
 
 /// The optional flag pairs of a sweep's text ([`OPTIONAL_FLAGS`], in order): δ-SPH's
 /// `(δ, form)`, the transport velocity's `(p_b, Δt)`, then `--smoothing grad-h`; `None` for
@@ -382,7 +404,19 @@ fn parse_optional(extra: &[&str]) -> Option<Optional> {
         smoothing = Smoothing::GradH;
         rest = tail;
     }
-    rest.is_empty().then_some((diffusion, transport, smoothing))
+    let mut total_lagrangian = None;
+    if let [f5, name, f6, c, f7, law, f8, nu, tail @ ..] = rest
+        && (*f5, *name, *f6, *f7, *f8) == (f[5], "total-lagrangian", f[6], f[7], f[8])
+    {
+        total_lagrangian = Some(TotalLagrangianChoice {
+            hourglass: crate::limits::hourglass(c).ok()?,
+            law: Constitutive::from_str(law, false).ok()?,
+            poisson_ratio: crate::limits::poisson_ratio(nu).ok()?,
+        });
+        rest = tail;
+    }
+    rest.is_empty()
+        .then_some((diffusion, transport, smoothing, total_lagrangian))
 }
 
 /// The first line of a shard file.
@@ -677,6 +711,7 @@ mod tests {
             diffusion: None,
             transport: None,
             smoothing: Smoothing::GradH,
+            total_lagrangian: None,
         };
         let line = ShardLine::new(&sweep, Shard { index: 2, count: 3 }).unwrap();
         assert_eq!((line.rows.clone(), line.total), (23..46, 70));

@@ -152,6 +152,7 @@ pub fn diffusion(opts: &StudyOptions) -> Result<Study<DiffusionData>, StudyError
         diffusion,
         transport: None,
         smoothing: crate::scheme::grad_h::Smoothing::Fixed,
+        total_lagrangian: None,
     };
     let silent = crate::progress::Silent;
     let bad_map = StudyError::failed("density diffusion");

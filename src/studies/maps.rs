@@ -124,6 +124,7 @@ pub fn chain_map(
         diffusion: None,
         transport: None,
         smoothing: crate::scheme::grad_h::Smoothing::Fixed,
+        total_lagrangian: None,
     };
     let data = map("map_chain", spec, progress)?;
     Ok(Study {
@@ -145,6 +146,7 @@ fn square_spec(branch: Branch, quick: bool) -> MapSpec {
         diffusion: None,
         transport: None,
         smoothing: crate::scheme::grad_h::Smoothing::Fixed,
+        total_lagrangian: None,
     }
 }
 

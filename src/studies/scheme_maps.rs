@@ -68,6 +68,7 @@ pub fn scheme_maps(opts: &StudyOptions) -> Result<Study<SchemeMapsData>, StudyEr
         diffusion: None,
         transport: None,
         smoothing: crate::scheme::grad_h::Smoothing::Fixed,
+        total_lagrangian: None,
     };
     let data = SchemeMapsData { spec, cells };
     Ok(Study {

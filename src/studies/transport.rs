@@ -69,6 +69,7 @@ fn spec(transport: Option<(f64, f64)>) -> MapSpec {
         diffusion: None,
         transport,
         smoothing: crate::scheme::grad_h::Smoothing::Fixed,
+        total_lagrangian: None,
     }
 }
 

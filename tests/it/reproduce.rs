@@ -9,7 +9,7 @@ use std::process::{Command, Output};
 use std::sync::OnceLock;
 
 /// Every study's name in the report's first column, in the order of the report.
-const STUDIES: [&str; 21] = [
+const STUDIES: [&str; 22] = [
     "kernels",
     "chain map",
     "square map",
@@ -31,6 +31,7 @@ const STUDIES: [&str; 21] = [
     "choice chart",
     "δ-SPH density diffusion",
     "transport velocity",
+    "total Lagrangian SPH",
 ];
 
 /// `reproduce --quick` into `dir` (`--out DIR`, or `--resume DIR` when `resume`).

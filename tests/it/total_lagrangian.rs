@@ -407,3 +407,128 @@ fn tension_that_breaks_eulerian_sph_leaves_total_lagrangian_stable() {
         assert_eq!(tl.growth_rate(&w), 0.0, "k = {}", k[0]);
     }
 }
+
+/// A scene with `scheme = "total-lagrangian"` runs the reference taken at t = 0: the strain
+/// energy starts at zero (F = I exactly) and the run of the bar pulled apart keeps
+/// momentum; the effects it does not take are refused naming their key.
+#[test]
+fn scenes_take_total_lagrangian() {
+    use sphstab::scene::Scene;
+    let text = include_str!("../../analysis/scenes/bar_pull_tl_hourglass.toml")
+        .replace("end = 200.0", "end = 2.0");
+    let scene = Scene::parse(&text, "bar.toml").unwrap();
+    let mut run = scene.start().unwrap();
+    let tl = run
+        .sim
+        .model
+        .total_lagrangian
+        .clone()
+        .expect("total Lagrangian model");
+    assert_eq!(tl.hourglass, 5.0);
+    assert!(run.sim.model.elastic.is_none(), "no Eulerian stress rate");
+    assert!(
+        run.sim.internal_energy().abs() < 1e-20,
+        "{}",
+        run.sim.internal_energy()
+    );
+    let p0 = run.sim.momentum();
+    for _ in 0..40 {
+        run.sim.step(0.05).unwrap();
+    }
+    let p1 = run.sim.momentum();
+    assert!((p1[0] - p0[0]).abs() < 1e-13 * run.sim.momentum_scale());
+    assert!(run.sim.internal_energy() > 0.0, "the bar is strained");
+    for (find, replace, key) in [
+        (
+            "hourglass = 5.0",
+            "hourglass = 5.0\nxsph = 0.5",
+            "effects.scheme",
+        ),
+        ("hourglass = 5.0", "hourglass = 500.0", "effects.hourglass"),
+        ("scheme = \"total-lagrangian\"\n", "", "effects.hourglass"),
+    ] {
+        let bad = text.replace(find, replace);
+        let e = Scene::parse(&bad, "bad.toml").expect_err(replace);
+        assert!(e.message.contains(key), "{replace}: {}", e.message);
+    }
+    let fluid = include_str!("../../analysis/scenes/chain_tension.toml").replace(
+        "momentum = \"symmetric\"",
+        "momentum = \"symmetric\"\nscheme = \"total-lagrangian\"",
+    );
+    let e = Scene::parse(&fluid, "fluid.toml").expect_err("a fluid");
+    assert!(e.message.contains("effects.scheme"), "{}", e.message);
+}
+
+/// `map --scheme total-lagrangian`: no tension cell grows, the compression cells grow exactly
+/// where SVK's transverse modulus `c_⊥ = S0 + λ²μ` (2D, plane strain, hand-computed here from
+/// the stretch that gives the stress) is negative, and the sweep's shard text round-trips.
+#[test]
+fn total_lagrangian_map_grows_only_where_the_material_does() {
+    use sphstab::stability::eigen::Branch;
+    use sphstab::stability::map::growth_map;
+    use sphstab::stability::shard::MapSweep;
+    use sphstab::stability::sweep::Sweep;
+    let sweep = MapSweep {
+        kernels: vec![KernelName::CubicSpline, KernelName::WendlandC4],
+        lattice: LatticeName::Square,
+        spacing: Sweep::spacing("0.5:1.2:4").unwrap(),
+        stress: Sweep::stress("-0.45:0.45:7").unwrap(),
+        k_samples: 8,
+        branch: Branch::All,
+        diffusion: None,
+        transport: None,
+        smoothing: sphstab::scheme::grad_h::Smoothing::Fixed,
+        total_lagrangian: Some(TotalLagrangianChoice::default()),
+    };
+    assert_eq!(MapSweep::parse(&sweep.text()).unwrap(), sweep);
+    let cells = growth_map(&sweep.spec(), &sphstab::progress::Silent).unwrap();
+    // ν = 0.25, λ_L + 2μ = 1: λ_L = μ = 1/3; in-plane equibiaxial S0 = (4/3)(λ² − 1)/2 = s.
+    let (lambda, mu) = (1.0 / 3.0, 1.0 / 3.0);
+    for c in &cells {
+        let l2 = 1.0 + 2.0 * c.stress / (2.0 * lambda + 2.0 * mu);
+        let perp = c.stress + l2 * mu;
+        assert_eq!(c.growth_rate > 0.0, perp < 0.0, "{c:?}");
+        if c.stress > 0.0 {
+            assert_eq!(c.growth_rate, 0.0);
+        }
+    }
+}
+
+/// One line and exit code 2 for the flags total Lagrangian SPH does not take or their values
+/// out of range.
+#[test]
+fn cli_refuses_total_lagrangian_misuse() {
+    let base = ["--kernel", "cubic-spline", "--spacing", "1", "--k", "1"];
+    let cases: [&[&str]; 6] = [
+        &["--hourglass", "1"],
+        &["--scheme", "total-lagrangian", "--viscosity", "1"],
+        &["--scheme", "total-lagrangian", "--poisson-ratio", "0.6"],
+        &["--scheme", "total-lagrangian", "--hourglass", "-1"],
+        &["--scheme", "total-lagrangian", "--stress", "-0.5"],
+        &["--scheme", "total-lagrangian", "--density", "continuity"],
+    ];
+    for extra in cases {
+        let args: Vec<&str> = ["dispersion"]
+            .iter()
+            .chain(&base)
+            .chain(extra)
+            .copied()
+            .collect();
+        let o = crate::common::binary::sphstab(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+    }
+    let o = crate::common::binary::sphstab(&[
+        "confirm",
+        "--kernel",
+        "cubic-spline",
+        "--spacing",
+        "1",
+        "--lattice",
+        "sc",
+        "--scheme",
+        "total-lagrangian",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+}

@@ -57,6 +57,7 @@ fn growth_map_equals_a_direct_per_cell_computation_in_kernel_spacing_stress_orde
             diffusion: None,
             transport: None,
             smoothing: sphstab::scheme::grad_h::Smoothing::Fixed,
+            total_lagrangian: None,
         };
         let ticks = AtomicUsize::new(0);
         let last = AtomicUsize::new(0);

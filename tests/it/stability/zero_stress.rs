@@ -116,6 +116,7 @@ fn growth_map_reports_no_growth_without_background_stress_on_3d_lattices() {
             diffusion: None,
             transport: None,
             smoothing: sphstab::scheme::grad_h::Smoothing::Fixed,
+            total_lagrangian: None,
         };
         let cells = map::growth_map(&spec, &sphstab::progress::Silent).unwrap();
         // Round-off level: √(16 ε ‖D‖) with ‖D‖ ≲ 20 is ≈ 2e-7.
