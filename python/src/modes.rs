@@ -155,6 +155,7 @@ pub fn modes<'py>(
         sound_speed: maybe_number("sound_speed", sound_speed, sphstab::limits::sound_speed)?,
         scheme: maybe_choice::<ShapeScheme>("scheme", scheme)?,
         grad_h: None,
+        total_lagrangian: sphstab::stability::total_lagrangian::TotalLagrangianChoice::default(),
     };
     let options = ModesOptions {
         top,

@@ -112,9 +112,13 @@ pub struct Args {
     /// hexagonal 54, sc 15, bcc 12, fcc 10).
     #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(2..=4096), conflicts_with = "input")]
     pub cells: u32,
-    /// Shape-function scheme (overrides the scene's).
+    /// Shape-function scheme (overrides the scene's). total-lagrangian: a --from-lattice block
+    /// is the solid stretched to --stress (units of the P-wave modulus) over its unstretched
+    /// reference; a snapshot or CSV is its own stress-free reference (volumes m/ρ).
     #[arg(long, value_enum)]
     pub scheme: Option<ShapeScheme>,
+    #[command(flatten)]
+    pub total_lagrangian: super::args::TotalLagrangianArgs,
     /// How many modes to report (1..=1000; at most 50 on the sparse path).
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub top: u32,
@@ -287,6 +291,7 @@ fn configuration(a: &Args) -> Result<Configuration, CliError> {
             cells: a.cells as usize,
             scheme: a.scheme,
             smoothing: a.smoothing,
+            total_lagrangian: a.total_lagrangian.choice(a.scheme.unwrap_or_default())?,
         })
         .map_err(cli_error);
     }
@@ -306,6 +311,7 @@ fn configuration(a: &Args) -> Result<Configuration, CliError> {
             sound_speed: a.sound_speed,
             scheme: a.scheme,
             grad_h: a.smoothing.with_eta(a.eta.unwrap_or(DEFAULT_ETA)),
+            total_lagrangian: a.total_lagrangian.choice(a.scheme.unwrap_or_default())?,
         };
         let read = ReadOptions {
             fields: FieldMap::parse(&a.fields).map_err(|e| CliError::BadInput(e.to_string()))?,

@@ -19,12 +19,10 @@ use serde::Serialize;
 use super::ConfirmError;
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{Lattice, LatticeName, Vec3};
-use crate::scheme::forces::Link;
 use crate::scheme::total_lagrangian::Reference;
 use crate::scheme::{DensityForm, LinearEos, shape::ShapeScheme};
-use crate::solver::lattice_block::{Mode, periodic_block};
+use crate::solver::lattice_block::{Mode, stretched_block};
 use crate::solver::model::{Model, TotalLagrangianModel};
-use crate::solver::particles::Domain;
 use crate::solver::simulation::Simulation;
 use crate::stability::dispersion::{LatticeDispersion, StabilityError};
 use crate::stability::eigen::growth_rate;
@@ -115,36 +113,12 @@ pub fn confirm_total_lagrangian(
     let d = closed.matrix(&k);
     let (omega2, e) = lowest_mode(&d, dim);
     let kind = ModeKind::of(omega2, 0.0, closed.omega2_roundoff());
-    // Reference block and links (brute force over the minimum image: a few thousand sites).
-    let reference_block = periodic_block(spec.lattice, [spec.cells; 3], q);
-    let n = reference_block.sites.len();
-    let xr = &reference_block.sites;
-    let links: Vec<Vec<Link>> = (0..n)
-        .map(|i| {
-            (0..n)
-                .filter_map(|j| {
-                    let d = reference_block.domain.separation(&xr[i], &xr[j]);
-                    let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-                    (j != i && r < kernel.support()).then(|| Link {
-                        j: j as u32,
-                        shift: std::array::from_fn(|c| d[c] - (xr[i][c] - xr[j][c])),
-                    })
-                })
-                .collect()
-        })
-        .collect();
+    let (mut block, xr, links) =
+        stretched_block(spec.lattice, spec.cells, q, stretch, kernel.support());
+    let n = xr.len();
     let volume = q.powi(dim as i32);
-    let reference = Reference::new(dim, xr.clone(), vec![volume; n], links, &kernel, 1.0)
+    let reference = Reference::new(dim, xr, vec![volume; n], links, &kernel, 1.0)
         .map_err(StabilityError::from)?;
-    // The stretched body in the stretched box.
-    let mut block = reference_block.clone();
-    for s in block.sites.iter_mut().chain(block.particles.x.iter_mut()) {
-        *s = s.map(|c| c * stretch);
-    }
-    block.domain = Domain {
-        length: block.domain.length.map(|c| c * stretch),
-        ..block.domain
-    };
     let mode = Mode {
         k,
         e,

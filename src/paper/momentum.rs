@@ -24,12 +24,15 @@ use crate::random::uniform;
 use crate::scheme::forces::{Interaction, reverse_link};
 use crate::scheme::grad_h::{GradH, Smoothing};
 use crate::scheme::shape::{ShapeError, ShapeScheme};
+use crate::scheme::total_lagrangian::Constitutive;
 use crate::scheme::{DensityDiffusion, DensityForm, DiffusionForm, LinearEos, TransportVelocity};
 use crate::solver::lattice_block::periodic_block;
-use crate::solver::model::{Model, StepError};
+use crate::solver::model::{Model, StepError, TotalLagrangianModel};
 use crate::solver::particles::Domain;
+use crate::solver::rhs::current_links;
 use crate::solver::simulation::{Simulation, links_of};
 use crate::stability::dispersion::LatticeDispersion;
+use crate::stability::total_lagrangian::{DEFAULT_POISSON_RATIO, analysis_material};
 
 /// The spacing Δx/h of the body.
 pub const SPACING: f64 = 0.8;
@@ -219,7 +222,11 @@ pub fn run_momentum(spec: &MomentumSpec) -> Result<MomentumReport, MomentumError
         },
         ..model
     };
-    let mut sim = Simulation::new(block.particles, domain, model)?;
+    let mut sim = if spec.scheme == ShapeScheme::TotalLagrangian {
+        total_lagrangian_body(block.particles, domain, model, spec)?
+    } else {
+        Simulation::new(block.particles, domain, model)?
+    };
     let (newton_defect, relative_newton_defect) = newton_defect(&sim)?;
     let p0 = sim.momentum();
     for _ in 0..spec.steps {
@@ -247,6 +254,45 @@ pub fn run_momentum(spec: &MomentumSpec) -> Result<MomentumReport, MomentumError
     })
 }
 
+/// Total Lagrangian SPH's body: the jittered particles are the reference (SVK, ν = 0.25, P-wave
+/// modulus 1, hourglass control C = 1, so that both force terms act); the body starts displaced
+/// by `0.05 Δx` times the bump along every axis, at rest.
+fn total_lagrangian_body(
+    mut particles: crate::solver::particles::Particles,
+    domain: Domain,
+    model: Model,
+    spec: &MomentumSpec,
+) -> Result<Simulation, MomentumError> {
+    if spec.transport.is_some() || spec.diffusion.is_some() || spec.smoothing != Smoothing::Fixed {
+        return Err(MomentumError::BadInput(
+            "scheme total-lagrangian runs an elastic solid: not with the transport velocity, \
+             density diffusion or grad-h"
+                .into(),
+        ));
+    }
+    let model = Model {
+        total_lagrangian: Some(TotalLagrangianModel {
+            elastic: analysis_material(spec.dim, DEFAULT_POISSON_RATIO),
+            law: Constitutive::SaintVenantKirchhoff,
+            hourglass: 1.0,
+            reference: None,
+        }),
+        density: DensityForm::Summation,
+        ..model
+    };
+    let reference = Simulation::new(particles.clone(), domain.clone(), model)?.model;
+    for x in &mut particles.x {
+        let bump: f64 = (0..spec.dim)
+            .map(|a| (std::f64::consts::PI * x[a] / domain.length[a]).sin())
+            .product();
+        for c in x.iter_mut().take(spec.dim) {
+            *c += 0.05 * SPACING * bump;
+        }
+        domain.wrap(x);
+    }
+    Ok(Simulation::new(particles, domain, reference)?)
+}
+
 fn norm(v: &Vec3) -> f64 {
     (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
 }
@@ -255,7 +301,15 @@ fn norm(v: &Vec3) -> f64 {
 /// generic pair forces (which equal the solver's SPH loop for `sph`).
 pub fn newton_defect(sim: &Simulation) -> Result<(f64, f64), ShapeError> {
     let p = &sim.particles;
-    let links = links_of(p, &sim.neighbours());
+    let links = match sim
+        .model
+        .total_lagrangian
+        .as_ref()
+        .and_then(|t| t.reference.as_ref())
+    {
+        Some((reference, domain)) => current_links(p, reference, domain),
+        None => links_of(p, &sim.neighbours()),
+    };
     let cloud = p.cloud(&links);
     let all: Vec<usize> = (0..p.len()).collect();
     let inter: Interaction = sim.model.interaction();

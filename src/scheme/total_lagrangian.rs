@@ -396,6 +396,11 @@ impl TotalLagrangian {
     pub fn deformation_gradient<T: Real>(&self, cloud: &Cloud<T>, i: usize) -> Tensor<T> {
         let r = &*self.reference;
         let dim = cloud.dim;
+        debug_assert_eq!(
+            cloud.links[i].len(),
+            r.links[i].len(),
+            "the reference links"
+        );
         let mut sum = [[T::zero(); 3]; 3];
         for (l, g) in cloud.links[i].iter().zip(&r.grad_w[i]) {
             let (d, _) = cloud.separation(i, l);

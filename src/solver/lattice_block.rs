@@ -138,3 +138,39 @@ impl Mode {
         })
     }
 }
+
+/// A periodic block of the lattice at reference spacing `dx` as total Lagrangian SPH's
+/// reference, stretched by `stretch` with its box: the stretched block, and the reference
+/// links within `radius` (minimum image in the reference box, brute force over the block).
+pub fn stretched_block(
+    lattice: LatticeName,
+    cells: usize,
+    dx: f64,
+    stretch: f64,
+    radius: f64,
+) -> (Block, Vec<Vec3>, Vec<Vec<crate::scheme::forces::Link>>) {
+    let reference = periodic_block(lattice, [cells; 3], dx);
+    let xr = &reference.sites;
+    let links = (0..xr.len())
+        .map(|i| {
+            (0..xr.len())
+                .filter_map(|j| {
+                    let d = reference.domain.separation(&xr[i], &xr[j]);
+                    (j != i && dot(&d, &d).sqrt() < radius).then(|| crate::scheme::forces::Link {
+                        j: j as u32,
+                        shift: std::array::from_fn(|c| d[c] - (xr[i][c] - xr[j][c])),
+                    })
+                })
+                .collect()
+        })
+        .collect();
+    let mut block = reference.clone();
+    for s in block.sites.iter_mut().chain(block.particles.x.iter_mut()) {
+        *s = s.map(|c| c * stretch);
+    }
+    block.domain = Domain {
+        length: block.domain.length.map(|c| c * stretch),
+        ..block.domain
+    };
+    (block, reference.sites, links)
+}

@@ -135,8 +135,12 @@ impl Model {
         }
     }
 
-    /// The interaction the generic pair forces evaluate.
+    /// The interaction the generic pair forces evaluate (total Lagrangian SPH's once its
+    /// reference is set: its links are then the reference links).
     pub fn interaction(&self) -> Interaction {
+        if let Some((scheme, _)) = self.total_lagrangian.as_ref().and_then(|t| t.scheme()) {
+            return Interaction::TotalLagrangian(Box::new(scheme));
+        }
         match self.potential {
             Some(p) => Interaction::Potential(p),
             None => Interaction::Continuum(Box::new(Continuum {

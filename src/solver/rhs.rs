@@ -489,7 +489,7 @@ pub fn total_lagrangian_reference(
 }
 
 /// The reference links with the current image shifts (minimum image in the current box).
-fn current_links(p: &Particles, reference: &Reference, domain: &Domain) -> Vec<Vec<Link>> {
+pub fn current_links(p: &Particles, reference: &Reference, domain: &Domain) -> Vec<Vec<Link>> {
     reference
         .links
         .par_iter()

@@ -16,7 +16,9 @@ use crate::confirm::total_lagrangian::{
 use crate::io::write_atomic;
 use crate::kernel::{Kernel, KernelName};
 use crate::lattice::{Lattice, LatticeName, Vec3};
+use crate::paper::momentum::{MomentumReport, MomentumSpec, run_momentum};
 use crate::rings::{FRACTURE_DISTANCE, RingsPlan, RingsRun, run_rings};
+use crate::scheme::shape::ShapeScheme;
 use crate::scheme::total_lagrangian::Constitutive;
 use crate::stability::dispersion::{LatticeDispersion, StabilityError};
 use crate::stability::eigen::omega2;
@@ -70,6 +72,9 @@ pub struct TotalLagrangianData {
     pub confirms: Vec<(String, TotalLagrangianResult)>,
     /// The pulled bar: Eulerian, with artificial stress, total Lagrangian, with hourglass.
     pub bars: Vec<RingsRun>,
+    /// `sphstab momentum --scheme total-lagrangian` on the jittered 2D body, periodic then
+    /// free.
+    pub momentum: Vec<MomentumReport>,
 }
 
 fn lattice_name<S: serde::Serializer>(l: &LatticeName, s: S) -> Result<S::Ok, S::Error> {
@@ -350,11 +355,29 @@ pub fn total_lagrangian(opts: &StudyOptions) -> Result<Study<TotalLagrangianData
         .map(|&(file, label)| one_thread(|| run_rings(&dir, file, label, plan, 4)))
         .collect::<Result<Vec<_>, _>>()
         .map_err(StudyError::failed("total Lagrangian SPH"))?;
+    let momentum = [false, true]
+        .iter()
+        .map(|&free| {
+            run_momentum(&MomentumSpec {
+                scheme: ShapeScheme::TotalLagrangian,
+                dim: 2,
+                jitter: 0.2,
+                steps: 50,
+                seed: 1,
+                free,
+                diffusion: None,
+                transport: None,
+                smoothing: crate::scheme::grad_h::Smoothing::Fixed,
+            })
+            .map_err(StudyError::failed("total Lagrangian SPH"))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
     let data = TotalLagrangianData {
         agreement,
         scans,
         confirms,
         bars,
+        momentum,
     };
     Ok(Study {
         checks: checks(&data),
@@ -453,6 +476,17 @@ pub fn checks(d: &TotalLagrangianData) -> Vec<Check> {
             1e-12,
         ));
     }
+    for m in &d.momentum {
+        out.push(Check::at_most(
+            format!(
+                "total Lagrangian SPH keeps momentum (`sphstab momentum --scheme total-lagrangian`, jittered 2D body, {}, 50 steps; Newton's-third-law defect {:.1e}): |ΔP| / Σ m|v|",
+                if m.free { "free" } else { "periodic" },
+                m.newton_defect
+            ),
+            m.relative_momentum_drift,
+            1e-13,
+        ));
+    }
     if let [_, _, tl, held] = &d.bars[..] {
         out.push(Check::at_most(
             "pulled bar, total Lagrangian SPH without hourglass control is variational: |ΔE|/E over the run",
@@ -491,6 +525,7 @@ impl Artifacts for TotalLagrangianData {
             .map(|(l, r)| serde_json::json!({ "run": l, "result": r }))
             .collect();
         let json = serde_json::json!({
+            "momentum": self.momentum,
             "closed_form_vs_linearised": self.agreement,
             "scans": self.scans,
             "confirms": confirms,

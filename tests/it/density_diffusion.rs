@@ -523,6 +523,7 @@ fn the_modes_of_a_periodic_block_are_the_lattice_state_space() {
             cells,
             scheme: None,
             smoothing: sphstab::scheme::grad_h::Smoothing::Fixed,
+            total_lagrangian: Default::default(),
         })
         .unwrap();
         conf.diffusion = Some(dd);

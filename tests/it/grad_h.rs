@@ -358,6 +358,7 @@ fn modes_of_a_periodic_block_equal_the_closed_form() {
         cells,
         scheme: None,
         smoothing: Smoothing::GradH,
+        total_lagrangian: Default::default(),
     })
     .unwrap();
     let report = modes_of(

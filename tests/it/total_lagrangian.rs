@@ -532,3 +532,39 @@ fn cli_refuses_total_lagrangian_misuse() {
     ]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// The modes of a real configuration: a periodic 8 × 8 square block stretched to s = 0.2 has
+/// exactly the zero modes the closed form predicts, the 2 translations (k = 0) and the 2
+/// polarisations of each of the 3 zero-energy points (π, 0), (0, π), (π, π) where every
+/// sin(k·R) vanishes: 8. Hourglass control leaves the 2 translations. Zero: |ω²| below 1e-10
+/// of the largest (the dual-number Jacobian is exact to round-off).
+#[test]
+fn modes_of_a_stretched_block_count_the_zero_energy_modes() {
+    use faer::Side;
+    use sphstab::stability::configuration::dynamical_matrix;
+    use sphstab::stability::modes::input::{LatticeBlock, from_lattice_block};
+    for (hourglass, zeros) in [(0.0, 8), (2.0, 2)] {
+        let conf = from_lattice_block(&LatticeBlock {
+            lattice: LatticeName::Square,
+            kernel: KernelName::CubicSpline,
+            spacing: 0.7,
+            stress: 0.2,
+            cells: 8,
+            scheme: Some(sphstab::scheme::shape::ShapeScheme::TotalLagrangian),
+            smoothing: sphstab::scheme::grad_h::Smoothing::Fixed,
+            total_lagrangian: choice(Constitutive::SaintVenantKirchhoff, hourglass),
+        })
+        .unwrap();
+        let a = dynamical_matrix(&conf.interaction, 2, &conf.x, &conf.m, &conf.links).unwrap();
+        let sym =
+            faer::Mat::<f64>::from_fn(a.nrows(), a.ncols(), |i, j| 0.5 * (a[(i, j)] + a[(j, i)]));
+        let w = sym.self_adjoint_eigenvalues(Side::Lower).unwrap();
+        let top = w.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let found = w.iter().filter(|x| x.abs() < 1e-10 * top).count();
+        assert_eq!(found, zeros, "hourglass {hourglass}: {:?}", &w[..10]);
+        assert!(
+            w.iter().all(|&x| x > -1e-10 * top),
+            "no growing mode in tension"
+        );
+    }
+}

@@ -313,6 +313,7 @@ fn the_modes_of_a_periodic_block_are_the_lattice_roots() {
             cells,
             scheme: None,
             smoothing: sphstab::scheme::grad_h::Smoothing::Fixed,
+            total_lagrangian: Default::default(),
         })
         .unwrap();
         let k1 = Kernel::new(kernel, 1).unwrap();

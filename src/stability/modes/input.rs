@@ -12,9 +12,11 @@ use crate::lattice::{Lattice, LatticeName, Vec3};
 use crate::scheme::forces::{Cloud, Continuum, Interaction, Link};
 use crate::scheme::grad_h::{GradH, Smoothing};
 use crate::scheme::shape::ShapeScheme;
+use crate::scheme::total_lagrangian::{Reference, TotalLagrangian};
 use crate::scheme::{DensityForm, LinearEos, MomentumName};
 use crate::snapshot::{ReadOptions, Snapshot};
 use crate::solver::lattice_block::periodic_block;
+use crate::solver::lattice_block::stretched_block;
 use crate::solver::model::Model;
 use crate::solver::neighbours::NeighbourList;
 use crate::solver::particles::{Domain, Particles};
@@ -22,6 +24,9 @@ use crate::solver::simulation::{Simulation, links_of};
 use crate::stability::configuration::MAX_ORDER;
 use crate::stability::dispersion::LatticeDispersion;
 use crate::stability::sparse_modes::{SPARSE_MAX_ORDER, SPARSE_MAX_TOP};
+use crate::stability::total_lagrangian::{
+    TotalLagrangianChoice, analysis_material, background_stretch,
+};
 
 /// A configuration to linearise: positions, masses, neighbour links and the interaction (the
 /// pair forces and their parameters, [`crate::scheme::forces`]).
@@ -143,6 +148,9 @@ pub struct FileMaterial {
     /// particle's own is solved (the neighbours are found within the support at
     /// [`crate::scheme::grad_h::H_RANGE`]` h`).
     pub grad_h: Option<GradH>,
+    /// Law, ν and hourglass coefficient of scheme total-lagrangian (ignored otherwise): the
+    /// file's positions are then the stress-free reference, volumes m/ρ.
+    pub total_lagrangian: TotalLagrangianChoice,
 }
 
 /// A particle snapshot ([`crate::snapshot::read`] with `read`: PySPH HDF5, VTK, CSV) as a
@@ -198,6 +206,15 @@ pub fn from_snapshot(
     };
     let nl = NeighbourList::build_for(&p, &domain, &kernel, search);
     let links = links_of(&p, &nl);
+    if material.scheme == Some(ShapeScheme::TotalLagrangian) {
+        let tl = material.total_lagrangian;
+        crate::stability::total_lagrangian::check_choice(&tl)?;
+        let volume: Vec<f64> = c.m.iter().zip(&c.rho).map(|(m, r)| m / r).collect();
+        let elastic = analysis_material(c.dim, tl.poisson_ratio);
+        let x = c.x.clone();
+        let reference = (x.clone(), links.clone(), links);
+        return total_lagrangian_configuration(x, volume, reference, &kernel, elastic, tl);
+    }
     let mut continuum = Continuum {
         kernel,
         h,
@@ -249,6 +266,9 @@ pub struct LatticeBlock {
     pub scheme: Option<ShapeScheme>,
     /// Fixed h, or grad-h with the lattice's own η ([`crate::stability::grad_h::eta_of_spacing`]).
     pub smoothing: Smoothing,
+    /// Law, ν and hourglass coefficient of scheme total-lagrangian (ignored otherwise): the
+    /// block is then the stretched solid of [`crate::stability::total_lagrangian`].
+    pub total_lagrangian: TotalLagrangianChoice,
 }
 
 /// The periodic block of `block.cells` cells per axis, h = 1, c = 1, ρ₀ the lattice's
@@ -264,6 +284,34 @@ pub fn from_lattice_block(block: &LatticeBlock) -> Result<Configuration, ModesEr
             spacing: q,
             support: kernel.support(),
         });
+    }
+    if block.scheme == Some(ShapeScheme::TotalLagrangian) {
+        let c = block.total_lagrangian;
+        crate::stability::total_lagrangian::check_choice(&c)?;
+        let material = analysis_material(lattice.dim(), c.poisson_ratio);
+        let stretch = background_stretch(c.law, lattice.dim(), &material, block.stress)?;
+        let (built, xr, links) =
+            stretched_block(block.lattice, cells, q, stretch, kernel.support());
+        let volume = vec![q.powi(lattice.dim() as i32); xr.len()];
+        let current: Vec<Vec<Link>> = links
+            .iter()
+            .map(|row| {
+                row.iter()
+                    .map(|l| Link {
+                        j: l.j,
+                        shift: l.shift.map(|x| x * stretch),
+                    })
+                    .collect()
+            })
+            .collect();
+        return total_lagrangian_configuration(
+            built.particles.x,
+            volume,
+            (xr, links, current),
+            &kernel,
+            material,
+            c,
+        );
     }
     let rho0 = LatticeDispersion::new(&kernel, &lattice, q)?.rho0();
     let built = periodic_block(block.lattice, [cells; 3], q);
@@ -288,4 +336,34 @@ pub fn from_lattice_block(block: &LatticeBlock) -> Result<Configuration, ModesEr
         built.domain,
         model,
     )?))
+}
+
+/// A configuration of total Lagrangian SPH: current positions `x`, reference volumes, and the
+/// reference `(X, links there, the same links with the current image shifts)`; masses are
+/// the volumes (ρ_ref = 1), the material of [`analysis_material`].
+fn total_lagrangian_configuration(
+    x: Vec<Vec3>,
+    volume: Vec<f64>,
+    (xr, links, current): (Vec<Vec3>, Vec<Vec<Link>>, Vec<Vec<Link>>),
+    kernel: &Kernel,
+    elastic: crate::scheme::Elastic,
+    choice: TotalLagrangianChoice,
+) -> Result<Configuration, ModesError> {
+    let dim = kernel.dim();
+    let reference = Reference::new(dim, xr, volume.clone(), links, kernel, 1.0)
+        .map_err(crate::stability::dispersion::StabilityError::from)?;
+    Ok(Configuration {
+        dim,
+        x,
+        m: volume,
+        links: current,
+        interaction: Interaction::TotalLagrangian(Box::new(TotalLagrangian {
+            elastic,
+            law: choice.law,
+            hourglass: choice.hourglass,
+            reference: std::sync::Arc::new(reference),
+        })),
+        transport: None,
+        diffusion: None,
+    })
 }
