@@ -18,7 +18,7 @@ use crate::studies::{Manifest, StudyOptions, StudyRecord, reproduce};
 /// its Δt → 0 limit); step_limits.md (every integrator's stable step confirmed in the solver,
 /// stable at 0.99 of it and growing at 1.01); confirm.md/.json/.png (growth rates and onsets, analysis against the
 /// solver, fluid and 1D elastic bar); rings.md/.png (the colliding rubber rings with and
-/// without artificial stress); the paper's sections 3–5: momentum.md/.json/.png (momentum drift
+/// without artificial stress, and with total Lagrangian SPH); the paper's sections 3–5: momentum.md/.json/.png (momentum drift
 /// and Newton's-third-law defect of the four schemes against jitter), fits.png and
 /// data/fits.csv (the paper's Figure 3), balloon.md/.png (the gas balloon, SPH against MLS),
 /// three_particles.md/.png, map_schemes.png and data/map_schemes.csv (growth-rate maps of
@@ -28,7 +28,10 @@ use crate::studies::{Manifest, StudyOptions, StudyRecord, reproduce};
 /// data/cost_*.csv); choose_chart.png/.svg and data/choose_chart.json (the chart of
 /// `sphstab choose`); density_diffusion.png/.svg and data/density_diffusion.json (δ-SPH's
 /// damping against k, its long-wave limits, the solver's measured damping, and tension);
-/// data/transport_velocity.json (the transport velocity against the tensile instability). Then the verification table, the time per study and the machine go to
+/// data/transport_velocity.json (the transport velocity against the tensile instability);
+/// data/total_lagrangian.json (total Lagrangian SPH against Eulerian SPH: every kernel and
+/// spacing in tension, the zero-energy modes with and without hourglass control, the solver,
+/// a bar pulled apart). Then the verification table, the time per study and the machine go to
 /// --report; the exit code is non-zero if any row fails. Every file is written atomically.
 /// DIR is locked while the command runs (DIR/.sphstab.lock): a second `sphstab` writing into
 /// it stops with exit code 2. After each study, DIR/.reproduce.json records its files

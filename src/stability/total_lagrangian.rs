@@ -47,6 +47,9 @@
 //! which is `O(k⁴)` for long waves (it does not act on linear fields) and positive where
 //! `γ = 0`: it turns the neutral zero-energy modes into oscillating ones.
 
+// Index loops over the tensor components mirror the formulas (D_ab, γ_a, B_ab).
+#![allow(clippy::needless_range_loop)]
+
 use serde::Serialize;
 
 use super::dispersion::StabilityError;

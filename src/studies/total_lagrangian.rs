@@ -101,6 +101,17 @@ fn k_samples(lattice: LatticeName, n: usize) -> Vec<Vec3> {
     }
 }
 
+/// One cell of a scan: Eulerian SPH unstable, total Lagrangian SPH unstable, the law's loss of
+/// strong ellipticity, the zone-boundary mode neutral without and oscillating with hourglass
+/// control.
+struct Cell {
+    euler: bool,
+    tl: bool,
+    lost: bool,
+    neutral: bool,
+    oscillating: bool,
+}
+
 fn scan(
     lattice: LatticeName,
     spacings: &[f64],
@@ -120,9 +131,8 @@ fn scan(
         .iter()
         .flat_map(|&k| spacings.iter().map(move |&q| (k, q)))
         .collect();
-    // Per (kernel, spacing): per stress (Eulerian unstable, TL unstable, elliptic loss,
-    // zone neutral, zone oscillating with hourglass control).
-    let rows: Vec<Vec<(bool, bool, bool, bool, bool)>> = cells
+    // Per (kernel, spacing): per stress.
+    let rows: Vec<Vec<Cell>> = cells
         .par_iter()
         .map(|&(name, q)| {
             let kernel = Kernel::new(name, lat.dim()).expect("dimension 1 or 2");
@@ -150,13 +160,13 @@ fn scan(
                     let oscillating = w
                         .iter()
                         .all(|&x| ModeKind::of(x, 0.0, floor) == ModeKind::Oscillating);
-                    Ok((
-                        e_unstable,
-                        tl_unstable,
-                        par < 0.0 || perp < 0.0,
+                    Ok(Cell {
+                        euler: e_unstable,
+                        tl: tl_unstable,
+                        lost: par < 0.0 || perp < 0.0,
                         neutral,
                         oscillating,
-                    ))
+                    })
                 })
                 .collect()
         })
@@ -175,7 +185,8 @@ fn scan(
         zone_cells: 0,
     };
     for row in &rows {
-        for (&s, &(e, t, lost, neutral, osc)) in stresses.iter().zip(row) {
+        for (&s, c) in stresses.iter().zip(row) {
+            let (e, t, lost, neutral, osc) = (c.euler, c.tl, c.lost, c.neutral, c.oscillating);
             if s > 0.0 {
                 out.tension += 1;
                 out.eulerian_unstable += usize::from(e);
