@@ -54,8 +54,13 @@ def dispersion(k, *, spacing, kernel=None, lattice="chain", stress=0.0, **option
     linearised method, which also handles non-symmetric schemes), float otherwise.
     Options are the CLI's flags: ``kernel_file``, ``form``, ``density``, ``dt``, ``integrator``,
     ``viscosity``, ``method``, ``scheme``, ``artificial_stress=(eps, n)``, ``potential``,
-    ``density_diffusion`` (δ-SPH's δ, with ``density="continuity"``), ``diffusion_form`` and
-    ``transport_velocity`` (the background pressure, with ``dt``).
+    ``density_diffusion`` (δ-SPH's δ, with ``density="continuity"``), ``diffusion_form``,
+    ``transport_velocity`` (the background pressure, with ``dt``), ``smoothing``, and with
+    ``scheme="total-lagrangian"`` ``hourglass`` (Ganzenmüller's C, 0 by default),
+    ``constitutive`` ("saint-venant-kirchhoff" or "hooke") and ``poisson_ratio`` (0.25);
+    ``stress`` is then the stretched solid's, in units of its P-wave modulus. ``mode_kind``
+    names each branch "growing", "neutral" or "oscillating" (linearised method, total
+    Lagrangian SPH).
     """
     d = _sphstab.lattice_dim(lattice)
     ka = _float_array("k", k)

@@ -53,6 +53,10 @@ def dispersion(
     density_diffusion: Optional[float] = None,
     diffusion_form: str = "antuono",
     transport_velocity: Optional[float] = None,
+    smoothing: str = "fixed",
+    hourglass: Optional[float] = None,
+    constitutive: Optional[str] = None,
+    poisson_ratio: Optional[float] = None,
 ) -> Report: ...
 def onset(
     kernel: Optional[str] = None,

@@ -31,6 +31,7 @@ pub const PER_K: &[&str] = &[
     "growth_per_step",
     "stable_dt",
     "stable_dt_damped",
+    "mode_kind",
 ];
 
 /// The dimension of the lattice `name` (the number of components of its wavevectors).
@@ -47,7 +48,7 @@ pub fn lattice_dim(name: &str) -> PyResult<usize> {
     form="symmetric", density="summation", dt=None, integrator="kick-drift-kick",
     viscosity=None, method=None, scheme="sph", artificial_stress=None, potential=None,
     density_diffusion=None, diffusion_form="antuono", transport_velocity=None,
-    smoothing="fixed"
+    smoothing="fixed", hourglass=None, constitutive=None, poisson_ratio=None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn dispersion<'py>(
@@ -71,6 +72,9 @@ pub fn dispersion<'py>(
     diffusion_form: &str,
     transport_velocity: Option<f64>,
     smoothing: &str,
+    hourglass: Option<f64>,
+    constitutive: Option<&str>,
+    poisson_ratio: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let lattice = Lattice::new(args::lattice(lattice)?);
     let diffusion_form: DiffusionForm = choice("diffusion_form", diffusion_form)?;
@@ -91,6 +95,7 @@ pub fn dispersion<'py>(
         (k, f, None) => Some(Kernel::new(args::kernel(k, f)?, lattice.dim()).map_err(bad)?),
     };
     let scheme: ShapeScheme = choice("scheme", scheme)?;
+    let total_lagrangian = total_lagrangian_choice(scheme, hourglass, constitutive, poisson_ratio)?;
     let artificial_stress = args::artificial_stress(artificial_stress)?;
     let subject = match (&kernel, potential) {
         (Some(kernel), _) => Subject::Kernel {
@@ -125,7 +130,7 @@ pub fn dispersion<'py>(
             sphstab::limits::background_pressure,
         )?,
         smoothing: choice("smoothing", smoothing)?,
-        total_lagrangian: sphstab::stability::total_lagrangian::TotalLagrangianChoice::default(),
+        total_lagrangian,
     };
     let method = template
         .checked_method(maybe_choice::<Method>("method", method)?, false)
@@ -143,6 +148,42 @@ pub fn dispersion<'py>(
     });
     let reports = reports.map_err(bad)?;
     convert::stacked(py, &reports, PER_K)
+}
+
+/// `hourglass=`, `constitutive=` and `poisson_ratio=` of `scheme="total-lagrangian"` (each
+/// refused with another scheme), with the CLI's defaults and ranges.
+fn total_lagrangian_choice(
+    scheme: ShapeScheme,
+    hourglass: Option<f64>,
+    constitutive: Option<&str>,
+    poisson_ratio: Option<f64>,
+) -> PyResult<sphstab::stability::total_lagrangian::TotalLagrangianChoice> {
+    let given = [
+        (hourglass.is_some(), "hourglass"),
+        (constitutive.is_some(), "constitutive"),
+        (poisson_ratio.is_some(), "poisson_ratio"),
+    ];
+    if scheme != ShapeScheme::TotalLagrangian
+        && let Some((_, name)) = given.iter().find(|g| g.0)
+    {
+        return Err(bad(format!(
+            "{name}= applies to scheme=\"total-lagrangian\" (the scheme is \"{scheme}\")"
+        )));
+    }
+    let d = sphstab::stability::total_lagrangian::TotalLagrangianChoice::default();
+    Ok(
+        sphstab::stability::total_lagrangian::TotalLagrangianChoice {
+            hourglass: maybe_number("hourglass", hourglass, sphstab::limits::hourglass)?
+                .unwrap_or(d.hourglass),
+            law: maybe_choice("constitutive", constitutive)?.unwrap_or(d.law),
+            poisson_ratio: maybe_number(
+                "poisson_ratio",
+                poisson_ratio,
+                sphstab::limits::poisson_ratio,
+            )?
+            .unwrap_or(d.poisson_ratio),
+        },
+    )
 }
 
 /// The onset intervals of `kernel` on the chain over `interval` (default (1/4, support)) as

@@ -122,6 +122,31 @@ def test_grad_h_matches_its_closed_form_and_the_cli(cli):
                            density="continuity")
 
 
+def test_total_lagrangian_zero_energy_mode_and_its_hourglass_control(cli):
+    # docs/schemes.md ("Total Lagrangian SPH"): at the chain's k = pi, gamma = 0, so the mode
+    # is neutral; hourglass control gives omega^2 = 4 C E V sum_{n odd} W(nq)/(nq)^2. On the
+    # cubic chain at q = 1 only n = 1 counts, W(1) = (2/3)(1/4) = 1/6, E = V = 1:
+    # omega^2 = 2C/3. Lattice sums: 1e-12.
+    r = sphstab.dispersion(np.pi, kernel="cubic-spline", spacing=1.0, stress=0.1,
+                           scheme="total-lagrangian")
+    assert r["mode_kind"] == ["neutral"] and r["growth_rate"] == 0.0
+    ks = np.array([[np.pi], [1.0]])
+    r = sphstab.dispersion(ks, kernel="cubic-spline", spacing=1.0, stress=0.1,
+                           scheme="total-lagrangian", hourglass=1.5)
+    assert abs(r["omega2"][0][0] - 2 * 1.5 / 3) < 1e-12
+    assert r["mode_kind"] == [["oscillating"], ["oscillating"]]
+    j = cli("dispersion", "--kernel", "cubic-spline", "--spacing", "1", "--stress", "0.1",
+            "--k", "1.0", "--scheme", "total-lagrangian", "--hourglass", "1.5",
+            "--format", "json")
+    np.testing.assert_array_equal(r["omega2"][1], j["omega2"])
+    assert abs(r["stretch"] - j["stretch"]) == 0.0
+    with pytest.raises(ValueError, match=r"hourglass= applies to scheme"):
+        sphstab.dispersion(1.0, kernel="cubic-spline", spacing=1, hourglass=1.0)
+    with pytest.raises(ValueError, match=r"poisson_ratio=0.7"):
+        sphstab.dispersion([1.0, 0.5], kernel="cubic-spline", lattice="square", spacing=1,
+                           scheme="total-lagrangian", poisson_ratio=0.7)
+
+
 def test_bad_dispersion_arguments_name_the_key_and_the_range():
     with pytest.raises(ValueError, match=r"spacing=0: .*expected a finite number > 0"):
         sphstab.dispersion(1.0, kernel="cubic-spline", spacing=0)
