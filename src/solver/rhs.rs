@@ -455,13 +455,17 @@ pub fn grad_h_densities(
 }
 
 /// The accelerations by the generic pair forces of the model's interaction
-/// ([`crate::scheme::forces`]), in blocks of particles.
+/// ([`crate::scheme::forces`]), in blocks of particles (total Lagrangian SPH's by
+/// [`total_lagrangian_acceleration`]).
 pub fn generic_acceleration(
     p: &Particles,
     nl: &PairList,
     model: &Model,
 ) -> Result<Vec<Vec3>, ShapeError> {
     const BLOCK: usize = 256;
+    if let Some(tl) = &model.total_lagrangian {
+        return total_lagrangian_acceleration(p, nl, tl);
+    }
     let links = super::simulation::links_of(p, &nl.full());
     let cloud = p.cloud(&links);
     let interaction = model.interaction();
@@ -473,19 +477,30 @@ pub fn generic_acceleration(
     Ok(blocks.concat())
 }
 
-/// The reference configuration of total Lagrangian SPH from the particles at t = 0 (positions,
-/// volumes `m/ρ_ref` with ρ_ref the equation of state's ρ0, the current neighbour pairs as
-/// links) and their box.
+/// The model's total Lagrangian SPH with its reference configuration taken from the particles
+/// at t = 0 (positions, volumes `m/ρ_ref` with ρ_ref the equation of state's ρ0, the current
+/// neighbour pairs as links) and their box; `None` when there is nothing to set (no total
+/// Lagrangian SPH, or its reference already given).
 pub fn total_lagrangian_reference(
     p: &Particles,
     pairs: &PairList,
     domain: &Domain,
     model: &Model,
-) -> Result<(Arc<Reference>, Domain), ShapeError> {
+) -> Result<Option<TotalLagrangianModel>, ShapeError> {
+    let Some(tl) = model
+        .total_lagrangian
+        .as_ref()
+        .filter(|t| t.reference.is_none())
+    else {
+        return Ok(None);
+    };
     let links = super::simulation::links_of(p, &pairs.full());
     let volume = p.m.iter().map(|m| m / model.eos.rho0).collect();
     let reference = Reference::new(p.dim, p.x.clone(), volume, links, &model.kernel, model.h)?;
-    Ok((Arc::new(reference), domain.clone()))
+    Ok(Some(TotalLagrangianModel {
+        reference: Some((Arc::new(reference), domain.clone())),
+        ..tl.clone()
+    }))
 }
 
 /// The reference links with the current image shifts (minimum image in the current box).

@@ -9,7 +9,7 @@
 
 use rayon::prelude::*;
 
-use super::model::{COINCIDENT, EffectCounts, Model, NonFinite, StepError, TotalLagrangianModel};
+use super::model::{COINCIDENT, EffectCounts, Model, NonFinite, StepError};
 use super::neighbours::{NeighbourList, PairList, VerletList};
 use super::pair_sum::symmetric_sum;
 use super::particles::{Domain, Particles};
@@ -17,7 +17,7 @@ use super::rhs::{
     FluidAcceleration, Kinematics, KinematicsPass, Nothing, PairScalar, PairTensor,
     ScalarArtificialStress, SolidAcceleration, SummationDensity, TensorArtificialStress, Viscous,
     diffusion_rates, generic_acceleration, grad_h_densities, summation_density,
-    total_lagrangian_acceleration, total_lagrangian_energy, total_lagrangian_reference, volumes,
+    total_lagrangian_energy, total_lagrangian_reference, volumes,
 };
 use crate::integrator::IntegratorName;
 use crate::lattice::Vec3;
@@ -35,11 +35,6 @@ pub fn acceleration(
     counts: &mut EffectCounts,
 ) -> Result<Vec<Vec3>, ShapeError> {
     counts.momentum += 1;
-    if let Some(tl) = &model.total_lagrangian {
-        let mut a = total_lagrangian_acceleration(p, nl, tl)?;
-        add_body_force(&mut a, model, counts);
-        return Ok(a);
-    }
     if model.generic_forces() {
         counts.artificial_stress += u64::from(model.artificial_stress.is_some());
         let mut a = generic_acceleration(p, nl, model)?;
@@ -354,16 +349,11 @@ impl Simulation {
             sim.sum_density()?;
         }
         sim.check_separation()?;
-        if let Some(tl) = &sim.model.total_lagrangian
-            && tl.reference.is_none()
+        let (p, pairs) = (&sim.particles, sim.verlet.list());
+        if let Some(tl) = total_lagrangian_reference(p, pairs, &sim.domain, &sim.model)
+            .map_err(|source| StepError::Shape { step: 0, source })?
         {
-            let (p, pairs) = (&sim.particles, sim.verlet.list());
-            let reference = total_lagrangian_reference(p, pairs, &sim.domain, &sim.model)
-                .map_err(|source| StepError::Shape { step: 0, source })?;
-            sim.model.total_lagrangian = Some(TotalLagrangianModel {
-                reference: Some(reference),
-                ..tl.clone()
-            });
+            sim.model.total_lagrangian = Some(tl);
         }
         sim.update_forces()?;
         sim.check()?;

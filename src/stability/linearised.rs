@@ -34,7 +34,7 @@ use num_dual::Dual64;
 use rayon::prelude::*;
 
 use super::dispersion::{StabilityError, sin_cos_pi};
-use super::total_lagrangian::{TotalLagrangianChoice, analysis_material, background_stretch};
+use super::total_lagrangian::TotalLagrangianChoice;
 use crate::kernel::Kernel;
 use crate::lattice::{Lattice, Mat3, Vec3, dot, norm};
 use crate::scheme::forces::{Cloud, Continuum, Interaction, Link};
@@ -240,11 +240,9 @@ impl LinearisedDispersion {
         stress: f64,
         choice: TotalLagrangianChoice,
     ) -> Result<Self, StabilityError> {
-        check(lattice, kernel.dim(), spacing)?;
-        super::total_lagrangian::check_choice(&choice)?;
         let dim = lattice.dim();
-        let material = analysis_material(dim, choice.poisson_ratio);
-        let stretch = background_stretch(choice.law, dim, &material, stress)?;
+        let (material, stretch) =
+            super::total_lagrangian::background(kernel, lattice, spacing, stress, &choice)?;
         let volume = spacing.powi(dim as i32);
         let reach = ShapeScheme::TotalLagrangian.reach() as f64 * kernel.support();
         let patch = Patch::new(lattice, spacing, reach, kernel.support());

@@ -115,6 +115,22 @@ pub fn background_stretch(
         })
 }
 
+/// The checked background of the analysis: `(material, λ)` for `kernel` on `lattice` at
+/// spacing q and stress s ([`analysis_material`], [`background_stretch`]).
+pub fn background(
+    kernel: &Kernel,
+    lattice: &Lattice,
+    spacing: f64,
+    stress: f64,
+    choice: &TotalLagrangianChoice,
+) -> Result<(Elastic, f64), StabilityError> {
+    check(lattice, kernel.dim(), spacing)?;
+    check_choice(choice)?;
+    let material = analysis_material(lattice.dim(), choice.poisson_ratio);
+    let stretch = background_stretch(choice.law, lattice.dim(), &material, stress)?;
+    Ok((material, stretch))
+}
+
 /// Checks ν and α: one line naming the value and the accepted range.
 pub fn check_choice(choice: &TotalLagrangianChoice) -> Result<(), StabilityError> {
     let nu = choice.poisson_ratio;
@@ -209,10 +225,7 @@ impl TotalLagrangianDispersion {
         choice: TotalLagrangianChoice,
     ) -> Result<Self, StabilityError> {
         let dim = lattice.dim();
-        check(lattice, kernel.dim(), spacing)?;
-        check_choice(&choice)?;
-        let material = analysis_material(dim, choice.poisson_ratio);
-        let stretch = background_stretch(choice.law, dim, &material, stress)?;
+        let (material, stretch) = background(kernel, lattice, spacing, stress, &choice)?;
         let volume = spacing.powi(dim as i32);
         let half: Vec<Site> = lattice
             .half_shell(kernel.support() / spacing * (1.0 + 1e-12) + 1e-12)

@@ -24,9 +24,7 @@ use crate::solver::simulation::{Simulation, links_of};
 use crate::stability::configuration::MAX_ORDER;
 use crate::stability::dispersion::LatticeDispersion;
 use crate::stability::sparse_modes::{SPARSE_MAX_ORDER, SPARSE_MAX_TOP};
-use crate::stability::total_lagrangian::{
-    TotalLagrangianChoice, analysis_material, background_stretch,
-};
+use crate::stability::total_lagrangian::{TotalLagrangianChoice, analysis_material};
 
 /// A configuration to linearise: positions, masses, neighbour links and the interaction (the
 /// pair forces and their parameters, [`crate::scheme::forces`]).
@@ -287,9 +285,8 @@ pub fn from_lattice_block(block: &LatticeBlock) -> Result<Configuration, ModesEr
     }
     if block.scheme == Some(ShapeScheme::TotalLagrangian) {
         let c = block.total_lagrangian;
-        crate::stability::total_lagrangian::check_choice(&c)?;
-        let material = analysis_material(lattice.dim(), c.poisson_ratio);
-        let stretch = background_stretch(c.law, lattice.dim(), &material, block.stress)?;
+        let (material, stretch) =
+            crate::stability::total_lagrangian::background(&kernel, &lattice, q, block.stress, &c)?;
         let (built, xr, links) =
             stretched_block(block.lattice, cells, q, stretch, kernel.support());
         let volume = vec![q.powi(lattice.dim() as i32); xr.len()];
