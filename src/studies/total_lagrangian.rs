@@ -55,7 +55,7 @@ pub struct Scan {
     /// (kernel, spacing) cells × stresses whose zone-boundary mode is not neutral without
     /// hourglass control.
     pub zone_not_neutral: usize,
-    /// Those not oscillating with hourglass control C = [`HOURGLASS`].
+    /// Those not oscillating with hourglass control (C = 1).
     pub zone_not_oscillating: usize,
     /// The zone-boundary cells.
     pub zone_cells: usize,
