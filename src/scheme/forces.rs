@@ -112,14 +112,17 @@ impl Interaction {
                 .iter()
                 .map(|&i| potential_forces(p, cloud, i))
                 .collect()),
-            Interaction::TotalLagrangian(tl) => Ok(tl
-                .pair_forces(cloud, targets)
-                .into_iter()
-                .map(|pairs| Forces {
-                    pairs,
-                    own: [T::zero(); 3],
-                })
-                .collect()),
+            Interaction::TotalLagrangian(tl) => {
+                tl.check_links(cloud, targets)?;
+                Ok(tl
+                    .pair_forces(cloud, targets)
+                    .into_iter()
+                    .map(|pairs| Forces {
+                        pairs,
+                        own: [T::zero(); 3],
+                    })
+                    .collect())
+            }
         }
     }
 

@@ -429,6 +429,33 @@ impl TotalLagrangian {
         f
     }
 
+    /// Refuses a cloud whose links are not the reference links (the same neighbours in the
+    /// same order) at `targets` and their neighbours: the scheme would read another
+    /// neighbour's reference gradient.
+    pub fn check_links<T>(&self, cloud: &Cloud<T>, targets: &[usize]) -> Result<(), ShapeError> {
+        let r = &*self.reference;
+        let same = |i: usize| {
+            cloud
+                .links
+                .get(i)
+                .zip(r.links.get(i))
+                .is_some_and(|(a, b)| {
+                    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.j == y.j)
+                })
+        };
+        let bad = targets
+            .iter()
+            .flat_map(|&i| std::iter::once(i).chain(r.links[i].iter().map(|l| l.j as usize)))
+            .find(|&i| !same(i));
+        match bad {
+            Some(i) => Err(ShapeError::Unsupported(format!(
+                "total Lagrangian SPH needs the reference links, and particle {i}'s differ \
+                 (build the cloud from its reference configuration)"
+            ))),
+            None => Ok(()),
+        }
+    }
+
     /// The pair forces `F_ij` of each of `targets`, one per link in the links' order
     /// (`m_i a_i = Σ_j F_ij`): the stress term and, with α > 0, the hourglass term.
     pub fn pair_forces<T: Real>(&self, cloud: &Cloud<T>, targets: &[usize]) -> Vec<Vec<[T; 3]>> {

@@ -51,9 +51,14 @@ impl Configuration {
     /// The configuration of a simulation's current state, with its model's interaction.
     pub fn of(sim: &Simulation) -> Configuration {
         let p = &sim.particles;
+        let tl = sim.model.total_lagrangian.as_ref();
+        let links = match tl.and_then(|t| t.reference.as_ref()) {
+            Some((reference, domain)) => crate::solver::rhs::current_links(p, reference, domain),
+            None => links_of(p, &sim.neighbours()),
+        };
         Configuration {
             dim: p.dim,
-            links: links_of(p, &sim.neighbours()),
+            links,
             x: p.x.clone(),
             m: p.m.clone(),
             interaction: sim.model.interaction(),
